@@ -1,0 +1,128 @@
+//! Equations of state `p = p(rho, u)`, chosen per material.
+
+pub mod tillotson;
+
+use serde::{Deserialize, Serialize};
+pub use tillotson::{Domain, Tillotson};
+
+/// An equation of state, as written in a material file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Eos {
+    /// `p = (gamma - 1) rho u` (the shock-tube and blast-wave tests).
+    IdealGas { gamma: f64 },
+    /// Tillotson (1962), eqs. (7) and (8) of the paper.
+    Tillotson(Tillotson),
+}
+
+/// What an EOS evaluation gives a particle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EosState {
+    pub pressure_pa: f64,
+    pub sound_speed_mps: f64,
+    pub domain: Domain,
+}
+
+impl Eos {
+    /// Pressure and sound speed for the strengthless (hydro) model.
+    #[inline]
+    pub fn evaluate_strengthless(&self, rho: f64, u: f64) -> EosState {
+        match self {
+            Eos::IdealGas { gamma } => ideal_gas(*gamma, rho, u),
+            Eos::Tillotson(t) => {
+                let (p, c, d) = t.evaluate_strengthless(rho, u);
+                EosState {
+                    pressure_pa: p,
+                    sound_speed_mps: c,
+                    domain: d,
+                }
+            }
+        }
+    }
+
+    /// Pressure and sound speed exactly as the EOS formulae, tension kept.
+    pub fn evaluate(&self, rho: f64, u: f64) -> EosState {
+        match self {
+            Eos::IdealGas { gamma } => ideal_gas(*gamma, rho, u),
+            Eos::Tillotson(t) => {
+                let (p, c, d) = t.evaluate(rho, u);
+                EosState {
+                    pressure_pa: p,
+                    sound_speed_mps: c,
+                    domain: d,
+                }
+            }
+        }
+    }
+
+    /// Reference density where the EOS has one [kg/m^3].
+    pub fn reference_density(&self) -> Option<f64> {
+        match self {
+            Eos::IdealGas { .. } => None,
+            Eos::Tillotson(t) => Some(t.rho0_kgm3),
+        }
+    }
+
+    /// Checks parameters, returning the offending key and what is allowed.
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        let pos = |k: &str, v: f64| {
+            if v > 0.0 && v.is_finite() {
+                Ok(())
+            } else {
+                Err((
+                    k.to_string(),
+                    format!("must be a positive finite number, got {v}"),
+                ))
+            }
+        };
+        match self {
+            Eos::IdealGas { gamma } => {
+                if !(*gamma > 1.0 && gamma.is_finite()) {
+                    return Err(("gamma".into(), format!("must be > 1, got {gamma}")));
+                }
+                Ok(())
+            }
+            Eos::Tillotson(t) => {
+                pos("rho0_kgm3", t.rho0_kgm3)?;
+                pos("bulk_a_pa", t.bulk_a_pa)?;
+                pos("bulk_b_pa", t.bulk_b_pa)?;
+                pos("e0_jkg", t.e0_jkg)?;
+                pos("eiv_jkg", t.eiv_jkg)?;
+                pos("ecv_jkg", t.ecv_jkg)?;
+                pos("sound_speed_floor_mps", t.sound_speed_floor_mps)?;
+                if t.ecv_jkg <= t.eiv_jkg {
+                    return Err((
+                        "ecv_jkg".into(),
+                        format!("must exceed eiv_jkg ({}), got {}", t.eiv_jkg, t.ecv_jkg),
+                    ));
+                }
+                if !(t.tension_cutoff_eta > 0.0 && t.tension_cutoff_eta <= 1.0) {
+                    return Err((
+                        "tension_cutoff_eta".into(),
+                        format!("must be in (0, 1], got {}", t.tension_cutoff_eta),
+                    ));
+                }
+                for (k, v) in [("a", t.a), ("b", t.b), ("alpha", t.alpha), ("beta", t.beta)] {
+                    if !(v >= 0.0 && v.is_finite()) {
+                        return Err((
+                            k.into(),
+                            format!("must be a non-negative finite number, got {v}"),
+                        ));
+                    }
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+#[inline]
+fn ideal_gas(gamma: f64, rho: f64, u: f64) -> EosState {
+    let p = (gamma - 1.0) * rho * u;
+    let c = (gamma * (gamma - 1.0) * u.max(0.0)).sqrt();
+    EosState {
+        pressure_pa: p,
+        sound_speed_mps: c,
+        domain: Domain::IdealGas,
+    }
+}

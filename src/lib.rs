@@ -1,0 +1,30 @@
+//! shatter: smoothed particle hydrodynamics for collisions of planetesimals,
+//! after Maindl, Dvorak, Speith & Schäfer (2015), *The role of material
+//! strength in collisions*.
+//!
+//! Layout by concept: [`kernel`], [`neighbour`], [`eos`], [`hydro`] (the
+//! paper's Sect. 2.2), [`integrate`], [`sim`] (one run's state),
+//! [`scenario`] (files and set-ups), [`run`] and [`output`] (I/O),
+//! [`analytic`] (exact solutions used for validation).
+
+pub mod analytic;
+pub mod eos;
+pub mod hydro;
+pub mod integrate;
+pub mod kernel;
+pub mod material;
+pub mod math;
+pub mod model;
+pub mod neighbour;
+pub mod output;
+pub mod particles;
+pub mod run;
+pub mod scenario;
+pub mod sim;
+pub mod validation;
+
+/// Scenarios shipped inside the binary, by name.
+pub const EMBEDDED_SCENARIOS: &[(&str, &str)] = &[
+    ("sod", include_str!("../scenarios/validation/sod.toml")),
+    ("sedov", include_str!("../scenarios/validation/sedov.toml")),
+];

@@ -1,0 +1,305 @@
+//! The `shatter` command line.
+
+use anyhow::Context as _;
+use clap::{Parser, Subcommand};
+use shatter::material::{Material, MaterialError};
+use shatter::run::{RunError, RunOptions, run, smoothing_length_m};
+use shatter::scenario::{ScenarioError, load_scenario, parse_scenario};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// The scene `shatter run` uses when none is given.
+const DEFAULT_SCENE: &str = "sod";
+
+#[derive(Parser)]
+#[command(
+    name = "shatter",
+    version,
+    about = "SPH workbench for collisions of planetesimals"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scenario headless and write summary.csv, snapshots and run.json.
+    Run {
+        /// Scenario file, or the name of an embedded scene (sod, sedov).
+        #[arg(default_value = DEFAULT_SCENE)]
+        scenario: String,
+        /// Output folder.
+        #[arg(long, short)]
+        out: PathBuf,
+        /// Override a scenario key, e.g. --set time.t_end_s=0.1 (repeatable).
+        #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+        overrides: Vec<String>,
+        /// End time [s] (same as --set time.t_end_s=T).
+        #[arg(long = "t-end-s", value_name = "T")]
+        t_end_s: Option<f64>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Write a snapshot at every output time.
+        #[arg(long)]
+        snapshots: bool,
+        /// No progress bar.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Run a validation scenario and print its errors against the exact solution.
+    Validate {
+        /// Scenario file or embedded scene (sod, sedov).
+        scenario: String,
+        #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+        overrides: Vec<String>,
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Print a JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Evaluate a material's equation of state.
+    Eos {
+        /// Built-in material (basalt, ice) or a material file.
+        material: String,
+        /// Density [kg/m^3].
+        #[arg(long)]
+        rho: f64,
+        /// Specific internal energy [J/kg].
+        #[arg(long)]
+        u: f64,
+        /// Print a JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// A scenario file, or an embedded scene by name when no such file exists.
+fn read_scenario(
+    scenario: &str,
+    overrides: &[String],
+) -> anyhow::Result<(shatter::scenario::Scenario, Vec<Material>, String)> {
+    let path = PathBuf::from(scenario);
+    match shatter::EMBEDDED_SCENARIOS
+        .iter()
+        .find(|(n, _)| *n == scenario)
+    {
+        Some((name, text)) if !path.exists() => {
+            let origin = format!("embedded scene `{name}`");
+            let (s, m) = parse_scenario(text, &origin, overrides, None)?;
+            Ok((s, m, origin))
+        }
+        _ => {
+            let (s, m) = load_scenario(&path, overrides)?;
+            Ok((s, m, path.display().to_string()))
+        }
+    }
+}
+
+/// Evolves a validation scene and measures it against its exact solution.
+fn validate(
+    s: &shatter::scenario::Scenario,
+    materials: &[Material],
+    threads: Option<usize>,
+) -> anyhow::Result<serde_json::Value> {
+    use shatter::analytic::sedov::SedovSolution;
+    use shatter::eos::Eos;
+    use shatter::scenario::setup::Setup;
+    use shatter::validation::{riemann_for, sedov_report, shock_tube_report};
+    let threads =
+        threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
+    let gamma = match materials.first().map(|m| &m.eos) {
+        Some(Eos::IdealGas { gamma }) => *gamma,
+        _ => return Err(InputError("validation scenes use one ideal-gas material".into()).into()),
+    };
+    let mut out = match (&s.setup, s.run.dimension) {
+        (Setup::ShockTube(t), 1) => {
+            let e = pool.install(|| shatter::run::evolve::<1>(s, materials))?;
+            let exact = riemann_for(
+                gamma,
+                (t.left.rho_kgm3, t.left.v_mps, t.left.p_pa),
+                (t.right.rho_kgm3, t.right.v_mps, t.right.p_pa),
+            )
+            .ok_or_else(|| InputError("the shock-tube states generate vacuum".into()))?;
+            let window = [
+                t.x_min_m + 0.1 * (t.x_max_m - t.x_min_m),
+                t.x_max_m - 0.1 * (t.x_max_m - t.x_min_m),
+            ];
+            let r = shock_tube_report(&e.state, &exact, t.x_diaphragm_m, e.t_s, window);
+            let mut v = serde_json::to_value(r)?;
+            v["steps"] = e.steps.into();
+            v["derivative_evaluations"] = e.evaluations.into();
+            v["wall_time_s"] = e.wall_time_s.into();
+            v["energy_drift_rel"] = ((e.final_budget.e_tot_j() - e.initial_budget.e_tot_j())
+                / e.initial_budget.e_tot_j())
+            .into();
+            v
+        }
+        (Setup::Sedov(b), 3) => {
+            let e = pool.install(|| shatter::run::evolve::<3>(s, materials))?;
+            let sol = SedovSolution::new(gamma, 20000);
+            let dx = b.box_size_m / b.particles_per_side as f64;
+            let r = sedov_report(&e.state, &sol, b.energy_j, b.rho_kgm3, e.t_s, 0.5 * dx);
+            let mut v = serde_json::to_value(r)?;
+            v["xi0"] = sol.xi0.into();
+            v["steps"] = e.steps.into();
+            v["wall_time_s"] = e.wall_time_s.into();
+            v["energy_drift_rel"] = ((e.final_budget.e_tot_j() - e.initial_budget.e_tot_j())
+                / e.initial_budget.e_tot_j())
+            .into();
+            v
+        }
+        _ => {
+            return Err(InputError(
+                "`validate` knows the 1D shock_tube and the 3D sedov set-ups".into(),
+            )
+            .into());
+        }
+    };
+    out["threads"] = threads.into();
+    out["particles"] = s.setup.particle_count(s.run.dimension).into();
+    Ok(out)
+}
+
+/// Input errors (exit code 2) against failures during a run (exit code 1).
+fn exit_code(e: &anyhow::Error) -> u8 {
+    for cause in e.chain() {
+        if cause.is::<ScenarioError>() || cause.is::<MaterialError>() || cause.is::<InputError>() {
+            return 2;
+        }
+        if let Some(r) = cause.downcast_ref::<RunError>() {
+            return match r {
+                RunError::Sim { .. } => 1,
+                _ => 2,
+            };
+        }
+    }
+    1
+}
+
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+struct InputError(String);
+
+fn main() -> ExitCode {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into()),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    let cli = Cli::parse();
+    match dispatch(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(exit_code(&e))
+        }
+    }
+}
+
+fn dispatch(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Run {
+            scenario,
+            out,
+            mut overrides,
+            t_end_s,
+            threads,
+            snapshots,
+            quiet,
+        } => {
+            if let Some(t) = t_end_s {
+                overrides.push(format!("time.t_end_s={t:e}"));
+            }
+            if threads == Some(0) {
+                return Err(InputError("--threads must be at least 1".into()).into());
+            }
+            let (scn, materials, origin) = read_scenario(&scenario, &overrides)?;
+            let opts = RunOptions {
+                out_dir: out.clone(),
+                threads,
+                snapshots,
+                progress: !quiet,
+                scenario_origin: origin,
+            };
+            let report = run(&scn, &materials, &opts)?;
+            println!(
+                "{}: {} particles, h = {:e} m, {} steps in {:.2} s; outputs in {}",
+                scn.run.name,
+                report.n_particles,
+                smoothing_length_m(&scn),
+                report.steps,
+                report.wall_time_s,
+                out.display()
+            );
+            Ok(())
+        }
+        Command::Validate {
+            scenario,
+            overrides,
+            threads,
+            json,
+        } => {
+            let (scn, materials, _) = read_scenario(&scenario, &overrides)?;
+            let report = validate(&scn, &materials, threads)?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&report)?);
+            } else {
+                for (k, v) in report.as_object().into_iter().flatten() {
+                    println!("{k:<28} {v}");
+                }
+            }
+            Ok(())
+        }
+        Command::Eos {
+            material,
+            rho,
+            u,
+            json,
+        } => {
+            if !(rho > 0.0 && rho.is_finite()) {
+                return Err(InputError(format!(
+                    "--rho must be a positive finite density in kg/m^3, got {rho}"
+                ))
+                .into());
+            }
+            if !u.is_finite() {
+                return Err(InputError(format!(
+                    "--u must be a finite specific energy in J/kg, got {u}"
+                ))
+                .into());
+            }
+            let m = Material::lookup(&material, None)?;
+            let raw = m.eos.evaluate(rho, u);
+            let hydro = m.eos.evaluate_strengthless(rho, u);
+            if json {
+                let v = serde_json::json!({
+                    "material": m.name,
+                    "rho_kgm3": rho,
+                    "u_jkg": u,
+                    "pressure_pa": raw.pressure_pa,
+                    "sound_speed_mps": raw.sound_speed_mps,
+                    "domain": raw.domain.as_str(),
+                    "pressure_hydro_pa": hydro.pressure_pa,
+                });
+                println!("{}", serde_json::to_string_pretty(&v).context("JSON")?);
+            } else {
+                println!("material        {}", m.name);
+                println!("domain          {}", raw.domain.as_str());
+                println!("pressure_pa     {:e}", raw.pressure_pa);
+                println!("sound_speed_mps {}", raw.sound_speed_mps);
+                println!(
+                    "pressure_hydro_pa {:e}   (hydro model: no tension below the cut-off density)",
+                    hydro.pressure_pa
+                );
+            }
+            Ok(())
+        }
+    }
+}

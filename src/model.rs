@@ -1,0 +1,48 @@
+//! What a physical model supplies to the solver: its extra evolved fields and
+//! the SPH right-hand sides.
+//!
+//! The rheology is chosen once per scene by a type parameter, never per
+//! particle pair: the hydro model's fields are `()`, so a hydro run allocates
+//! no stress, damage or flaw arrays and its loops are specialised at compile
+//! time. The solid model implements the same trait with its own fields.
+
+use crate::kernel::KernelEval;
+use crate::material::Material;
+use crate::neighbour::NeighbourList;
+use crate::particles::{Fields, Particles, Rates};
+
+/// Everything constant over one derivative evaluation.
+#[derive(Clone, Debug)]
+pub struct SphContext<'a, const D: usize> {
+    pub kernel: KernelEval<D>,
+    /// Kernel support radius `h` [m] (see [`crate::kernel`]).
+    pub h_m: f64,
+    pub materials: &'a [Material],
+    /// Balsara (1995) switch on the artificial viscosity.
+    pub balsara: bool,
+}
+
+impl<const D: usize> SphContext<'_, D> {
+    /// Monaghan's smoothing length `h / 2`: the length that the artificial
+    /// viscosity's `mu_ij` and the Courant condition are written with, so that
+    /// `alpha`, `beta` and the CFL factor keep their usual meaning.
+    pub fn h_smooth_m(&self) -> f64 {
+        0.5 * self.h_m
+    }
+}
+
+/// A rheology: the hydro model or the solid model of the paper.
+pub trait Model<const D: usize>: Send + Sync {
+    /// Extra per-particle fields evolved in time.
+    type Fields: Fields;
+    /// `"hydro"` or `"solid"`.
+    fn name(&self) -> &'static str;
+    /// Fills `out` with the time derivatives of `s` (all entries overwritten).
+    fn rates(
+        &self,
+        ctx: &SphContext<'_, D>,
+        s: &Particles<D, Self::Fields>,
+        nl: &NeighbourList,
+        out: &mut Rates<D, <Self::Fields as Fields>::Rates>,
+    );
+}

@@ -1,0 +1,187 @@
+//! Fixed-radius neighbour search on a sparse cell grid.
+//!
+//! The paper uses one constant smoothing length (Sect. 3), so the search
+//! radius is the kernel support `h` for every pair. Cells of edge `h` are keyed
+//! by their integer coordinates and only *occupied* cells are stored, sorted,
+//! so memory is `O(N)` however far the ejecta fly (a thousandfold growth of
+//! the extent adds no cells). Cell lookup is a binary search over the sorted
+//! occupied cells.
+//!
+//! Variable `h` would use cells of the largest `h` and the same lists with a
+//! per-pair radius `max(h_i, h_j)`; [`NeighbourList`] does not assume a single
+//! radius.
+
+use crate::math::Vector;
+use rayon::prelude::*;
+
+/// Neighbour lists in compressed sparse row form: the neighbours of particle
+/// `i` are `indices[offsets[i]..offsets[i + 1]]`, the particle itself
+/// excluded, each pair listed from both sides. The order within a list is
+/// fixed by the cell order, so it is the same for every thread count.
+#[derive(Clone, Debug, Default)]
+pub struct NeighbourList {
+    pub offsets: Vec<usize>,
+    pub indices: Vec<u32>,
+}
+
+impl NeighbourList {
+    #[inline]
+    pub fn of(&self, i: usize) -> &[u32] {
+        &self.indices[self.offsets[i]..self.offsets[i + 1]]
+    }
+
+    pub fn len(&self) -> usize {
+        self.offsets.len().saturating_sub(1)
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Total number of (directed) pairs.
+    pub fn pairs(&self) -> usize {
+        self.indices.len()
+    }
+}
+
+/// Occupied cells of a grid with edge `cell_m`, particles sorted by cell.
+#[derive(Clone, Debug)]
+pub struct CellGrid<const D: usize> {
+    cell_m: f64,
+    /// Sorted, unique occupied cell coordinates.
+    cells: Vec<[i64; D]>,
+    /// `order[cell_start[c]..cell_start[c + 1]]` are the particles of cell `c`.
+    cell_start: Vec<usize>,
+    order: Vec<u32>,
+}
+
+impl<const D: usize> CellGrid<D> {
+    /// Builds the grid in parallel. All positions must be finite.
+    pub fn build(positions: &[Vector<D>], cell_m: f64) -> Self {
+        assert!(
+            cell_m > 0.0 && cell_m.is_finite(),
+            "cell size must be positive"
+        );
+        let inv = 1.0 / cell_m;
+        let mut keyed: Vec<([i64; D], u32)> = positions
+            .par_iter()
+            .enumerate()
+            .map(|(i, x)| {
+                let mut c = [0i64; D];
+                for d in 0..D {
+                    c[d] = (x[d] * inv).floor() as i64;
+                }
+                (c, i as u32)
+            })
+            .collect();
+        // Keys are unique (index included), so the unstable sort is deterministic.
+        keyed.par_sort_unstable();
+        let mut cells = Vec::new();
+        let mut cell_start = Vec::new();
+        for (k, (c, _)) in keyed.iter().enumerate() {
+            if cells.last() != Some(c) {
+                cells.push(*c);
+                cell_start.push(k);
+            }
+        }
+        cell_start.push(keyed.len());
+        let order = keyed.into_iter().map(|(_, i)| i).collect();
+        Self {
+            cell_m,
+            cells,
+            cell_start,
+            order,
+        }
+    }
+
+    pub fn occupied_cells(&self) -> usize {
+        self.cells.len()
+    }
+
+    fn find(&self, c: &[i64; D]) -> Option<usize> {
+        self.cells.binary_search(c).ok()
+    }
+
+    /// Indices of the occupied cells adjacent to (and including) cell `k`.
+    fn adjacent(&self, k: usize, out: &mut Vec<usize>) {
+        out.clear();
+        let base = self.cells[k];
+        let n = 3usize.pow(D as u32);
+        for code in 0..n {
+            let mut c = base;
+            let mut rest = code;
+            for d in 0..D {
+                c[d] += (rest % 3) as i64 - 1;
+                rest /= 3;
+            }
+            if let Some(j) = self.find(&c) {
+                out.push(j);
+            }
+        }
+        out.sort_unstable();
+    }
+
+    /// All pairs closer than `radius_m` (at most the cell size).
+    pub fn neighbours(&self, positions: &[Vector<D>], radius_m: f64) -> NeighbourList {
+        assert!(radius_m <= self.cell_m * (1.0 + 1e-12));
+        let r2 = radius_m * radius_m;
+        let n = positions.len();
+        // Per cell: (particle, its neighbour list) for the particles in it.
+        let per_cell: Vec<Vec<(u32, Vec<u32>)>> = (0..self.cells.len())
+            .into_par_iter()
+            .map_init(Vec::new, |adj, k| {
+                self.adjacent(k, adj);
+                let mine = &self.order[self.cell_start[k]..self.cell_start[k + 1]];
+                mine.iter()
+                    .map(|&i| {
+                        let xi = positions[i as usize];
+                        let mut list = Vec::new();
+                        for &c in adj.iter() {
+                            for &j in &self.order[self.cell_start[c]..self.cell_start[c + 1]] {
+                                if j != i && (positions[j as usize] - xi).norm_squared() < r2 {
+                                    list.push(j);
+                                }
+                            }
+                        }
+                        (i, list)
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut counts = vec![0usize; n];
+        for cell in &per_cell {
+            for (i, list) in cell {
+                counts[*i as usize] = list.len();
+            }
+        }
+        let mut offsets = Vec::with_capacity(n + 1);
+        offsets.push(0);
+        for c in &counts {
+            offsets.push(offsets.last().copied().unwrap_or(0) + c);
+        }
+        let mut indices = vec![0u32; offsets[n]];
+        for cell in per_cell {
+            for (i, list) in cell {
+                let s = offsets[i as usize];
+                indices[s..s + list.len()].copy_from_slice(&list);
+            }
+        }
+        NeighbourList { offsets, indices }
+    }
+}
+
+/// Brute-force reference: all pairs closer than `radius_m`, `O(N^2)`.
+pub fn brute_force_neighbours<const D: usize>(
+    positions: &[Vector<D>],
+    radius_m: f64,
+) -> Vec<Vec<u32>> {
+    let r2 = radius_m * radius_m;
+    (0..positions.len())
+        .map(|i| {
+            (0..positions.len())
+                .filter(|&j| j != i && (positions[j] - positions[i]).norm_squared() < r2)
+                .map(|j| j as u32)
+                .collect()
+        })
+        .collect()
+}

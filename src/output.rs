@@ -1,0 +1,100 @@
+//! Run outputs: `summary.csv` (one flushed row per output time), particle
+//! snapshots and `run.json`, each file written whole to a temporary name and
+//! renamed, so a killed run leaves only complete files.
+
+use crate::material::Material;
+use crate::math::Vector;
+use crate::particles::{Fields, Particles};
+use crate::sim::Budget;
+use std::fmt::Write as _;
+use std::fs::{File, OpenOptions};
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// Writes `bytes` to `path` atomically (temporary file in the same folder, then rename).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    let tmp = path.with_extension(format!(
+        "{}.tmp",
+        path.extension().and_then(|e| e.to_str()).unwrap_or("")
+    ));
+    {
+        let mut f = File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path)
+}
+
+pub const SUMMARY_HEADER: &str =
+    "t_s,dt_s,steps,n_particles,e_kin_j,e_int_j,e_grav_j,e_tot_j,px,py,pz,lx,ly,lz";
+
+/// `summary.csv`, one row per output time, flushed as written.
+pub struct SummaryWriter {
+    file: BufWriter<File>,
+}
+
+impl SummaryWriter {
+    pub fn create(path: &Path) -> io::Result<Self> {
+        let mut file = BufWriter::new(
+            OpenOptions::new()
+                .create(true)
+                .write(true)
+                .truncate(true)
+                .open(path)?,
+        );
+        writeln!(file, "{SUMMARY_HEADER}")?;
+        file.flush()?;
+        Ok(Self { file })
+    }
+
+    pub fn row(&mut self, t_s: f64, dt_s: f64, steps: u64, n: usize, b: &Budget) -> io::Result<()> {
+        let [px, py, pz] = b.momentum;
+        let [lx, ly, lz] = b.angular_momentum;
+        writeln!(
+            self.file,
+            "{t_s},{dt_s},{steps},{n},{},{},{},{},{px},{py},{pz},{lx},{ly},{lz}",
+            b.e_kin_j,
+            b.e_int_j,
+            b.e_grav_j,
+            b.e_tot_j()
+        )?;
+        self.file.flush()
+    }
+}
+
+pub const SNAPSHOT_HEADER: &str = "id,x,y,z,vx,vy,vz,mass,rho,p,u,material";
+
+fn xyz<const D: usize>(v: &Vector<D>) -> [f64; 3] {
+    let mut o = [0.0; 3];
+    for d in 0..D.min(3) {
+        o[d] = v[d];
+    }
+    o
+}
+
+/// A particle snapshot as CSV text (floats in shortest round-trip form, so
+/// equal text means equal bits). `p` is the pressure of each particle.
+pub fn snapshot_csv<const D: usize, F: Fields>(
+    s: &Particles<D, F>,
+    p: &[f64],
+    materials: &[Material],
+) -> String {
+    let mut out = String::with_capacity(s.len() * 160);
+    out.push_str(SNAPSHOT_HEADER);
+    out.push('\n');
+    for i in 0..s.len() {
+        let [x, y, z] = xyz(&s.pos[i]);
+        let [vx, vy, vz] = xyz(&s.vel[i]);
+        let _ = writeln!(
+            out,
+            "{},{x},{y},{z},{vx},{vy},{vz},{},{},{},{},{}",
+            s.id[i], s.mass[i], s.rho[i], p[i], s.u[i], materials[s.material[i] as usize].name
+        );
+    }
+    out
+}
+
+/// The snapshot folder and its file names `NNNNNN.csv`.
+pub fn snapshot_path(dir: &Path, index: usize) -> PathBuf {
+    dir.join("snapshots").join(format!("{index:06}.csv"))
+}

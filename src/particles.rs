@@ -1,0 +1,171 @@
+//! Particle state as a struct of arrays, `f64`, SI units.
+
+use crate::math::Vector;
+
+/// Extra fields a model evolves in time beside position, velocity, density
+/// and energy: none for the hydro model (`()`), deviatoric stress and damage
+/// for the solid model. The integrators only need these few operations, so a
+/// hydro run carries and pays for nothing.
+pub trait Fields: Clone + Send + Sync {
+    /// Time derivatives of the fields.
+    type Rates: Clone + Send + Sync;
+    /// Zeroed rates for `n` particles.
+    fn zero_rates(&self, n: usize) -> Self::Rates;
+    /// `self = base + dt * rates`.
+    fn set_advanced(&mut self, base: &Self, rates: &Self::Rates, dt: f64);
+    /// `self += dt * rates`.
+    fn kick(&mut self, rates: &Self::Rates, dt: f64);
+    /// `self = (a + b) / 2`.
+    fn set_mean(&mut self, a: &Self, b: &Self);
+    /// Largest scaled difference between two states (for error control).
+    fn max_error(&self, other: &Self, rtol: f64) -> f64;
+    /// First particle and field name holding a non-finite value.
+    fn first_non_finite(&self) -> Option<(usize, &'static str)>;
+}
+
+impl Fields for () {
+    type Rates = ();
+    fn zero_rates(&self, _n: usize) {}
+    fn set_advanced(&mut self, _: &(), _: &(), _: f64) {}
+    fn kick(&mut self, _: &(), _: f64) {}
+    fn set_mean(&mut self, _: &(), _: &()) {}
+    fn max_error(&self, _: &(), _: f64) -> f64 {
+        0.0
+    }
+    fn first_non_finite(&self) -> Option<(usize, &'static str)> {
+        None
+    }
+}
+
+/// All particles of a run.
+#[derive(Clone, Debug)]
+pub struct Particles<const D: usize, F: Fields = ()> {
+    /// Stable identifier (the index at set-up).
+    pub id: Vec<u32>,
+    pub pos: Vec<Vector<D>>,
+    pub vel: Vec<Vector<D>>,
+    pub mass: Vec<f64>,
+    /// Density, integrated by the continuity equation (eq. 1).
+    pub rho: Vec<f64>,
+    /// Specific internal energy [J/kg].
+    pub u: Vec<f64>,
+    /// Index into the run's material table.
+    pub material: Vec<u16>,
+    /// Boundary particles held fixed (shock-tube walls); neighbours of the
+    /// others, never moved.
+    pub frozen: Vec<bool>,
+    pub fields: F,
+}
+
+/// Time derivatives of the evolved state.
+#[derive(Clone, Debug)]
+pub struct Rates<const D: usize, R: Clone = ()> {
+    pub acc: Vec<Vector<D>>,
+    pub drho: Vec<f64>,
+    pub du: Vec<f64>,
+    /// Signal speed per particle for the Courant condition [m/s].
+    pub vsig: Vec<f64>,
+    /// Pressure at the evaluation [Pa] (reused by outputs).
+    pub p: Vec<f64>,
+    /// Sound speed at the evaluation [m/s].
+    pub cs: Vec<f64>,
+    pub fields: R,
+}
+
+impl<const D: usize, F: Fields> Particles<D, F> {
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+
+    pub fn zero_rates(&self) -> Rates<D, F::Rates> {
+        let n = self.len();
+        Rates {
+            acc: vec![Vector::<D>::zeros(); n],
+            drho: vec![0.0; n],
+            du: vec![0.0; n],
+            vsig: vec![0.0; n],
+            p: vec![0.0; n],
+            cs: vec![0.0; n],
+            fields: self.fields.zero_rates(n),
+        }
+    }
+
+    /// `self = base + dt * d/dt(base)`, with `vel_rate` the velocity that moves
+    /// positions (frozen particles stay put).
+    pub fn set_advanced(
+        &mut self,
+        base: &Self,
+        vel_rate: &[Vector<D>],
+        rates: &Rates<D, F::Rates>,
+        dt: f64,
+    ) {
+        for i in 0..self.len() {
+            if base.frozen[i] {
+                continue;
+            }
+            self.pos[i] = base.pos[i] + vel_rate[i] * dt;
+            self.vel[i] = base.vel[i] + rates.acc[i] * dt;
+            self.rho[i] = base.rho[i] + rates.drho[i] * dt;
+            self.u[i] = base.u[i] + rates.du[i] * dt;
+        }
+        self.fields.set_advanced(&base.fields, &rates.fields, dt);
+    }
+
+    /// Kick: velocity, density, energy and fields by `dt` times their rates.
+    pub fn kick(&mut self, rates: &Rates<D, F::Rates>, dt: f64) {
+        for i in 0..self.len() {
+            if self.frozen[i] {
+                continue;
+            }
+            self.vel[i] += rates.acc[i] * dt;
+            self.rho[i] += rates.drho[i] * dt;
+            self.u[i] += rates.du[i] * dt;
+        }
+        self.fields.kick(&rates.fields, dt);
+    }
+
+    /// Drift: positions by `dt` times the velocity.
+    pub fn drift(&mut self, dt: f64) {
+        for i in 0..self.len() {
+            if !self.frozen[i] {
+                self.pos[i] += self.vel[i] * dt;
+            }
+        }
+    }
+
+    /// First non-finite value: (particle index, quantity).
+    pub fn first_non_finite(&self) -> Option<(usize, &'static str)> {
+        for i in 0..self.len() {
+            if !self.pos[i].iter().all(|x| x.is_finite()) {
+                return Some((i, "position"));
+            }
+            if !self.vel[i].iter().all(|x| x.is_finite()) {
+                return Some((i, "velocity"));
+            }
+            if !self.rho[i].is_finite() {
+                return Some((i, "density"));
+            }
+            if !self.u[i].is_finite() {
+                return Some((i, "internal energy"));
+            }
+        }
+        self.fields.first_non_finite()
+    }
+}
+
+impl<const D: usize, F: Fields> Particles<D, F> {
+    /// `self = (a + b) / 2` for every evolved quantity.
+    pub fn set_mean(&mut self, a: &Self, b: &Self) {
+        for i in 0..self.len() {
+            self.pos[i] = (a.pos[i] + b.pos[i]) * 0.5;
+            self.vel[i] = (a.vel[i] + b.vel[i]) * 0.5;
+            self.rho[i] = 0.5 * (a.rho[i] + b.rho[i]);
+            self.u[i] = 0.5 * (a.u[i] + b.u[i]);
+        }
+        self.fields.set_mean(&a.fields, &b.fields);
+    }
+}

@@ -1,0 +1,315 @@
+//! The headless runner: sets up a scenario, steps it to the end and writes
+//! the outputs. The only place (with the CLI) that does I/O or owns threads.
+
+use crate::hydro::Hydro;
+use crate::material::Material;
+use crate::model::Model;
+use crate::output::{SummaryWriter, snapshot_csv, snapshot_path, write_atomic};
+use crate::particles::Particles;
+use crate::scenario::setup::{self, SetupError};
+use crate::scenario::{ModelKind, Scenario};
+use crate::sim::{SimError, Simulation};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde_json::json;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    pub out_dir: PathBuf,
+    /// Worker threads (default: all cores).
+    pub threads: Option<usize>,
+    /// Force snapshots at every output time.
+    pub snapshots: bool,
+    pub progress: bool,
+    /// Where the scenario came from (recorded in run.json).
+    pub scenario_origin: String,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error("output folder {path}: {source}")]
+    Output {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{origin}: {source}")]
+    Setup { origin: String, source: SetupError },
+    #[error("run stopped (last good state written to {snapshot})")]
+    Sim { source: SimError, snapshot: PathBuf },
+    #[error("cannot start {threads} worker threads: {message}")]
+    Threads { threads: usize, message: String },
+}
+
+/// What a finished run reports.
+#[derive(Clone, Debug)]
+pub struct RunReport {
+    pub steps: u64,
+    pub evaluations: u64,
+    pub wall_time_s: f64,
+    pub smoothing_length_m: f64,
+    pub n_particles: usize,
+    pub final_snapshot: PathBuf,
+}
+
+/// The constant smoothing length (kernel support radius) of a scenario [m].
+pub fn smoothing_length_m(s: &Scenario) -> f64 {
+    s.sph
+        .smoothing_length_m
+        .unwrap_or(s.sph.h_over_spacing * s.setup.spacing_m())
+}
+
+/// Checks that `dir` can be created and written, before any work is done.
+pub fn prepare_output(dir: &Path, snapshots: bool) -> Result<(), RunError> {
+    let err = |source| RunError::Output {
+        path: dir.to_path_buf(),
+        source,
+    };
+    std::fs::create_dir_all(dir).map_err(err)?;
+    if snapshots {
+        std::fs::create_dir_all(dir.join("snapshots")).map_err(err)?;
+    }
+    let probe = dir.join(".write-test");
+    std::fs::write(&probe, b"").map_err(err)?;
+    std::fs::remove_file(&probe).map_err(err)?;
+    Ok(())
+}
+
+/// Runs a validated scenario with its material table.
+pub fn run(s: &Scenario, materials: &[Material], opts: &RunOptions) -> Result<RunReport, RunError> {
+    let threads = opts
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| RunError::Threads {
+            threads,
+            message: e.to_string(),
+        })?;
+    pool.install(|| match (s.run.dimension, s.run.model) {
+        (1, ModelKind::Hydro) => run_dim::<1, _>(s, materials, opts, threads, Hydro),
+        (2, ModelKind::Hydro) => run_dim::<2, _>(s, materials, opts, threads, Hydro),
+        (3, ModelKind::Hydro) => run_dim::<3, _>(s, materials, opts, threads, Hydro),
+        (d, _) => unreachable!("dimension {d} was validated"),
+    })
+}
+
+fn run_json(
+    s: &Scenario,
+    materials: &[Material],
+    opts: &RunOptions,
+    threads: usize,
+    status: &str,
+    extra: serde_json::Value,
+) -> Vec<u8> {
+    let mut v = json!({
+        "shatter_version": env!("CARGO_PKG_VERSION"),
+        "scenario_origin": opts.scenario_origin,
+        "scenario": s,
+        "materials": materials,
+        "threads": threads,
+        "smoothing_length_m": smoothing_length_m(s),
+        "status": status,
+    });
+    if let (Some(o), serde_json::Value::Object(e)) = (v.as_object_mut(), extra) {
+        o.extend(e);
+    }
+    let mut bytes = serde_json::to_vec_pretty(&v).expect("JSON of plain data");
+    bytes.push(b'\n');
+    bytes
+}
+
+fn run_dim<const D: usize, M: Model<D, Fields = ()>>(
+    s: &Scenario,
+    materials: &[Material],
+    opts: &RunOptions,
+    threads: usize,
+    model: M,
+) -> Result<RunReport, RunError> {
+    let start = Instant::now();
+    let out = &opts.out_dir;
+    let snapshots = opts.snapshots || s.time.snapshots;
+    prepare_output(out, true)?;
+    let io_err = |source| RunError::Output {
+        path: out.clone(),
+        source,
+    };
+    let h_m = smoothing_length_m(s);
+    let particles: Particles<D> =
+        setup::build::<D>(s, materials, h_m).map_err(|source| RunError::Setup {
+            origin: opts.scenario_origin.clone(),
+            source,
+        })?;
+    let n = particles.len();
+    write_atomic(
+        &out.join("run.json"),
+        &run_json(s, materials, opts, threads, "running", json!({})),
+    )
+    .map_err(io_err)?;
+    let mut sim = Simulation::new(
+        model,
+        materials,
+        s.sph.kernel,
+        h_m,
+        s.sph.balsara,
+        s.time.integrator,
+        s.time_step.clone(),
+        particles,
+    );
+    let mut summary = SummaryWriter::create(&out.join("summary.csv")).map_err(io_err)?;
+    let write_snapshot = |sim: &Simulation<'_, D, M>, index: usize| -> Result<PathBuf, RunError> {
+        let p = output_pressure(&sim.state, materials);
+        let path = snapshot_path(out, index);
+        write_atomic(&path, snapshot_csv(&sim.state, &p, materials).as_bytes()).map_err(io_err)?;
+        Ok(path)
+    };
+    let t_end = s.time.t_end_s;
+    let every = s.time.output_interval_s;
+    let n_out = (t_end / every).ceil() as usize;
+    summary.row(0.0, 0.0, 0, n, &sim.budget()).map_err(io_err)?;
+    let mut last_snapshot = if snapshots {
+        Some(write_snapshot(&sim, 0)?)
+    } else {
+        None
+    };
+    let bar = if opts.progress {
+        ProgressBar::new(1000)
+    } else {
+        ProgressBar::hidden()
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30.cyan/blue} {percent:>3}% {msg} | ETA {eta}")
+            .expect("static template"),
+    );
+    let mut last_dt = 0.0;
+    for k in 1..=n_out {
+        let t_out = (k as f64 * every).min(t_end);
+        while sim.t_s < t_out {
+            let remaining = t_out - sim.t_s;
+            match sim.step(remaining) {
+                Ok(info) => {
+                    last_dt = info.dt_s;
+                    // Land exactly on the output time despite rounding.
+                    if t_out - sim.t_s < 1e-12 * t_out {
+                        sim.t_s = t_out;
+                    }
+                }
+                Err(source) => {
+                    bar.abandon();
+                    let snapshot = write_snapshot(&sim, k)?;
+                    let extra = json!({ "error": source.to_string(), "steps": sim.steps,
+                        "t_s": sim.t_s, "wall_time_s": start.elapsed().as_secs_f64() });
+                    write_atomic(
+                        &out.join("run.json"),
+                        &run_json(s, materials, opts, threads, "failed", extra),
+                    )
+                    .map_err(io_err)?;
+                    return Err(RunError::Sim { source, snapshot });
+                }
+            }
+            let elapsed = start.elapsed().as_secs_f64();
+            bar.set_position((1000.0 * sim.t_s / t_end) as u64);
+            bar.set_message(format!(
+                "t = {:.4e} s, {} steps, {:.0} steps/s",
+                sim.t_s,
+                sim.steps,
+                sim.steps as f64 / elapsed.max(1e-9)
+            ));
+        }
+        summary
+            .row(sim.t_s, last_dt, sim.steps, n, &sim.budget())
+            .map_err(io_err)?;
+        if snapshots || k == n_out {
+            last_snapshot = Some(write_snapshot(&sim, k)?);
+        }
+    }
+    bar.finish_and_clear();
+    let wall = start.elapsed().as_secs_f64();
+    let extra = json!({ "steps": sim.steps, "derivative_evaluations": sim.evaluations,
+        "rejected_steps": sim.rejected_steps, "wall_time_s": wall, "t_s": sim.t_s, "n_particles": n });
+    write_atomic(
+        &out.join("run.json"),
+        &run_json(s, materials, opts, threads, "finished", extra),
+    )
+    .map_err(io_err)?;
+    tracing::info!(steps = sim.steps, wall_s = wall, "run finished");
+    Ok(RunReport {
+        steps: sim.steps,
+        evaluations: sim.evaluations,
+        wall_time_s: wall,
+        smoothing_length_m: h_m,
+        n_particles: n,
+        final_snapshot: last_snapshot.expect("final snapshot written"),
+    })
+}
+
+/// Pressure of each particle at its current state, for output.
+fn output_pressure<const D: usize>(s: &Particles<D>, materials: &[Material]) -> Vec<f64> {
+    (0..s.len())
+        .map(|i| {
+            materials[s.material[i] as usize]
+                .eos
+                .evaluate_strengthless(s.rho[i], s.u[i])
+                .pressure_pa
+        })
+        .collect()
+}
+
+/// The end state of a run evolved without any output.
+pub struct Evolved<const D: usize> {
+    pub state: Particles<D>,
+    pub t_s: f64,
+    pub steps: u64,
+    pub evaluations: u64,
+    pub rejected_steps: u64,
+    pub wall_time_s: f64,
+    pub initial_budget: crate::sim::Budget,
+    pub final_budget: crate::sim::Budget,
+}
+
+/// Evolves a validated hydro scenario in `D` dimensions to its end time,
+/// without I/O, on the current rayon pool.
+pub fn evolve<const D: usize>(
+    s: &Scenario,
+    materials: &[Material],
+) -> Result<Evolved<D>, RunError> {
+    let start = Instant::now();
+    let h_m = smoothing_length_m(s);
+    let particles: Particles<D> =
+        setup::build::<D>(s, materials, h_m).map_err(|source| RunError::Setup {
+            origin: s.run.name.clone(),
+            source,
+        })?;
+    let mut sim = Simulation::new(
+        Hydro,
+        materials,
+        s.sph.kernel,
+        h_m,
+        s.sph.balsara,
+        s.time.integrator,
+        s.time_step.clone(),
+        particles,
+    );
+    let initial_budget = sim.budget();
+    let t_end = s.time.t_end_s;
+    while sim.t_s < t_end {
+        sim.step(t_end - sim.t_s).map_err(|source| RunError::Sim {
+            source,
+            snapshot: PathBuf::new(),
+        })?;
+        if t_end - sim.t_s < 1e-12 * t_end {
+            sim.t_s = t_end;
+        }
+    }
+    Ok(Evolved {
+        final_budget: sim.budget(),
+        t_s: sim.t_s,
+        steps: sim.steps,
+        evaluations: sim.evaluations,
+        rejected_steps: sim.rejected_steps,
+        wall_time_s: start.elapsed().as_secs_f64(),
+        initial_budget,
+        state: sim.state,
+    })
+}

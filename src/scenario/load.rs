@@ -1,0 +1,224 @@
+//! Reading a scenario: text, `--set` overrides, then typed deserialisation
+//! and validation, every error naming the file, line and key.
+
+use super::Scenario;
+use crate::material::{Material, MaterialError};
+use std::path::{Path, PathBuf};
+
+/// A scenario that cannot be used, with where and what.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    #[error("cannot read scenario {path}: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{origin}:{line}: {message}")]
+    Parse {
+        origin: String,
+        line: usize,
+        message: String,
+    },
+    #[error("{origin}{}: key `{key}`: {message}", line.map(|l| format!(":{l}")).unwrap_or_default())]
+    Invalid {
+        origin: String,
+        line: Option<usize>,
+        key: String,
+        message: String,
+    },
+    #[error("--set {arg}: {message}")]
+    Override { arg: String, message: String },
+    #[error("{origin}: material `{name}`: {source}")]
+    Material {
+        origin: String,
+        name: String,
+        source: MaterialError,
+    },
+}
+
+/// Line (1-based) of byte `offset` in `text`.
+fn line_of(text: &str, offset: usize) -> usize {
+    text[..offset.min(text.len())]
+        .bytes()
+        .filter(|&b| b == b'\n')
+        .count()
+        + 1
+}
+
+/// Line where the dotted `key` is written, if it is.
+pub(crate) fn locate(text: &str, key: &str) -> Option<usize> {
+    let doc = toml_edit::Document::parse(text.to_string()).ok()?;
+    let mut item = doc.as_item();
+    let mut span = None;
+    for part in key.split('.') {
+        item = item.get(part)?;
+        span = item.span().or(span);
+    }
+    span.map(|s| line_of(text, s.start))
+}
+
+/// Applies one `key.path=value` override to the document text. The value is
+/// read as TOML (number, boolean, quoted string, array); anything that does
+/// not parse as TOML is taken as a bare string.
+fn apply_override(doc: &mut toml_edit::DocumentMut, arg: &str) -> Result<(), ScenarioError> {
+    let err = |m: &str| ScenarioError::Override {
+        arg: arg.to_string(),
+        message: m.to_string(),
+    };
+    let (key, raw) = arg
+        .split_once('=')
+        .ok_or_else(|| err("expected KEY.PATH=VALUE"))?;
+    let key = key.trim();
+    if key.is_empty() || key.split('.').any(|p| p.is_empty()) {
+        return Err(err("the key path is empty or has an empty part"));
+    }
+    let value: toml_edit::Value = raw
+        .trim()
+        .parse()
+        .unwrap_or_else(|_| toml_edit::Value::from(raw.trim()));
+    let parts: Vec<&str> = key.split('.').collect();
+    let mut table: &mut dyn toml_edit::TableLike = doc.as_table_mut();
+    for part in &parts[..parts.len() - 1] {
+        let entry = table.entry(part).or_insert(toml_edit::table());
+        table = entry
+            .as_table_like_mut()
+            .ok_or_else(|| err(&format!("`{part}` is a value, not a table")))?;
+    }
+    let last = parts[parts.len() - 1];
+    match table.get_mut(last) {
+        Some(item) if item.is_table_like() => {
+            return Err(err(&format!("`{last}` is a table, not a value")));
+        }
+        Some(item) => *item = toml_edit::Item::Value(value),
+        None => {
+            table.insert(last, toml_edit::Item::Value(value));
+        }
+    }
+    Ok(())
+}
+
+/// Parses scenario text (with overrides applied) and validates it.
+/// `origin` names the source in errors; `base_dir` resolves material paths.
+pub fn parse_scenario(
+    text: &str,
+    origin: &str,
+    overrides: &[String],
+    base_dir: Option<&Path>,
+) -> Result<(Scenario, Vec<Material>), ScenarioError> {
+    let mut doc: toml_edit::DocumentMut =
+        text.parse()
+            .map_err(|e: toml_edit::TomlError| ScenarioError::Parse {
+                origin: origin.to_string(),
+                line: e.span().map_or(1, |s| line_of(text, s.start)),
+                message: e.message().to_string(),
+            })?;
+    for o in overrides {
+        apply_override(&mut doc, o)?;
+    }
+    let effective = if overrides.is_empty() {
+        text.to_string()
+    } else {
+        doc.to_string()
+    };
+    let origin_full = if overrides.is_empty() {
+        origin.to_string()
+    } else {
+        format!("{origin} (with --set)")
+    };
+    let scenario: Scenario = toml::from_str(&effective).map_err(|e| {
+        let line = e.span().map_or(1, |s| line_of(&effective, s.start));
+        let near = e
+            .span()
+            .map(|s| effective[s].lines().next().unwrap_or("").trim().to_string())
+            .filter(|s| !s.is_empty())
+            .map(|s| format!(" (at `{s}`)"))
+            .unwrap_or_default();
+        ScenarioError::Parse {
+            origin: origin_full.clone(),
+            line,
+            message: format!("{}{near}", e.message().trim_end()),
+        }
+    })?;
+    let invalid = |key: String, message: String| ScenarioError::Invalid {
+        origin: origin_full.clone(),
+        line: locate(&effective, &key),
+        key,
+        message,
+    };
+    super::setup::validate(&scenario).map_err(|(k, m)| invalid(k, m))?;
+    let materials = resolve_materials(&scenario, base_dir, &origin_full, &effective)?;
+    Ok((scenario, materials))
+}
+
+/// Reads a scenario file.
+pub fn load_scenario(
+    path: &Path,
+    overrides: &[String],
+) -> Result<(Scenario, Vec<Material>), ScenarioError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    parse_scenario(&text, &path.display().to_string(), overrides, path.parent())
+}
+
+/// The run's material table, in the order of the scenario's `materials` keys
+/// (their index is the particle's material id).
+fn resolve_materials(
+    s: &Scenario,
+    base_dir: Option<&Path>,
+    origin: &str,
+    text: &str,
+) -> Result<Vec<Material>, ScenarioError> {
+    let mut out = Vec::new();
+    for (name, spec) in &s.materials {
+        let key = format!("materials.{name}");
+        let invalid = |k: &str, m: String| ScenarioError::Invalid {
+            origin: origin.to_string(),
+            line: locate(text, &format!("{key}.{k}")).or_else(|| locate(text, &key)),
+            key: format!("{key}.{k}"),
+            message: m,
+        };
+        let mut m = match (&spec.library, &spec.eos) {
+            (Some(lib), None) => {
+                Material::lookup(lib, base_dir).map_err(|source| ScenarioError::Material {
+                    origin: format!(
+                        "{origin}{}",
+                        locate(text, &format!("{key}.library"))
+                            .map(|l| format!(":{l}"))
+                            .unwrap_or_default()
+                    ),
+                    name: name.clone(),
+                    source,
+                })?
+            }
+            (None, Some(eos)) => Material {
+                name: name.clone(),
+                eos: eos.clone(),
+                viscosity: Default::default(),
+                strength: None,
+            },
+            (Some(_), Some(_)) => {
+                return Err(invalid(
+                    "eos",
+                    "give either `library` or `eos`, not both".into(),
+                ));
+            }
+            (None, None) => return Err(invalid(
+                "library",
+                "missing: give `library = \"basalt\"` (a built-in or a file) or an inline `eos`"
+                    .into(),
+            )),
+        };
+        m.name = name.clone();
+        if let Some(v) = spec.viscosity {
+            m.viscosity = v;
+        }
+        if let Some(st) = spec.strength {
+            m.strength = Some(st);
+        }
+        m.validate().map_err(|(k, msg)| invalid(&k, msg))?;
+        out.push(m);
+    }
+    Ok(out)
+}

@@ -1,0 +1,99 @@
+//! Scenario files: TOML, SI units in every key name, unknown keys refused.
+//!
+//! A scenario has one section per concern: `[run]`, `[time]`,
+//! `[time_step]`, `[sph]`, `[materials.NAME]` and `[setup]`. Shipped
+//! scenarios write every default out, so a file documents itself.
+
+mod load;
+pub mod setup;
+
+pub use load::{ScenarioError, load_scenario, parse_scenario};
+
+use crate::eos::Eos;
+use crate::integrate::{Integrator, TimeStepParams};
+use crate::kernel::Kernel;
+use crate::material::{Strength, Viscosity};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    pub run: RunSection,
+    pub time: TimeSection,
+    #[serde(default)]
+    pub time_step: TimeStepParams,
+    pub sph: SphSection,
+    pub materials: BTreeMap<String, MaterialSpec>,
+    pub setup: setup::Setup,
+}
+
+/// Which physics a run uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ModelKind {
+    /// Strengthless: Sect. 2.2 of the paper.
+    Hydro,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSection {
+    pub name: String,
+    /// Spatial dimension: 1, 2 or 3.
+    pub dimension: usize,
+    pub model: ModelKind,
+    /// Seed of every random choice in the set-up.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeSection {
+    pub t_end_s: f64,
+    /// Cadence of summary rows (and snapshots when enabled) [s].
+    pub output_interval_s: f64,
+    /// Write a particle snapshot at every output time.
+    #[serde(default)]
+    pub snapshots: bool,
+    #[serde(default = "default_integrator")]
+    pub integrator: Integrator,
+}
+
+fn default_integrator() -> Integrator {
+    Integrator::Leapfrog
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SphSection {
+    pub kernel: Kernel,
+    /// Kernel support radius `h` [m]; when absent, `h_over_spacing` times the
+    /// set-up's particle spacing.
+    #[serde(default)]
+    pub smoothing_length_m: Option<f64>,
+    #[serde(default = "default_h_over_spacing")]
+    pub h_over_spacing: f64,
+    #[serde(default)]
+    pub balsara: bool,
+}
+
+fn default_h_over_spacing() -> f64 {
+    2.0
+}
+
+/// A material of the scene: a library material (`library = "basalt"` or a
+/// file path) or one written inline (`eos = {...}`).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialSpec {
+    #[serde(default)]
+    pub library: Option<String>,
+    #[serde(default)]
+    pub eos: Option<Eos>,
+    #[serde(default)]
+    pub viscosity: Option<Viscosity>,
+    #[serde(default)]
+    pub strength: Option<Strength>,
+}

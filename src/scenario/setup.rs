@@ -1,0 +1,393 @@
+//! Initial conditions. Each set-up reports its particle spacing, from which
+//! the smoothing length follows when the scenario does not give one.
+
+use super::Scenario;
+use crate::eos::Eos;
+use crate::material::Material;
+use crate::math::Vector;
+use crate::particles::Particles;
+use serde::{Deserialize, Serialize};
+
+/// Most particles a set-up may ask for: beyond this a typo is likelier than
+/// intent, and the memory would not fit the machines shatter targets.
+pub const MAX_PARTICLES: usize = 50_000_000;
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Setup {
+    ShockTube(ShockTube),
+    Sedov(Sedov),
+}
+
+/// A uniform fluid state.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FluidState {
+    pub rho_kgm3: f64,
+    pub p_pa: f64,
+    #[serde(default)]
+    pub v_mps: f64,
+}
+
+/// A 1D Riemann problem on equally spaced particles (particle masses follow
+/// the density), with frozen wall particles beyond both ends.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShockTube {
+    pub material: String,
+    pub x_min_m: f64,
+    pub x_max_m: f64,
+    pub x_diaphragm_m: f64,
+    /// Particles on `[x_min_m, x_max_m]`.
+    pub particles: usize,
+    /// Frozen particle layers beyond each end (at least one kernel support).
+    pub boundary_particles: usize,
+    /// `equal_spacing`: masses follow the density; `equal_mass`: the spacing
+    /// follows the density (the right state's spacing sets `h`).
+    #[serde(default = "default_spacing")]
+    pub lattice: TubeLattice,
+    pub left: FluidState,
+    pub right: FluidState,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TubeLattice {
+    EqualSpacing,
+    EqualMass,
+}
+
+fn default_spacing() -> TubeLattice {
+    TubeLattice::EqualSpacing
+}
+
+impl ShockTube {
+    /// Particle mass of the equal-mass lattice: all mass over all particles.
+    pub fn equal_mass_kg(&self) -> f64 {
+        let left = self.left.rho_kgm3 * (self.x_diaphragm_m - self.x_min_m);
+        let right = self.right.rho_kgm3 * (self.x_max_m - self.x_diaphragm_m);
+        (left + right) / self.particles as f64
+    }
+}
+
+/// A point explosion in a uniform cold medium on a cubic lattice.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sedov {
+    pub material: String,
+    pub particles_per_side: usize,
+    pub box_size_m: f64,
+    pub rho_kgm3: f64,
+    /// Blast energy [J], deposited with kernel weights within one `h` of the centre.
+    pub energy_j: f64,
+    /// Specific energy of the ambient medium [J/kg] (cold: pressure negligible).
+    pub ambient_u_jkg: f64,
+}
+
+impl Setup {
+    pub fn material_name(&self) -> &str {
+        match self {
+            Setup::ShockTube(s) => &s.material,
+            Setup::Sedov(s) => &s.material,
+        }
+    }
+
+    pub fn particle_count(&self, dim: usize) -> usize {
+        match self {
+            Setup::ShockTube(s) => s.particles + 2 * s.boundary_particles,
+            Setup::Sedov(s) => s.particles_per_side.saturating_pow(dim as u32),
+        }
+    }
+
+    /// Particle spacing [m].
+    pub fn spacing_m(&self) -> f64 {
+        match self {
+            Setup::ShockTube(s) => match s.lattice {
+                TubeLattice::EqualSpacing => (s.x_max_m - s.x_min_m) / s.particles as f64,
+                TubeLattice::EqualMass => {
+                    let m = s.equal_mass_kg();
+                    (m / s.left.rho_kgm3).max(m / s.right.rho_kgm3)
+                }
+            },
+            Setup::Sedov(s) => s.box_size_m / s.particles_per_side as f64,
+        }
+    }
+}
+
+fn positive(key: &str, v: f64) -> Result<(), (String, String)> {
+    if v > 0.0 && v.is_finite() {
+        Ok(())
+    } else {
+        Err((
+            key.to_string(),
+            format!("must be a positive finite number, got {v}"),
+        ))
+    }
+}
+
+fn non_negative(key: &str, v: f64) -> Result<(), (String, String)> {
+    if v >= 0.0 && v.is_finite() {
+        Ok(())
+    } else {
+        Err((
+            key.to_string(),
+            format!("must be a non-negative finite number, got {v}"),
+        ))
+    }
+}
+
+/// Checks everything that can be checked before a run starts; errors give
+/// the dotted key and what is allowed.
+pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
+    if !(1..=3).contains(&s.run.dimension) {
+        return Err((
+            "run.dimension".into(),
+            format!("must be 1, 2 or 3, got {}", s.run.dimension),
+        ));
+    }
+    positive("time.t_end_s", s.time.t_end_s)?;
+    positive("time.output_interval_s", s.time.output_interval_s)?;
+    let ts = &s.time_step;
+    positive("time_step.cfl", ts.cfl)?;
+    positive("time_step.acc_factor", ts.acc_factor)?;
+    non_negative("time_step.max_rel_change_rho", ts.max_rel_change_rho)?;
+    non_negative("time_step.max_rel_change_u", ts.max_rel_change_u)?;
+    non_negative("time_step.u_floor_jkg", ts.u_floor_jkg)?;
+    positive("time_step.rk_rtol", ts.rk_rtol)?;
+    non_negative("time_step.dt_min_s", ts.dt_min_s)?;
+    if !(ts.dt_max_s > 0.0) {
+        return Err((
+            "time_step.dt_max_s".into(),
+            format!("must be positive, got {}", ts.dt_max_s),
+        ));
+    }
+    if let Some(h) = s.sph.smoothing_length_m {
+        positive("sph.smoothing_length_m", h)?;
+    }
+    positive("sph.h_over_spacing", s.sph.h_over_spacing)?;
+    let mat = s.setup.material_name();
+    if !s.materials.contains_key(mat) {
+        let known: Vec<_> = s.materials.keys().map(|k| format!("`{k}`")).collect();
+        return Err((
+            "setup.material".into(),
+            format!(
+                "`{mat}` is not among this scenario's materials ({})",
+                known.join(", ")
+            ),
+        ));
+    }
+    let n = s.setup.particle_count(s.run.dimension);
+    if n == 0 || n > MAX_PARTICLES {
+        let key = match s.setup {
+            Setup::ShockTube(_) => "setup.particles",
+            Setup::Sedov(_) => "setup.particles_per_side",
+        };
+        return Err((
+            key.into(),
+            format!("gives {n} particles; allowed: 1 to {MAX_PARTICLES}"),
+        ));
+    }
+    match &s.setup {
+        Setup::ShockTube(t) => {
+            if s.run.dimension != 1 {
+                return Err((
+                    "run.dimension".into(),
+                    format!("the shock_tube set-up is 1D, got {}", s.run.dimension),
+                ));
+            }
+            if !(t.x_min_m < t.x_diaphragm_m && t.x_diaphragm_m < t.x_max_m) {
+                return Err((
+                    "setup.x_diaphragm_m".into(),
+                    format!(
+                        "must lie strictly between x_min_m = {} and x_max_m = {}",
+                        t.x_min_m, t.x_max_m
+                    ),
+                ));
+            }
+            let h = s
+                .sph
+                .smoothing_length_m
+                .unwrap_or(s.sph.h_over_spacing * s.setup.spacing_m());
+            let m = t.equal_mass_kg();
+            let wall_dx = match t.lattice {
+                TubeLattice::EqualSpacing => (t.x_max_m - t.x_min_m) / t.particles as f64,
+                TubeLattice::EqualMass => (m / t.left.rho_kgm3).min(m / t.right.rho_kgm3),
+            };
+            let thickness = t.boundary_particles as f64 * wall_dx;
+            if thickness < h {
+                let need = (h / wall_dx).ceil() as usize;
+                return Err((
+                    "setup.boundary_particles".into(),
+                    format!(
+                        "the frozen wall ({} x {wall_dx:e} m) is thinner than the kernel support h = {h:e} m and would act as a free surface; use at least {need}",
+                        t.boundary_particles
+                    ),
+                ));
+            }
+            if t.particles < 2 {
+                return Err((
+                    "setup.particles".into(),
+                    format!("must be at least 2, got {}", t.particles),
+                ));
+            }
+            for (side, st) in [("left", &t.left), ("right", &t.right)] {
+                positive(&format!("setup.{side}.rho_kgm3"), st.rho_kgm3)?;
+                non_negative(&format!("setup.{side}.p_pa"), st.p_pa)?;
+                if !st.v_mps.is_finite() {
+                    return Err((format!("setup.{side}.v_mps"), "must be finite".into()));
+                }
+            }
+        }
+        Setup::Sedov(b) => {
+            if b.particles_per_side < 2 {
+                return Err((
+                    "setup.particles_per_side".into(),
+                    format!("must be at least 2, got {}", b.particles_per_side),
+                ));
+            }
+            positive("setup.box_size_m", b.box_size_m)?;
+            positive("setup.rho_kgm3", b.rho_kgm3)?;
+            positive("setup.energy_j", b.energy_j)?;
+            non_negative("setup.ambient_u_jkg", b.ambient_u_jkg)?;
+        }
+    }
+    Ok(())
+}
+
+/// Why a valid scenario still cannot be set up.
+#[derive(Debug, thiserror::Error)]
+#[error("key `{key}`: {message}")]
+pub struct SetupError {
+    pub key: String,
+    pub message: String,
+}
+
+fn ideal_gamma(m: &Material, key: &str) -> Result<f64, SetupError> {
+    match m.eos {
+        Eos::IdealGas { gamma } => Ok(gamma),
+        _ => Err(SetupError {
+            key: key.into(),
+            message: format!(
+                "material `{}` must have an ideal_gas EOS for this set-up (it sets states by pressure)",
+                m.name
+            ),
+        }),
+    }
+}
+
+/// Builds the particles of a validated scenario in `D` dimensions.
+/// `materials` is the table from [`super::load_scenario`]; `h_m` the support radius.
+pub fn build<const D: usize>(
+    s: &Scenario,
+    materials: &[Material],
+    h_m: f64,
+) -> Result<Particles<D>, SetupError> {
+    let mat_id = s
+        .materials
+        .keys()
+        .position(|k| k == s.setup.material_name())
+        .expect("validated") as u16;
+    let material = &materials[mat_id as usize];
+    let mut p = Particles::<D> {
+        id: Vec::new(),
+        pos: Vec::new(),
+        vel: Vec::new(),
+        mass: Vec::new(),
+        rho: Vec::new(),
+        u: Vec::new(),
+        material: Vec::new(),
+        frozen: Vec::new(),
+        fields: (),
+    };
+    let mut push = |x: Vector<D>, v: Vector<D>, m: f64, rho: f64, u: f64, frozen: bool| {
+        p.id.push(p.pos.len() as u32);
+        p.pos.push(x);
+        p.vel.push(v);
+        p.mass.push(m);
+        p.rho.push(rho);
+        p.u.push(u);
+        p.material.push(mat_id);
+        p.frozen.push(frozen);
+    };
+    match &s.setup {
+        Setup::ShockTube(t) => {
+            let gamma = ideal_gamma(material, "setup.material")?;
+            let nb = t.boundary_particles as i64;
+            // (position, state, mass, frozen) along the tube.
+            let mut line: Vec<(f64, &FluidState, f64, bool)> = Vec::new();
+            match t.lattice {
+                TubeLattice::EqualSpacing => {
+                    let dx = (t.x_max_m - t.x_min_m) / t.particles as f64;
+                    for k in -nb..(t.particles as i64 + nb) {
+                        let x = t.x_min_m + (k as f64 + 0.5) * dx;
+                        let st = if x < t.x_diaphragm_m {
+                            &t.left
+                        } else {
+                            &t.right
+                        };
+                        line.push((x, st, st.rho_kgm3 * dx, k < 0 || k >= t.particles as i64));
+                    }
+                }
+                TubeLattice::EqualMass => {
+                    let m = t.equal_mass_kg();
+                    for (st, len, dir) in [
+                        (&t.left, t.x_diaphragm_m - t.x_min_m, -1.0),
+                        (&t.right, t.x_max_m - t.x_diaphragm_m, 1.0),
+                    ] {
+                        let dx = m / st.rho_kgm3;
+                        let inside = (len / dx).round() as i64;
+                        for k in 0..inside + nb {
+                            line.push((
+                                t.x_diaphragm_m + dir * (k as f64 + 0.5) * dx,
+                                st,
+                                m,
+                                k >= inside,
+                            ));
+                        }
+                    }
+                    line.sort_by(|a, b| a.0.total_cmp(&b.0));
+                }
+            }
+            for (x, st, m, frozen) in line {
+                let mut xv = Vector::<D>::zeros();
+                xv[0] = x;
+                let mut vv = Vector::<D>::zeros();
+                if !frozen {
+                    vv[0] = st.v_mps;
+                }
+                let u = st.p_pa / ((gamma - 1.0) * st.rho_kgm3);
+                push(xv, vv, m, st.rho_kgm3, u, frozen);
+            }
+        }
+        Setup::Sedov(b) => {
+            let n = b.particles_per_side;
+            let dx = b.box_size_m / n as f64;
+            let m = b.rho_kgm3 * dx.powi(D as i32);
+            let total = n.pow(D as u32);
+            let kernel = s.sph.kernel;
+            let mut xs = Vec::with_capacity(total);
+            for flat in 0..total {
+                let mut rest = flat;
+                let mut x = Vector::<D>::zeros();
+                for d in 0..D {
+                    x[d] = ((rest % n) as f64 + 0.5) * dx - 0.5 * b.box_size_m;
+                    rest /= n;
+                }
+                xs.push(x);
+            }
+            let weights: Vec<f64> = xs.iter().map(|x| kernel.w(x.norm(), h_m, D)).collect();
+            let wsum: f64 = weights.iter().sum();
+            if wsum <= 0.0 {
+                return Err(SetupError {
+                    key: "sph.smoothing_length_m".into(),
+                    message: "no particle lies within h of the blast centre".into(),
+                });
+            }
+            for (x, w) in xs.into_iter().zip(weights) {
+                let u = b.ambient_u_jkg + b.energy_j * w / (wsum * m);
+                push(x, Vector::<D>::zeros(), m, b.rho_kgm3, u, false);
+            }
+        }
+    }
+    Ok(p)
+}

@@ -1,0 +1,315 @@
+//! One simulation: state, model, materials and the integrator's memory.
+//! Pure computation: no I/O and no threads of its own (rayon inside loops).
+
+use crate::integrate::{Integrator, Limiter, StepLimit, TimeStepParams, scaled_error, stable_step};
+use crate::kernel::{Kernel, KernelEval};
+use crate::material::Material;
+use crate::math::{Vector, deterministic_sum};
+use crate::model::{Model, SphContext};
+use crate::neighbour::{CellGrid, NeighbourList};
+use crate::particles::{Fields, Particles, Rates};
+
+/// Why a run cannot go on.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    #[error("non-finite {quantity} of particle {id} at t = {t_s} s")]
+    NonFinite {
+        id: u32,
+        quantity: &'static str,
+        t_s: f64,
+    },
+    #[error(
+        "time step collapsed to {dt_s:e} s (below dt_min_s = {dt_min_s:e} s) at t = {t_s} s, set by the {limiter} criterion of particle {id}"
+    )]
+    StepCollapse {
+        dt_s: f64,
+        dt_min_s: f64,
+        limiter: &'static str,
+        id: u32,
+        t_s: f64,
+    },
+}
+
+/// Conserved quantities of a state (3-vectors whatever the dimension).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Budget {
+    pub e_kin_j: f64,
+    pub e_int_j: f64,
+    pub e_grav_j: f64,
+    pub momentum: [f64; 3],
+    pub angular_momentum: [f64; 3],
+}
+
+impl Budget {
+    pub fn e_tot_j(&self) -> f64 {
+        self.e_kin_j + self.e_int_j + self.e_grav_j
+    }
+}
+
+fn to3<const D: usize>(v: &Vector<D>) -> [f64; 3] {
+    let mut o = [0.0; 3];
+    for d in 0..D.min(3) {
+        o[d] = v[d];
+    }
+    o
+}
+
+/// What one accepted step did.
+#[derive(Clone, Copy, Debug)]
+pub struct StepInfo {
+    pub dt_s: f64,
+    pub limiter: Limiter,
+    pub rejected: u32,
+}
+
+pub struct Simulation<'m, const D: usize, M: Model<D>> {
+    pub model: M,
+    pub materials: &'m [Material],
+    pub kernel: Kernel,
+    pub h_m: f64,
+    pub balsara: bool,
+    pub integrator: Integrator,
+    pub time_step: TimeStepParams,
+    pub state: Particles<D, M::Fields>,
+    /// Rates at the current state (leapfrog: at the predicted state).
+    pub rates: Rates<D, <M::Fields as Fields>::Rates>,
+    pub t_s: f64,
+    pub steps: u64,
+    /// Derivative evaluations so far (the cost measure of the comparison).
+    pub evaluations: u64,
+    pub rejected_steps: u64,
+    next: StepLimit,
+    /// RK2's proposal for the next step from the error control.
+    rk_dt_s: f64,
+    neighbours: NeighbourList,
+}
+
+impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        model: M,
+        materials: &'m [Material],
+        kernel: Kernel,
+        h_m: f64,
+        balsara: bool,
+        integrator: Integrator,
+        time_step: TimeStepParams,
+        state: Particles<D, M::Fields>,
+    ) -> Self {
+        let rates = state.zero_rates();
+        let mut sim = Self {
+            model,
+            materials,
+            kernel,
+            h_m,
+            balsara,
+            integrator,
+            time_step,
+            state,
+            rates,
+            t_s: 0.0,
+            steps: 0,
+            evaluations: 0,
+            rejected_steps: 0,
+            next: StepLimit {
+                dt_s: 0.0,
+                limiter: Limiter::MaxStep,
+                particle: 0,
+            },
+            rk_dt_s: f64::INFINITY,
+            neighbours: NeighbourList::default(),
+        };
+        let mut rates = sim.state.zero_rates();
+        let s = sim.state.clone();
+        sim.evaluate(&s, &mut rates);
+        sim.rates = rates;
+        sim.next = stable_step(&sim.state, &sim.rates, 0.5 * h_m, &sim.time_step);
+        sim
+    }
+
+    fn ctx(&self) -> SphContext<'m, D> {
+        SphContext {
+            kernel: KernelEval::new(self.kernel, self.h_m),
+            h_m: self.h_m,
+            materials: self.materials,
+            balsara: self.balsara,
+        }
+    }
+
+    /// Neighbour search and model right-hand sides at `s`.
+    fn evaluate(
+        &mut self,
+        s: &Particles<D, M::Fields>,
+        out: &mut Rates<D, <M::Fields as Fields>::Rates>,
+    ) {
+        let grid = CellGrid::build(&s.pos, self.h_m);
+        self.neighbours = grid.neighbours(&s.pos, self.h_m);
+        let ctx = self.ctx();
+        self.model.rates(&ctx, s, &self.neighbours, out);
+        self.evaluations += 1;
+    }
+
+    /// Neighbour lists of the last evaluation.
+    pub fn neighbours(&self) -> &NeighbourList {
+        &self.neighbours
+    }
+
+    /// The step the criteria allow now.
+    pub fn step_limit(&self) -> StepLimit {
+        self.next
+    }
+
+    /// Advances by one step no longer than `dt_cap_s` (to land on output times).
+    pub fn step(&mut self, dt_cap_s: f64) -> Result<StepInfo, SimError> {
+        let mut limit = self.next;
+        if self.integrator == Integrator::Rk2 && self.rk_dt_s < limit.dt_s {
+            limit = StepLimit {
+                dt_s: self.rk_dt_s,
+                limiter: Limiter::ErrorControl,
+                particle: limit.particle,
+            };
+        }
+        if dt_cap_s < limit.dt_s {
+            limit = StepLimit {
+                dt_s: dt_cap_s,
+                limiter: Limiter::OutputTime,
+                particle: limit.particle,
+            };
+        }
+        self.check_step(&limit)?;
+        let before = self.state.clone();
+        let info = match self.integrator {
+            Integrator::Leapfrog => self.leapfrog(limit),
+            Integrator::Rk2 => self.rk2(limit)?,
+        };
+        if let Some((i, quantity)) = self.state.first_non_finite() {
+            let id = self.state.id[i];
+            self.state = before;
+            return Err(SimError::NonFinite {
+                id,
+                quantity,
+                t_s: self.t_s,
+            });
+        }
+        self.steps += 1;
+        Ok(info)
+    }
+
+    fn check_step(&self, limit: &StepLimit) -> Result<(), SimError> {
+        if limit.limiter == Limiter::OutputTime {
+            return Ok(());
+        }
+        if !(limit.dt_s > self.time_step.dt_min_s) || !limit.dt_s.is_finite() {
+            return Err(SimError::StepCollapse {
+                dt_s: limit.dt_s,
+                dt_min_s: self.time_step.dt_min_s,
+                limiter: limit.limiter.as_str(),
+                id: self.state.id[limit.particle],
+                t_s: self.t_s,
+            });
+        }
+        Ok(())
+    }
+
+    /// Kick-drift-kick with predicted velocities for the force evaluation.
+    fn leapfrog(&mut self, limit: StepLimit) -> StepInfo {
+        let dt = limit.dt_s;
+        let old_rates = std::mem::replace(&mut self.rates, self.state.zero_rates());
+        self.state.kick(&old_rates, 0.5 * dt);
+        self.state.drift(dt);
+        let mut predicted = self.state.clone();
+        predicted.kick(&old_rates, 0.5 * dt);
+        let mut new_rates = old_rates;
+        self.evaluate(&predicted, &mut new_rates);
+        self.state.kick(&new_rates, 0.5 * dt);
+        self.rates = new_rates;
+        self.t_s += dt;
+        self.next = stable_step(&self.state, &self.rates, 0.5 * self.h_m, &self.time_step);
+        StepInfo {
+            dt_s: dt,
+            limiter: limit.limiter,
+            rejected: 0,
+        }
+    }
+
+    /// Heun's method with the embedded Euler step as error estimate.
+    fn rk2(&mut self, mut limit: StepLimit) -> Result<StepInfo, SimError> {
+        let mut rejected = 0;
+        let mut k2 = self.state.zero_rates();
+        loop {
+            let dt = limit.dt_s;
+            let mut euler = self.state.clone();
+            euler.set_advanced(&self.state, &self.state.vel, &self.rates, dt);
+            self.evaluate(&euler, &mut k2);
+            let mut tmp = euler.clone();
+            tmp.set_advanced(&euler, &euler.vel, &k2, dt);
+            let mut heun = self.state.clone();
+            heun.set_mean(&self.state, &tmp);
+            let err = scaled_error(
+                &heun,
+                &euler,
+                &self.rates.cs,
+                0.5 * self.h_m,
+                &self.time_step,
+            );
+            let factor = if err > 0.0 {
+                (0.9 * err.powf(-0.5)).clamp(0.2, 2.0)
+            } else {
+                2.0
+            };
+            if err <= 1.0 {
+                self.state = heun;
+                let mut rates = std::mem::replace(&mut self.rates, k2);
+                let s = self.state.clone();
+                self.evaluate(&s, &mut rates);
+                self.rates = rates;
+                self.t_s += dt;
+                self.rk_dt_s = dt * factor;
+                self.next = stable_step(&self.state, &self.rates, 0.5 * self.h_m, &self.time_step);
+                return Ok(StepInfo {
+                    dt_s: dt,
+                    limiter: limit.limiter,
+                    rejected,
+                });
+            }
+            rejected += 1;
+            self.rejected_steps += 1;
+            limit = StepLimit {
+                dt_s: dt * factor.min(0.9),
+                limiter: Limiter::ErrorControl,
+                particle: limit.particle,
+            };
+            self.check_step(&limit)?;
+        }
+    }
+
+    /// Energies and momenta of the current state, summed in a fixed order.
+    pub fn budget(&self) -> Budget {
+        let s = &self.state;
+        let n = s.len();
+        let e_kin_j = deterministic_sum((0..n).map(|i| 0.5 * s.mass[i] * s.vel[i].norm_squared()));
+        let e_int_j = deterministic_sum((0..n).map(|i| s.mass[i] * s.u[i]));
+        let mut momentum = [0.0; 3];
+        let mut angular_momentum = [0.0; 3];
+        for k in 0..3 {
+            momentum[k] = deterministic_sum((0..n).map(|i| to3(&(s.vel[i] * s.mass[i]))[k]));
+            angular_momentum[k] = deterministic_sum((0..n).map(|i| {
+                let x = to3(&s.pos[i]);
+                let v = to3(&s.vel[i]);
+                let l = [
+                    x[1] * v[2] - x[2] * v[1],
+                    x[2] * v[0] - x[0] * v[2],
+                    x[0] * v[1] - x[1] * v[0],
+                ];
+                s.mass[i] * l[k]
+            }));
+        }
+        Budget {
+            e_kin_j,
+            e_int_j,
+            e_grav_j: 0.0,
+            momentum,
+            angular_momentum,
+        }
+    }
+}

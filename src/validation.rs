@@ -1,0 +1,195 @@
+//! Error measures of the validation problems against their exact solutions,
+//! shared by the tests, `shatter validate` and the documentation.
+
+use crate::analytic::riemann::{Primitive, RiemannSolution};
+use crate::analytic::sedov::SedovSolution;
+use crate::particles::{Fields, Particles};
+use serde::Serialize;
+
+/// Shock-tube errors at one time.
+#[derive(Clone, Debug, Serialize)]
+pub struct ShockTubeReport {
+    /// `int |rho - rho_exact| dx` over the window [kg/m^2 in 1D].
+    pub l1_density: f64,
+    pub window_m: [f64; 2],
+    /// Measured minus exact position of each wave [m]: density crossings of
+    /// the same thresholds in the SPH and the exact profile.
+    pub rarefaction_head_error_m: f64,
+    pub rarefaction_tail_error_m: f64,
+    pub contact_error_m: f64,
+    pub shock_error_m: f64,
+    pub particles_in_window: usize,
+}
+
+/// First `x` (scanning in the given order) where `rho` crosses `level`,
+/// linearly interpolated between neighbouring samples.
+fn crossing(profile: &[(f64, f64)], level: f64, from_right: bool) -> Option<f64> {
+    let n = profile.len();
+    let idx: Vec<usize> = if from_right {
+        (0..n).rev().collect()
+    } else {
+        (0..n).collect()
+    };
+    for w in idx.windows(2) {
+        let (a, b) = (profile[w[0]], profile[w[1]]);
+        if (a.1 - level) * (b.1 - level) <= 0.0 && a.1 != b.1 {
+            let f = (level - a.1) / (b.1 - a.1);
+            return Some(a.0 + f * (b.0 - a.0));
+        }
+    }
+    None
+}
+
+/// Compares a 1D state with the exact Riemann solution at `t_s` for a
+/// diaphragm at `x0_m`, in the window `[a, b]`. Frozen particles are ignored.
+pub fn shock_tube_report<F: Fields>(
+    s: &Particles<1, F>,
+    exact: &RiemannSolution,
+    x0_m: f64,
+    t_s: f64,
+    window_m: [f64; 2],
+) -> ShockTubeReport {
+    let mut sph: Vec<(f64, f64)> = (0..s.len())
+        .filter(|&i| !s.frozen[i])
+        .map(|i| (s.pos[i][0], s.rho[i]))
+        .collect();
+    sph.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let exact_rho = |x: f64| exact.sample((x - x0_m) / t_s).rho;
+    let inside: Vec<(f64, f64)> = sph
+        .iter()
+        .copied()
+        .filter(|p| p.0 >= window_m[0] && p.0 <= window_m[1])
+        .collect();
+    // Midpoint rule on the particles' own spacing, integrand |error|.
+    let mut l1 = 0.0;
+    for k in 0..inside.len() {
+        let lo = if k == 0 {
+            window_m[0]
+        } else {
+            0.5 * (inside[k - 1].0 + inside[k].0)
+        };
+        let hi = if k + 1 == inside.len() {
+            window_m[1]
+        } else {
+            0.5 * (inside[k].0 + inside[k + 1].0)
+        };
+        l1 += (inside[k].1 - exact_rho(inside[k].0)).abs() * (hi - lo);
+    }
+    // Exact profile on a fine grid for the threshold crossings.
+    let fine: Vec<(f64, f64)> = (0..=20000)
+        .map(|k| {
+            let x = window_m[0] - 0.1 + (window_m[1] - window_m[0] + 0.2) * k as f64 / 20000.0;
+            (x, exact_rho(x))
+        })
+        .collect();
+    let (l, r) = (exact.left.rho, exact.right.rho);
+    let (sl, sr) = (exact.rho_star_left, exact.rho_star_right);
+    let err = |level: f64, from_right: bool| match (
+        crossing(&sph, level, from_right),
+        crossing(&fine, level, from_right),
+    ) {
+        (Some(a), Some(b)) => a - b,
+        _ => f64::NAN,
+    };
+    ShockTubeReport {
+        l1_density: l1,
+        window_m,
+        rarefaction_head_error_m: err(l - 0.1 * (l - sl), false),
+        rarefaction_tail_error_m: err(sl + 0.1 * (l - sl), false),
+        contact_error_m: err(0.5 * (sl + sr), false),
+        shock_error_m: err(0.5 * (sr + r), true),
+        particles_in_window: inside.len(),
+    }
+}
+
+/// The exact solution of a shock-tube set-up.
+pub fn riemann_for(
+    gamma: f64,
+    left: (f64, f64, f64),
+    right: (f64, f64, f64),
+) -> Option<RiemannSolution> {
+    RiemannSolution::solve(
+        gamma,
+        Primitive {
+            rho: left.0,
+            v: left.1,
+            p: left.2,
+        },
+        Primitive {
+            rho: right.0,
+            v: right.1,
+            p: right.2,
+        },
+    )
+}
+
+/// Blast-wave errors.
+#[derive(Clone, Debug, Serialize)]
+pub struct SedovReport {
+    pub t_s: f64,
+    pub shock_radius_exact_m: f64,
+    /// Radius of the peak of the radially binned density (lags the front by
+    /// about half a kernel support: reported, not tested).
+    pub shock_radius_peak_m: f64,
+    /// Outermost radius where the binned density is halfway between the
+    /// ambient and the peak value: where a kernel-smoothed step puts its front.
+    pub shock_radius_measured_m: f64,
+    pub relative_error: f64,
+    pub peak_density_kgm3: f64,
+}
+
+/// Measures the blast's shock radius as the radius of the largest mean
+/// density in bins of width `bin_m` around the origin.
+pub fn sedov_report<const D: usize, F: Fields>(
+    s: &Particles<D, F>,
+    solution: &SedovSolution,
+    energy_j: f64,
+    rho1: f64,
+    t_s: f64,
+    bin_m: f64,
+) -> SedovReport {
+    let r_exact = solution.shock_radius_m(energy_j, rho1, t_s);
+    let nbins = ((2.0 * r_exact) / bin_m).ceil() as usize + 1;
+    let mut sum = vec![0.0; nbins];
+    let mut count = vec![0usize; nbins];
+    for i in 0..s.len() {
+        let r = s.pos[i].norm();
+        let k = (r / bin_m) as usize;
+        if k < nbins {
+            sum[k] += s.rho[i];
+            count[k] += 1;
+        }
+    }
+    let (mut best, mut peak) = (0, 0.0);
+    for k in 0..nbins {
+        if count[k] > 0 && sum[k] / count[k] as f64 > peak {
+            peak = sum[k] / count[k] as f64;
+            best = k;
+        }
+    }
+    let r_peak = (best as f64 + 0.5) * bin_m;
+    let half = 0.5 * (peak + rho1);
+    let mean = |k: usize| {
+        if count[k] > 0 {
+            sum[k] / count[k] as f64
+        } else {
+            rho1
+        }
+    };
+    let mut r_meas = r_peak;
+    for k in best..nbins - 1 {
+        let (a, b) = (mean(k), mean(k + 1));
+        if a >= half && b < half {
+            r_meas = (k as f64 + 0.5 + (a - half) / (a - b)) * bin_m;
+            break;
+        }
+    }
+    SedovReport {
+        t_s,
+        shock_radius_exact_m: r_exact,
+        shock_radius_peak_m: r_peak,
+        shock_radius_measured_m: r_meas,
+        relative_error: (r_meas - r_exact) / r_exact,
+        peak_density_kgm3: peak,
+    }
+}
