@@ -86,7 +86,7 @@ fn read_scenario(
         .iter()
         .find(|(n, _)| *n == scenario)
     {
-        Some((name, text)) if !path.exists() => {
+        Some((name, text)) if !path.is_file() => {
             let origin = format!("embedded scene `{name}`");
             let (s, m) = parse_scenario(text, &origin, overrides, None)?;
             Ok((s, m, origin))

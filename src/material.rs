@@ -70,7 +70,7 @@ pub enum MaterialError {
         "unknown material `{name}`: built-in materials are {known}, or give the path of a material file"
     )]
     Unknown { name: String, known: String },
-    #[error("cannot read material file {path}: {source}")]
+    #[error("cannot read material file {path}")]
     Io {
         path: PathBuf,
         source: std::io::Error,

@@ -28,7 +28,7 @@ pub struct RunOptions {
 
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
-    #[error("output folder {path}: {source}")]
+    #[error("output folder {path}")]
     Output {
         path: PathBuf,
         source: std::io::Error,

@@ -159,8 +159,34 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         self.next
     }
 
+    /// First particle whose rates are not finite, and which rate.
+    fn non_finite_rate(&self) -> Option<(usize, &'static str)> {
+        let r = &self.rates;
+        (0..self.state.len()).find_map(|i| {
+            // The magnitude too: components near 1e308 overflow |a| (and dt).
+            if !r.acc[i].norm().is_finite() {
+                Some((i, "acceleration"))
+            } else if !r.drho[i].is_finite() {
+                Some((i, "density rate"))
+            } else if !r.du[i].is_finite() {
+                Some((i, "internal energy rate"))
+            } else if !r.p[i].is_finite() {
+                Some((i, "pressure"))
+            } else {
+                None
+            }
+        })
+    }
+
     /// Advances by one step no longer than `dt_cap_s` (to land on output times).
     pub fn step(&mut self, dt_cap_s: f64) -> Result<StepInfo, SimError> {
+        if let Some((i, quantity)) = self.non_finite_rate() {
+            return Err(SimError::NonFinite {
+                id: self.state.id[i],
+                quantity,
+                t_s: self.t_s,
+            });
+        }
         let mut limit = self.next;
         if self.integrator == Integrator::Rk2 && self.rk_dt_s < limit.dt_s {
             limit = StepLimit {

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 /// A scenario that cannot be used, with where and what.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
-    #[error("cannot read scenario {path}: {source}")]
+    #[error("cannot read scenario {path}")]
     Io {
         path: PathBuf,
         source: std::io::Error,
@@ -28,7 +28,7 @@ pub enum ScenarioError {
     },
     #[error("--set {arg}: {message}")]
     Override { arg: String, message: String },
-    #[error("{origin}: material `{name}`: {source}")]
+    #[error("{origin}: material `{name}`")]
     Material {
         origin: String,
         name: String,
@@ -43,6 +43,64 @@ fn line_of(text: &str, offset: usize) -> usize {
         .filter(|&b| b == b'\n')
         .count()
         + 1
+}
+
+/// The dotted key written at byte `offset`: the nearest `[table]` header
+/// above it and the bare key before the last `=` ahead of it on its line
+/// (inline tables add their key: `left = { rho_kgm3 = ... }` gives
+/// `setup.left.rho_kgm3`).
+fn key_at(text: &str, offset: usize) -> Option<String> {
+    let offset = offset.min(text.len());
+    let line_start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
+    let before = &text[line_start..offset];
+    let is_key = |c: char| c.is_ascii_alphanumeric() || c == '_' || c == '-' || c == '.';
+    let mut parts: Vec<String> = Vec::new();
+    // Keys of `k = {` openings and the final `k =` on this line, in order.
+    for seg in before
+        .split('=')
+        .collect::<Vec<_>>()
+        .iter()
+        .rev()
+        .skip(1)
+        .rev()
+    {
+        let k: String = seg
+            .trim_end()
+            .chars()
+            .rev()
+            .take_while(|&c| is_key(c))
+            .collect::<Vec<_>>()
+            .into_iter()
+            .rev()
+            .collect();
+        if !k.is_empty() {
+            parts.push(k);
+        }
+    }
+    if parts.is_empty() {
+        // The span is the key itself (unknown field): take the word there.
+        let word: String = text[offset..].chars().take_while(|&c| is_key(c)).collect();
+        if word.is_empty() {
+            return None;
+        }
+        parts.push(word);
+    }
+    let header = text[..line_start].lines().rev().find_map(|l| {
+        l.trim().strip_prefix('[').map(|h| {
+            h.trim_start_matches('[')
+                .split(']')
+                .next()
+                .unwrap_or("")
+                .trim()
+                .to_string()
+        })
+    });
+    let mut key = header
+        .filter(|h| !h.is_empty())
+        .map(|h| format!("{h}."))
+        .unwrap_or_default();
+    key.push_str(&parts.join("."));
+    Some(key)
 }
 
 /// Line where the dotted `key` is written, if it is.
@@ -133,10 +191,15 @@ pub fn parse_scenario(
             .filter(|s| !s.is_empty())
             .map(|s| format!(" (at `{s}`)"))
             .unwrap_or_default();
+        let key = e
+            .span()
+            .and_then(|sp| key_at(&effective, sp.start))
+            .map(|k| format!("key `{k}`: "))
+            .unwrap_or_default();
         ScenarioError::Parse {
             origin: origin_full.clone(),
             line,
-            message: format!("{}{near}", e.message().trim_end()),
+            message: format!("{key}{}{near}", e.message().trim_end()),
         }
     })?;
     let invalid = |key: String, message: String| ScenarioError::Invalid {

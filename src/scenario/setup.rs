@@ -82,6 +82,9 @@ pub struct Sedov {
     pub energy_j: f64,
     /// Specific energy of the ambient medium [J/kg] (cold: pressure negligible).
     pub ambient_u_jkg: f64,
+    /// Where the energy is deposited [m] (unused components ignored).
+    #[serde(default)]
+    pub blast_center_m: [f64; 3],
 }
 
 impl Setup {
@@ -204,6 +207,19 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
                     ),
                 ));
             }
+            if t.particles < 2 {
+                return Err((
+                    "setup.particles".into(),
+                    format!("must be at least 2, got {}", t.particles),
+                ));
+            }
+            for (side, st) in [("left", &t.left), ("right", &t.right)] {
+                positive(&format!("setup.{side}.rho_kgm3"), st.rho_kgm3)?;
+                non_negative(&format!("setup.{side}.p_pa"), st.p_pa)?;
+                if !st.v_mps.is_finite() {
+                    return Err((format!("setup.{side}.v_mps"), "must be finite".into()));
+                }
+            }
             let h = s
                 .sph
                 .smoothing_length_m
@@ -224,19 +240,6 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
                     ),
                 ));
             }
-            if t.particles < 2 {
-                return Err((
-                    "setup.particles".into(),
-                    format!("must be at least 2, got {}", t.particles),
-                ));
-            }
-            for (side, st) in [("left", &t.left), ("right", &t.right)] {
-                positive(&format!("setup.{side}.rho_kgm3"), st.rho_kgm3)?;
-                non_negative(&format!("setup.{side}.p_pa"), st.p_pa)?;
-                if !st.v_mps.is_finite() {
-                    return Err((format!("setup.{side}.v_mps"), "must be finite".into()));
-                }
-            }
         }
         Setup::Sedov(b) => {
             if b.particles_per_side < 2 {
@@ -249,6 +252,15 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
             positive("setup.rho_kgm3", b.rho_kgm3)?;
             positive("setup.energy_j", b.energy_j)?;
             non_negative("setup.ambient_u_jkg", b.ambient_u_jkg)?;
+            if b.blast_center_m
+                .iter()
+                .any(|c| !c.is_finite() || c.abs() > 0.5 * b.box_size_m)
+            {
+                return Err((
+                    "setup.blast_center_m".into(),
+                    format!("must lie inside the box (|c| <= {})", 0.5 * b.box_size_m),
+                ));
+            }
         }
     }
     Ok(())
@@ -375,7 +387,14 @@ pub fn build<const D: usize>(
                 }
                 xs.push(x);
             }
-            let weights: Vec<f64> = xs.iter().map(|x| kernel.w(x.norm(), h_m, D)).collect();
+            let mut centre = Vector::<D>::zeros();
+            for d in 0..D {
+                centre[d] = b.blast_center_m[d];
+            }
+            let weights: Vec<f64> = xs
+                .iter()
+                .map(|x| kernel.w((x - centre).norm(), h_m, D))
+                .collect();
             let wsum: f64 = weights.iter().sum();
             if wsum <= 0.0 {
                 return Err(SetupError {

@@ -1,0 +1,229 @@
+//! Bad input gets a clear error naming file, line and key, and exit code 2;
+//! a blow-up stops the run naming particle, quantity and time, after
+//! writing the last good state. Never a panic.
+
+mod common;
+use common::*;
+use std::path::Path;
+
+/// Line (1-based) of the first occurrence of `fragment` in sod.toml.
+fn line_of(fragment: &str) -> usize {
+    let text = std::fs::read_to_string(repo("scenarios/validation/sod.toml")).unwrap();
+    text[..text.find(fragment).unwrap()].matches('\n').count() + 1
+}
+
+fn write_variant(dir: &Path, name: &str, from: &str, to: &str) -> String {
+    let text = std::fs::read_to_string(repo("scenarios/validation/sod.toml")).unwrap();
+    assert!(text.contains(from), "fixture text `{from}` not in sod.toml");
+    let path = dir.join(name);
+    std::fs::write(&path, text.replacen(from, to, 1)).unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+/// Runs and returns stderr, asserting exit code 2 and no panic.
+fn input_error(args: &[&str]) -> String {
+    let out = shatter(args);
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(err.starts_with("error: "), "{err}");
+    err
+}
+
+#[test]
+fn scenario_errors_name_file_line_and_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let out = out.to_str().unwrap();
+    let cases = [
+        // (file name, replace, by, line offset from `replace`, expected fragments)
+        (
+            "unknown.toml",
+            "t_end_s = 0.2\n",
+            "t_end_s = 0.2\nfoo_s = 3\n",
+            1,
+            vec!["key `time.foo_s`", "unknown field", "expected one of"],
+        ),
+        (
+            "type.toml",
+            "t_end_s = 0.2",
+            "t_end_s = \"soon\"",
+            0,
+            vec!["key `time.t_end_s`", "invalid type"],
+        ),
+        (
+            "density.toml",
+            "left = { rho_kgm3 = 1.0",
+            "left = { rho_kgm3 = -1.0",
+            0,
+            vec!["key `setup.left.rho_kgm3`", "positive"],
+        ),
+        (
+            "zero.toml",
+            "left = { rho_kgm3 = 1.0",
+            "left = { rho_kgm3 = 0.0",
+            0,
+            vec!["key `setup.left.rho_kgm3`", "positive"],
+        ),
+        (
+            "material.toml",
+            "eos = { kind = \"ideal_gas\", gamma = 1.4 }",
+            "library = \"granite\"",
+            0,
+            vec!["material `gas`", "`granite`", "`basalt`, `ice`"],
+        ),
+        (
+            "gamma.toml",
+            "gamma = 1.4",
+            "gamma = 0.5",
+            0,
+            vec!["materials.gas.eos.gamma", "must be > 1"],
+        ),
+        (
+            "count.toml",
+            "particles = 1000 ",
+            "particles = 0 ",
+            0,
+            vec!["key `setup.particles`"],
+        ),
+        (
+            "absurd.toml",
+            "particles = 1000 ",
+            "particles = 900000000000 ",
+            0,
+            vec!["key `setup.particles`", "allowed"],
+        ),
+        ("syntax.toml", "[sph]", "[sph", 0, vec!["unclosed table"]),
+        (
+            "model.toml",
+            "model = \"hydro\"",
+            "model = \"plasma\"",
+            0,
+            vec!["key `run.model`", "expected `hydro`"],
+        ),
+    ];
+    for (name, from, to, offset, fragments) in cases {
+        let line = line_of(from) + offset;
+        let path = write_variant(dir.path(), name, from, to);
+        let err = input_error(&["run", &path, "--out", out, "-q"]);
+        assert!(
+            err.contains(&format!("{name}:{line}")),
+            "{name}: no line {line} in: {err}"
+        );
+        for f in fragments {
+            assert!(err.contains(f), "{name}: `{f}` missing in: {err}");
+        }
+    }
+}
+
+#[test]
+fn override_and_file_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let out = out.to_str().unwrap();
+    let err = input_error(&["run", "sod", "--out", out, "-q", "--set", "time.t_end_s=-1"]);
+    assert!(
+        err.contains("key `time.t_end_s`") && err.contains("(with --set)"),
+        "{err}"
+    );
+    let err = input_error(&["run", "sod", "--out", out, "-q", "--set", "nonsense"]);
+    assert!(
+        err.contains("--set nonsense") && err.contains("KEY.PATH=VALUE"),
+        "{err}"
+    );
+    let err = input_error(&["run", "sod", "--out", out, "-q", "--set", "setup.left=3"]);
+    assert!(err.contains("is a table"), "{err}");
+    let err = input_error(&["run", "/definitely/missing.toml", "--out", out, "-q"]);
+    assert!(
+        err.contains("cannot read scenario /definitely/missing.toml"),
+        "{err}"
+    );
+    let err = input_error(&["run", "sod", "--out", out, "-q", "--threads", "0"]);
+    assert!(err.contains("--threads"), "{err}");
+    // An output folder that cannot be created, checked before any work.
+    let blocker = dir.path().join("file");
+    std::fs::write(&blocker, "").unwrap();
+    let bad_out = blocker.join("sub");
+    let err = input_error(&["run", "sod", "--out", bad_out.to_str().unwrap(), "-q"]);
+    assert!(err.contains("output folder"), "{err}");
+    // A user material file with a negative modulus.
+    let mat = dir.path().join("rock.toml");
+    let basalt = include_str!("../assets/materials/basalt.toml");
+    std::fs::write(
+        &mat,
+        basalt.replace("bulk_a_pa = 26.7e9", "bulk_a_pa = -26.7e9"),
+    )
+    .unwrap();
+    let out = shatter(&["eos", mat.to_str().unwrap(), "--rho", "2700", "--u", "0"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("rock.toml") && err.contains("eos.bulk_a_pa"),
+        "{err}"
+    );
+}
+
+#[test]
+fn blow_up_stops_with_particle_quantity_and_time_after_writing_last_good_state() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    // An absurd ambient energy overflows the pressure force to infinity.
+    let args = [
+        "run",
+        "sedov",
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+        "--set",
+        "setup.particles_per_side=8",
+        "--set",
+        "setup.ambient_u_jkg=1e307",
+        "--set",
+        "time_step.dt_min_s=0",
+    ];
+    let o = shatter(&args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        err.contains("non-finite acceleration of particle") && err.contains("at t = 0 s"),
+        "{err}"
+    );
+    assert!(err.contains("last good state written to"), "{err}");
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run["status"], "failed");
+    assert!(run["error"].as_str().unwrap().contains("non-finite"));
+    let snaps: Vec<_> = std::fs::read_dir(out.join("snapshots")).unwrap().collect();
+    assert!(!snaps.is_empty());
+    for s in snaps {
+        let (_, rows) = csv(&s.unwrap().path());
+        assert_eq!(rows.len(), 512);
+        assert!(rows.iter().all(|r| {
+            r[1..7]
+                .iter()
+                .all(|v| v.parse::<f64>().unwrap().is_finite())
+        }));
+    }
+}
+
+#[test]
+fn collapsing_step_names_particle_and_limiter() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = shatter(&[
+        "run",
+        "sod",
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+        "--set",
+        "time_step.dt_min_s=1e-3",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("time step collapsed") && err.contains("criterion of particle"),
+        "{err}"
+    );
+}

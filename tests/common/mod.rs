@@ -1,0 +1,41 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+pub fn shatter(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_shatter"))
+        .args(args)
+        .output()
+        .expect("run shatter")
+}
+
+pub fn repo(path: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
+}
+
+/// Loads a shipped scenario with overrides.
+pub fn scenario(
+    path: &str,
+    overrides: &[&str],
+) -> (
+    shatter::scenario::Scenario,
+    Vec<shatter::material::Material>,
+) {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    shatter::scenario::load_scenario(&repo(path), &o).expect("valid scenario")
+}
+
+/// Rows of a CSV file as (header, rows of strings).
+pub fn csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(path).expect("read csv");
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    (
+        header,
+        lines
+            .map(|l| l.split(',').map(String::from).collect())
+            .collect(),
+    )
+}

@@ -1,0 +1,63 @@
+//! The same scenario and build give bit-identical snapshots with 1 and 2
+//! threads (gather loops, fixed-order reductions, deterministic sorting).
+
+mod common;
+use common::*;
+
+fn run(scene: &str, threads: &str, extra: &[&str]) -> (Vec<u8>, Vec<u8>) {
+    let dir = tempfile::tempdir().unwrap();
+    let mut args = vec![
+        "run",
+        scene,
+        "--out",
+        dir.path().to_str().unwrap(),
+        "-q",
+        "--threads",
+        threads,
+    ];
+    args.extend_from_slice(extra);
+    let out = shatter(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let snaps = dir.path().join("snapshots");
+    let mut last: Vec<_> = std::fs::read_dir(&snaps)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    last.sort();
+    (
+        std::fs::read(last.last().unwrap()).unwrap(),
+        std::fs::read(dir.path().join("summary.csv")).unwrap(),
+    )
+}
+
+#[test]
+fn sod_is_bit_identical_across_thread_counts() {
+    let scene = repo("scenarios/validation/sod.toml");
+    let a = run(scene.to_str().unwrap(), "1", &[]);
+    let b = run(scene.to_str().unwrap(), "2", &[]);
+    assert!(a.0 == b.0, "final snapshots differ");
+    assert!(a.1 == b.1, "summaries differ");
+}
+
+#[test]
+fn blast_3d_is_bit_identical_across_thread_counts() {
+    let scene = repo("scenarios/validation/sedov.toml");
+    let extra = [
+        "--set",
+        "setup.particles_per_side=12",
+        "--set",
+        "setup.blast_center_m=[0.02,0.01,-0.03]",
+        "--t-end-s",
+        "0.005",
+    ];
+    let a = run(scene.to_str().unwrap(), "1", &extra);
+    let b = run(scene.to_str().unwrap(), "2", &extra);
+    assert!(a.0 == b.0, "final snapshots differ");
+    assert!(a.1 == b.1, "summaries differ");
+    let c = run(scene.to_str().unwrap(), "2", &extra);
+    assert!(b.0 == c.0, "two runs with 2 threads differ");
+}

@@ -1,0 +1,99 @@
+//! The cell grid against brute force, and bounded memory when the extent
+//! grows a thousandfold.
+
+use nalgebra::SVector;
+use shatter::neighbour::{CellGrid, brute_force_neighbours};
+
+/// Deterministic pseudo-random numbers in [0, 1) (SplitMix64).
+fn uniform(seed: &mut u64) -> f64 {
+    *seed = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut z = *seed;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+}
+
+fn check<const D: usize>(pos: &[SVector<f64, D>], h: f64) {
+    let grid = CellGrid::build(pos, h);
+    let nl = grid.neighbours(pos, h);
+    let brute = brute_force_neighbours(pos, h);
+    assert_eq!(nl.len(), pos.len());
+    for i in 0..pos.len() {
+        let mut got = nl.of(i).to_vec();
+        got.sort_unstable();
+        assert_eq!(got, brute[i], "particle {i}");
+    }
+}
+
+#[test]
+fn matches_brute_force_in_1d_2d_3d() {
+    let mut seed = 7;
+    let p1: Vec<SVector<f64, 1>> = (0..800)
+        .map(|_| SVector::from([uniform(&mut seed) * 10.0 - 5.0]))
+        .collect();
+    check(&p1, 0.05);
+    let p2: Vec<SVector<f64, 2>> = (0..1500)
+        .map(|_| SVector::from([uniform(&mut seed) * 3.0 - 1.5, uniform(&mut seed) * 3.0]))
+        .collect();
+    check(&p2, 0.1);
+    let p3: Vec<SVector<f64, 3>> = (0..2000)
+        .map(|_| {
+            SVector::from([
+                uniform(&mut seed),
+                uniform(&mut seed) * 2.0,
+                -uniform(&mut seed),
+            ])
+        })
+        .collect();
+    check(&p3, 0.12);
+}
+
+#[test]
+fn lattice_points_on_cell_boundaries() {
+    // Points exactly on cell faces and pairs exactly h apart (excluded: r < h).
+    let h = 0.5;
+    let pos: Vec<SVector<f64, 3>> = (0..6)
+        .flat_map(|i| {
+            (0..6).flat_map(move |j| {
+                (0..6).map(move |k| {
+                    SVector::from([i as f64 * 0.25, j as f64 * 0.25, k as f64 * 0.25 - 1.0])
+                })
+            })
+        })
+        .collect();
+    check(&pos, h);
+}
+
+#[test]
+fn memory_stays_bounded_when_bodies_fly_apart() {
+    // Two clumps whose separation grows from 10 h to 10^4 h: the grid stores
+    // occupied cells only, so its size does not depend on the extent.
+    let h = 1.0;
+    let mut seed = 3;
+    let clump: Vec<SVector<f64, 3>> = (0..1000)
+        .map(|_| {
+            SVector::from([
+                uniform(&mut seed) * 5.0,
+                uniform(&mut seed) * 5.0,
+                uniform(&mut seed) * 5.0,
+            ])
+        })
+        .collect();
+    let mut cells = Vec::new();
+    for sep in [10.0, 1e4] {
+        let mut pos = clump.clone();
+        pos.extend(
+            clump
+                .iter()
+                .map(|x| x + SVector::from([sep, sep * 0.5, -sep])),
+        );
+        let grid = CellGrid::build(&pos, h);
+        assert!(grid.occupied_cells() <= pos.len());
+        cells.push(grid.occupied_cells());
+        check(&pos, h);
+    }
+    assert_eq!(
+        cells[0], cells[1],
+        "occupied cells must not grow with the extent"
+    );
+}
