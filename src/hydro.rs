@@ -12,17 +12,16 @@
 //!   mass-weighted form the first particle of the light side of a factor-8
 //!   jump is emptied within a few steps.
 //! - eq. (11), momentum:
-//!   `dv_i/dt = -sum_j m_j ((p_i + p_j) / (rho_i rho_j) + Pi_ij) grad_i W_ij`
+//!   `dv_i/dt = -sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2 + Pi_ij) grad_i W_ij`
 //! - eq. (11), energy:
-//!   `du_i/dt = p_i/rho_i sum_j (m_j/rho_j) v_ij . grad_i W_ij + 1/2 sum_j m_j Pi_ij v_ij . grad_i W_ij`
+//!   `du_i/dt = p_i/rho_i^2 sum_j m_j v_ij . grad_i W_ij + 1/2 sum_j m_j Pi_ij v_ij . grad_i W_ij`
 //!
-//! This pair (Ott & Schnetter 2003, the multi-phase form) is the one
-//! consistent with the volume-weighted continuity equation: `du = p/rho^2 drho`
-//! holds particle by particle, and total energy is conserved exactly in the
-//! time-continuous limit. The more common `p_i/rho_i^2 + p_j/rho_j^2` form
-//! leaves a spurious pressure jump at a sharp density step (measured on the
-//! shock tube: 0.377 against 0.280 across the contact, exact 0.303), which the
-//! basalt core / ice shell interface of the paper's target would suffer too.
+//! Momentum and energy are the classic conservative pair (Monaghan 1992), as
+//! in the paper's code family. The alternative `(p_i + p_j)/(rho_i rho_j)`
+//! pair (Ott & Schnetter 2003) was measured against it: no gain on the shock
+//! tube (L1 0.03204 against 0.03206 on the equal-spacing lattice) and a
+//! worse Sedov radius (-5.6 % against -0.6 % at 32^3), so it is not used
+//! (docs/validation.md).
 //!
 //! Each pair's momentum term is exactly antisymmetric in floating point, so
 //! linear momentum is conserved to round-off. Loops gather over each
@@ -165,7 +164,7 @@ impl<const D: usize> Model<D> for Hydro {
             .enumerate()
             .for_each(|(i, (acc, drho, du, vsig))| {
                 let (xi, vi, rhoi) = (s.pos[i], s.vel[i], s.rho[i]);
-                let pi_over_rho = p[i] / rhoi;
+                let pi_rho2 = p[i] / (rhoi * rhoi);
                 let mat_i = &ctx.materials[s.material[i] as usize].viscosity;
                 let fi = balsara.as_ref().map_or(1.0, |b| b[i]);
                 let mut a = Vector::<D>::zeros();
@@ -195,8 +194,8 @@ impl<const D: usize> Model<D> for Hydro {
                     }
                     mu_max = mu_max.max(-mu);
                     let rhoj = s.rho[j];
-                    a -= grad * (mj * ((p[i] + p[j]) / (rhoi * rhoj) + pi_ij));
-                    de_p += mj / rhoj * vgrad;
+                    a -= grad * (mj * (p[i] / (rhoi * rhoi) + p[j] / (rhoj * rhoj) + pi_ij));
+                    de_p += mj * vgrad;
                     de_av += mj * pi_ij * vgrad;
                 }
                 if s.frozen[i] {
@@ -206,7 +205,7 @@ impl<const D: usize> Model<D> for Hydro {
                 } else {
                     *acc = a;
                     *drho = rhoi * dr;
-                    *du = pi_over_rho * de_p + 0.5 * de_av;
+                    *du = pi_rho2 * de_p + 0.5 * de_av;
                 }
                 // Monaghan (1992) signal speed for the Courant condition.
                 *vsig = cs[i] + 1.2 * (mat_i.alpha * cs[i] + mat_i.beta * mu_max);

@@ -119,10 +119,8 @@ impl Material {
             });
         }
         let mut path = PathBuf::from(name_or_path);
-        if path.is_relative() {
-            if let Some(b) = base_dir {
-                path = b.join(path);
-            }
+        if let Some(b) = base_dir.filter(|_| path.is_relative()) {
+            path = b.join(path);
         }
         let text = std::fs::read_to_string(&path).map_err(|source| MaterialError::Io {
             path: path.clone(),
