@@ -26,6 +26,12 @@ fn off_centre_blast_conserves_momentum_to_round_off() {
         let e = shatter::run::evolve::<3>(&s, &m).unwrap();
         let scale = momentum_scale(&e);
         assert!(scale > 0.0);
+        let worst = e
+            .final_budget
+            .momentum
+            .iter()
+            .fold(0.0f64, |a, p| a.max(p.abs()));
+        eprintln!("{integrator}: max |p_k| / sum m|v| = {:e}", worst / scale);
         for k in 0..3 {
             let p = e.final_budget.momentum[k];
             assert!(
