@@ -8,7 +8,9 @@
 //! [`analytic`] (exact solutions used for validation).
 
 pub mod analytic;
+pub mod bodies;
 pub mod eos;
+pub mod gravity;
 pub mod hydro;
 pub mod integrate;
 pub mod kernel;

@@ -51,6 +51,8 @@ pub struct Particles<const D: usize, F: Fields = ()> {
     pub u: Vec<f64>,
     /// Index into the run's material table.
     pub material: Vec<u16>,
+    /// Body of origin (index of the set-up's body; 0 where there is one).
+    pub body: Vec<u16>,
     /// Boundary particles held fixed (shock-tube walls); neighbours of the
     /// others, never moved.
     pub frozen: Vec<bool>,

@@ -147,7 +147,7 @@ fn run_dim<const D: usize, M: Model<D, Fields = ()>>(
         &run_json(s, materials, opts, threads, "running", json!({})),
     )
     .map_err(io_err)?;
-    let mut sim = Simulation::new(
+    let sim = Simulation::new(
         model,
         materials,
         s.sph.kernel,
@@ -157,6 +157,10 @@ fn run_dim<const D: usize, M: Model<D, Fields = ()>>(
         s.time_step.clone(),
         particles,
     );
+    let mut sim = match &s.gravity {
+        Some(g) => sim.with_gravity(g.clone()),
+        None => sim,
+    };
     let mut summary = SummaryWriter::create(&out.join("summary.csv")).map_err(io_err)?;
     let write_snapshot = |sim: &Simulation<'_, D, M>, index: usize| -> Result<PathBuf, RunError> {
         let p = output_pressure(&sim.state, materials);
@@ -268,20 +272,19 @@ pub struct Evolved<const D: usize> {
     pub final_budget: crate::sim::Budget,
 }
 
-/// Evolves a validated hydro scenario in `D` dimensions to its end time,
-/// without I/O, on the current rayon pool.
-pub fn evolve<const D: usize>(
+/// A hydro simulation of a validated scenario at its initial state, for
+/// callers that step it themselves.
+pub fn simulation<'m, const D: usize>(
     s: &Scenario,
-    materials: &[Material],
-) -> Result<Evolved<D>, RunError> {
-    let start = Instant::now();
+    materials: &'m [Material],
+) -> Result<Simulation<'m, D, Hydro>, RunError> {
     let h_m = smoothing_length_m(s);
     let particles: Particles<D> =
         setup::build::<D>(s, materials, h_m).map_err(|source| RunError::Setup {
             origin: s.run.name.clone(),
             source,
         })?;
-    let mut sim = Simulation::new(
+    let sim = Simulation::new(
         Hydro,
         materials,
         s.sph.kernel,
@@ -291,6 +294,20 @@ pub fn evolve<const D: usize>(
         s.time_step.clone(),
         particles,
     );
+    Ok(match &s.gravity {
+        Some(g) => sim.with_gravity(g.clone()),
+        None => sim,
+    })
+}
+
+/// Evolves a validated hydro scenario in `D` dimensions to its end time,
+/// without I/O, on the current rayon pool.
+pub fn evolve<const D: usize>(
+    s: &Scenario,
+    materials: &[Material],
+) -> Result<Evolved<D>, RunError> {
+    let start = Instant::now();
+    let mut sim = simulation::<D>(s, materials)?;
     let initial_budget = sim.budget();
     let t_end = s.time.t_end_s;
     while sim.t_s < t_end {

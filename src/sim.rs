@@ -1,6 +1,7 @@
 //! One simulation: state, model, materials and the integrator's memory.
 //! Pure computation: no I/O and no threads of its own (rayon inside loops).
 
+use crate::gravity::{GravityParams, Softening, Tree};
 use crate::integrate::{Integrator, Limiter, StepLimit, TimeStepParams, scaled_error, stable_step};
 use crate::kernel::{Kernel, KernelEval};
 use crate::material::Material;
@@ -78,6 +79,10 @@ pub struct Simulation<'m, const D: usize, M: Model<D>> {
     /// Derivative evaluations so far (the cost measure of the comparison).
     pub evaluations: u64,
     pub rejected_steps: u64,
+    /// Self-gravity, when the scene asks for it (no tree is built otherwise).
+    gravity: Option<(GravityParams, Softening)>,
+    /// Potential energy at the last evaluation [J].
+    e_grav_j: f64,
     next: StepLimit,
     /// RK2's proposal for the next step from the error control.
     rk_dt_s: f64,
@@ -116,15 +121,32 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
                 limiter: Limiter::MaxStep,
                 particle: 0,
             },
+            gravity: None,
+            e_grav_j: 0.0,
             rk_dt_s: f64::INFINITY,
             neighbours: NeighbourList::default(),
         };
-        let mut rates = sim.state.zero_rates();
-        let s = sim.state.clone();
-        sim.evaluate(&s, &mut rates);
-        sim.rates = rates;
-        sim.next = stable_step(&sim.state, &sim.rates, 0.5 * h_m, &sim.time_step);
+        sim.refresh();
         sim
+    }
+
+    /// Turns self-gravity on (softening: `params.softening_length_m`, or the
+    /// smoothing length) and re-evaluates the rates.
+    pub fn with_gravity(mut self, params: GravityParams) -> Self {
+        let eps = params.softening_length_m.unwrap_or(self.h_m);
+        let soft = Softening::new(self.kernel, eps);
+        self.gravity = Some((params, soft));
+        self.refresh();
+        self
+    }
+
+    /// Rates and step limit at the current state.
+    fn refresh(&mut self) {
+        let mut rates = self.state.zero_rates();
+        let s = self.state.clone();
+        self.evaluate(&s, &mut rates);
+        self.rates = rates;
+        self.next = stable_step(&self.state, &self.rates, 0.5 * self.h_m, &self.time_step);
     }
 
     fn ctx(&self) -> SphContext<'m, D> {
@@ -146,6 +168,19 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         self.neighbours = grid.neighbours(&s.pos, self.h_m);
         let ctx = self.ctx();
         self.model.rates(&ctx, s, &self.neighbours, out);
+        if let Some((params, soft)) = &self.gravity {
+            let pos: Vec<[f64; 3]> = s.pos.iter().map(to3).collect();
+            let tree = Tree::build(&pos, &s.mass);
+            let g = tree.accelerations(&pos, &s.mass, soft, params.theta, params.constant_si);
+            for i in 0..s.len() {
+                if !s.frozen[i] {
+                    for d in 0..D.min(3) {
+                        out.acc[i][d] += g[i].0[d];
+                    }
+                }
+            }
+            self.e_grav_j = 0.5 * deterministic_sum((0..s.len()).map(|i| s.mass[i] * g[i].1));
+        }
         self.evaluations += 1;
     }
 
@@ -333,7 +368,7 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         Budget {
             e_kin_j,
             e_int_j,
-            e_grav_j: 0.0,
+            e_grav_j: self.e_grav_j,
             momentum,
             angular_momentum,
         }

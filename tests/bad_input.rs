@@ -227,3 +227,35 @@ fn collapsing_step_names_particle_and_limiter() {
         "{err}"
     );
 }
+
+#[test]
+fn overrides_reach_into_arrays_of_bodies() {
+    let scene = repo("scenarios/validation/two_body_fall.toml");
+    let o = |arg: &str| -> Vec<String> { vec![arg.to_string()] };
+    let (s, _) = shatter::scenario::load_scenario(
+        &scene,
+        &o("setup.bodies.1.velocity_mps=[-300.0, 5.0, 0.0]"),
+    )
+    .unwrap();
+    match &s.setup {
+        shatter::scenario::setup::Setup::Spheres(sp) => {
+            assert_eq!(sp.bodies[1].velocity_mps, [-300.0, 5.0, 0.0])
+        }
+        other => panic!("unexpected set-up {other:?}"),
+    }
+    let err = shatter::scenario::load_scenario(&scene, &o("setup.bodies.5.u_jkg=1"))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("index 5 is out of range"), "{err}");
+    // Overlapping bodies are refused before the run, naming the body.
+    let err = shatter::scenario::load_scenario(
+        &scene,
+        &o("setup.bodies.1.center_m=[-2000.0e3, 0.0, 0.0]"),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        err.contains("setup.bodies.1.center_m") && err.contains("overlaps"),
+        "{err}"
+    );
+}

@@ -18,6 +18,7 @@ fn lattice_2d(n: usize, dx: f64, vel: impl Fn(f64, f64) -> [f64; 2]) -> Particle
         rho: vec![],
         u: vec![],
         material: vec![],
+        body: vec![],
         frozen: vec![],
         fields: (),
     };
@@ -34,6 +35,8 @@ fn lattice_2d(n: usize, dx: f64, vel: impl Fn(f64, f64) -> [f64; 2]) -> Particle
             p.rho.push(1.0);
             p.u.push(1.0);
             p.material.push(0);
+            p.body.push(0);
+            p.body.push(0);
             p.frozen.push(false);
         }
     }

@@ -24,6 +24,7 @@ fn read_snapshot(path: &std::path::Path) -> Particles<1> {
         rho: rows.iter().map(|r| r[rho].parse().unwrap()).collect(),
         u: vec![0.0; n],
         material: vec![0; n],
+        body: vec![0; n],
         frozen: vec![false; n],
         fields: (),
     }

@@ -136,13 +136,49 @@ fn apply_override(doc: &mut toml_edit::DocumentMut, arg: &str) -> Result<(), Sce
         .unwrap_or_else(|_| toml_edit::Value::from(raw.trim()));
     let parts: Vec<&str> = key.split('.').collect();
     let mut table: &mut dyn toml_edit::TableLike = doc.as_table_mut();
-    for part in &parts[..parts.len() - 1] {
+    let mut k = 0;
+    while k + 1 < parts.len() {
+        let part = parts[k];
+        let index = parts.get(k + 1).and_then(|p| p.parse::<usize>().ok());
         let entry = table.entry(part).or_insert(toml_edit::table());
-        table = entry
-            .as_table_like_mut()
-            .ok_or_else(|| err(&format!("`{part}` is a value, not a table")))?;
+        table = match (index, entry) {
+            // `bodies.1.x`: an element of an array of tables or inline tables.
+            (Some(i), toml_edit::Item::ArrayOfTables(a)) => {
+                let len = a.len();
+                k += 1;
+                a.get_mut(i)
+                    .map(|t| t as &mut dyn toml_edit::TableLike)
+                    .ok_or_else(|| {
+                        err(&format!(
+                            "`{part}` has {len} entries, index {i} is out of range"
+                        ))
+                    })?
+            }
+            (Some(i), toml_edit::Item::Value(toml_edit::Value::Array(a))) => {
+                let len = a.len();
+                k += 1;
+                match a.get_mut(i) {
+                    Some(toml_edit::Value::InlineTable(t)) => t as &mut dyn toml_edit::TableLike,
+                    Some(_) => return Err(err(&format!("`{part}.{i}` is a value, not a table"))),
+                    None => {
+                        return Err(err(&format!(
+                            "`{part}` has {len} entries, index {i} is out of range"
+                        )));
+                    }
+                }
+            }
+            (_, entry) => entry
+                .as_table_like_mut()
+                .ok_or_else(|| err(&format!("`{part}` is a value, not a table")))?,
+        };
+        k += 1;
     }
-    let last = parts[parts.len() - 1];
+    if k >= parts.len() {
+        return Err(err(
+            "the key path ends in an array index; name a key of the element",
+        ));
+    }
+    let last = parts[k];
     match table.get_mut(last) {
         Some(item) if item.is_table_like() => {
             return Err(err(&format!("`{last}` is a table, not a value")));

@@ -26,6 +26,9 @@ pub struct Scenario {
     pub sph: SphSection,
     pub materials: BTreeMap<String, MaterialSpec>,
     pub setup: setup::Setup,
+    /// Self-gravity; absent: none (no tree is built).
+    #[serde(default)]
+    pub gravity: Option<crate::gravity::GravityParams>,
 }
 
 /// Which physics a run uses.

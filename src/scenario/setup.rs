@@ -17,6 +17,80 @@ pub const MAX_PARTICLES: usize = 50_000_000;
 pub enum Setup {
     ShockTube(ShockTube),
     Sedov(Sedov),
+    Spheres(Spheres),
+}
+
+/// Bodies cut from one cubic lattice spacing (as the paper: one spacing for
+/// projectile and target), each a uniform sphere.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Spheres {
+    /// Lattice spacing [m]; alternatively `particles`.
+    #[serde(default)]
+    pub spacing_m: Option<f64>,
+    /// Total particle count the spacing is chosen for (approximate).
+    #[serde(default)]
+    pub particles: Option<usize>,
+    pub bodies: Vec<SphereBody>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SphereBody {
+    pub material: String,
+    pub radius_m: f64,
+    #[serde(default)]
+    pub center_m: [f64; 3],
+    #[serde(default)]
+    pub velocity_mps: [f64; 3],
+    /// Density [kg/m^3]; default the material's reference density.
+    #[serde(default)]
+    pub rho_kgm3: Option<f64>,
+    #[serde(default)]
+    pub u_jkg: f64,
+}
+
+impl Spheres {
+    /// Lattice spacing in `dim` dimensions [m].
+    pub fn spacing_m(&self, dim: usize) -> f64 {
+        if let Some(dx) = self.spacing_m {
+            return dx;
+        }
+        let n = self.particles.unwrap_or(0).max(1) as f64;
+        let volume: f64 = self
+            .bodies
+            .iter()
+            .map(|b| match dim {
+                1 => 2.0 * b.radius_m,
+                2 => std::f64::consts::PI * b.radius_m.powi(2),
+                _ => 4.0 / 3.0 * std::f64::consts::PI * b.radius_m.powi(3),
+            })
+            .sum();
+        (volume / n).powf(1.0 / dim as f64)
+    }
+
+    /// Lattice offsets (in spacings) inside a sphere of `radius / dx` spacings.
+    fn lattice(dim: usize, radius_dx: f64) -> Vec<[f64; 3]> {
+        let n = radius_dx.ceil() as i64 + 1;
+        let mut out = Vec::new();
+        let range = |d: usize| if d < dim { -n..=n } else { 0..=0 };
+        for i in range(0) {
+            for j in range(1) {
+                for k in range(2) {
+                    // Cell-centred lattice: offsets of half a spacing.
+                    let p = [
+                        i as f64 + 0.5,
+                        if dim > 1 { j as f64 + 0.5 } else { 0.0 },
+                        if dim > 2 { k as f64 + 0.5 } else { 0.0 },
+                    ];
+                    if (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() <= radius_dx {
+                        out.push(p);
+                    }
+                }
+            }
+        }
+        out
+    }
 }
 
 /// A uniform fluid state.
@@ -92,6 +166,20 @@ impl Setup {
         match self {
             Setup::ShockTube(s) => &s.material,
             Setup::Sedov(s) => &s.material,
+            Setup::Spheres(s) => s.bodies.first().map_or("", |b| &b.material),
+        }
+    }
+
+    /// Every material the set-up names, with the key that names it.
+    pub fn material_names(&self) -> Vec<(String, &str)> {
+        match self {
+            Setup::Spheres(s) => s
+                .bodies
+                .iter()
+                .enumerate()
+                .map(|(k, b)| (format!("setup.bodies.{k}.material"), b.material.as_str()))
+                .collect(),
+            _ => vec![("setup.material".into(), self.material_name())],
         }
     }
 
@@ -99,6 +187,19 @@ impl Setup {
         match self {
             Setup::ShockTube(s) => s.particles + 2 * s.boundary_particles,
             Setup::Sedov(s) => s.particles_per_side.saturating_pow(dim as u32),
+            Setup::Spheres(s) => {
+                let dx = s.spacing_m(dim);
+                s.bodies
+                    .iter()
+                    .map(|b| {
+                        let r = b.radius_m / dx;
+                        if !(r.is_finite() && r < 1e4) {
+                            return usize::MAX;
+                        }
+                        Spheres::lattice(dim, r).len()
+                    })
+                    .fold(0usize, |a, b| a.saturating_add(b))
+            }
         }
     }
 
@@ -113,6 +214,15 @@ impl Setup {
                 }
             },
             Setup::Sedov(s) => s.box_size_m / s.particles_per_side as f64,
+            Setup::Spheres(s) => s.spacing_m(3),
+        }
+    }
+
+    /// Particle spacing in `dim` dimensions [m].
+    pub fn spacing_in(&self, dim: usize) -> f64 {
+        match self {
+            Setup::Spheres(s) => s.spacing_m(dim),
+            _ => self.spacing_m(),
         }
     }
 }
@@ -168,22 +278,40 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
         positive("sph.smoothing_length_m", h)?;
     }
     positive("sph.h_over_spacing", s.sph.h_over_spacing)?;
-    let mat = s.setup.material_name();
-    if !s.materials.contains_key(mat) {
-        let known: Vec<_> = s.materials.keys().map(|k| format!("`{k}`")).collect();
-        return Err((
-            "setup.material".into(),
-            format!(
-                "`{mat}` is not among this scenario's materials ({})",
-                known.join(", ")
-            ),
-        ));
+    if let Some(g) = &s.gravity {
+        if !(g.theta > 0.0 && g.theta <= 1.5) {
+            return Err((
+                "gravity.theta".into(),
+                format!("must be in (0, 1.5], got {}", g.theta),
+            ));
+        }
+        positive("gravity.constant_si", g.constant_si)?;
+        if let Some(e) = g.softening_length_m {
+            positive("gravity.softening_length_m", e)?;
+        }
+    }
+    if let Setup::Spheres(sp) = &s.setup {
+        validate_spheres(sp, s.run.dimension)?;
+    }
+    for (key, mat) in s.setup.material_names() {
+        if !s.materials.contains_key(mat) {
+            let known: Vec<_> = s.materials.keys().map(|k| format!("`{k}`")).collect();
+            return Err((
+                key,
+                format!(
+                    "`{mat}` is not among this scenario's materials ({})",
+                    known.join(", ")
+                ),
+            ));
+        }
     }
     let n = s.setup.particle_count(s.run.dimension);
     if n == 0 || n > MAX_PARTICLES {
-        let key = match s.setup {
+        let key = match &s.setup {
             Setup::ShockTube(_) => "setup.particles",
             Setup::Sedov(_) => "setup.particles_per_side",
+            Setup::Spheres(sp) if sp.spacing_m.is_some() => "setup.spacing_m",
+            Setup::Spheres(_) => "setup.particles",
         };
         return Err((
             key.into(),
@@ -262,6 +390,68 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
                 ));
             }
         }
+        Setup::Spheres(_) => {}
+    }
+    Ok(())
+}
+
+fn validate_spheres(sp: &Spheres, dim: usize) -> Result<(), (String, String)> {
+    match (sp.spacing_m, sp.particles) {
+        (Some(dx), None) => positive("setup.spacing_m", dx)?,
+        (None, Some(n)) if n > 0 && n <= MAX_PARTICLES => {}
+        (None, Some(n)) => {
+            return Err((
+                "setup.particles".into(),
+                format!("must be 1 to {MAX_PARTICLES}, got {n}"),
+            ));
+        }
+        _ => {
+            return Err((
+                "setup.spacing_m".into(),
+                "give exactly one of `spacing_m` and `particles`".into(),
+            ));
+        }
+    }
+    if sp.bodies.is_empty() {
+        return Err(("setup.bodies".into(), "at least one body is needed".into()));
+    }
+    for (k, b) in sp.bodies.iter().enumerate() {
+        let key = |f: &str| format!("setup.bodies.{k}.{f}");
+        positive(&key("radius_m"), b.radius_m)?;
+        if let Some(r) = b.rho_kgm3 {
+            positive(&key("rho_kgm3"), r)?;
+        }
+        if !b.u_jkg.is_finite() || b.u_jkg < 0.0 {
+            return Err((
+                key("u_jkg"),
+                format!("must be a non-negative finite number, got {}", b.u_jkg),
+            ));
+        }
+        if b.center_m
+            .iter()
+            .chain(&b.velocity_mps)
+            .any(|v| !v.is_finite())
+        {
+            return Err((
+                key("center_m"),
+                "positions and velocities must be finite".into(),
+            ));
+        }
+        for (l, o) in sp.bodies.iter().enumerate().take(k) {
+            let d: f64 = (0..dim.min(3))
+                .map(|a| (b.center_m[a] - o.center_m[a]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            if d < b.radius_m + o.radius_m {
+                return Err((
+                    key("center_m"),
+                    format!(
+                        "body {k} overlaps body {l} at the start: centres {d:e} m apart, radii sum {:e} m",
+                        b.radius_m + o.radius_m
+                    ),
+                ));
+            }
+        }
     }
     Ok(())
 }
@@ -294,11 +484,16 @@ pub fn build<const D: usize>(
     materials: &[Material],
     h_m: f64,
 ) -> Result<Particles<D>, SetupError> {
-    let mat_id = s
-        .materials
-        .keys()
-        .position(|k| k == s.setup.material_name())
-        .expect("validated") as u16;
+    let id_of = |name: &str| {
+        s.materials
+            .keys()
+            .position(|k| k == name)
+            .expect("validated") as u16
+    };
+    if let Setup::Spheres(sp) = &s.setup {
+        return build_spheres::<D>(sp, materials, &id_of);
+    }
+    let mat_id = id_of(s.setup.material_name());
     let material = &materials[mat_id as usize];
     let mut p = Particles::<D> {
         id: Vec::new(),
@@ -308,6 +503,7 @@ pub fn build<const D: usize>(
         rho: Vec::new(),
         u: Vec::new(),
         material: Vec::new(),
+        body: Vec::new(),
         frozen: Vec::new(),
         fields: (),
     };
@@ -319,6 +515,7 @@ pub fn build<const D: usize>(
         p.rho.push(rho);
         p.u.push(u);
         p.material.push(mat_id);
+        p.body.push(0);
         p.frozen.push(frozen);
     };
     match &s.setup {
@@ -406,6 +603,61 @@ pub fn build<const D: usize>(
                 let u = b.ambient_u_jkg + b.energy_j * w / (wsum * m);
                 push(x, Vector::<D>::zeros(), m, b.rho_kgm3, u, false);
             }
+        }
+        Setup::Spheres(_) => unreachable!("spheres are built above"),
+    }
+    Ok(p)
+}
+
+/// The bodies of a `spheres` set-up: a cubic lattice of one spacing around
+/// each centre, particle mass from the body's density.
+fn build_spheres<const D: usize>(
+    sp: &Spheres,
+    materials: &[Material],
+    id_of: &dyn Fn(&str) -> u16,
+) -> Result<Particles<D>, SetupError> {
+    let dx = sp.spacing_m(D);
+    let mut p = Particles::<D> {
+        id: Vec::new(),
+        pos: Vec::new(),
+        vel: Vec::new(),
+        mass: Vec::new(),
+        rho: Vec::new(),
+        u: Vec::new(),
+        material: Vec::new(),
+        body: Vec::new(),
+        frozen: Vec::new(),
+        fields: (),
+    };
+    for (k, b) in sp.bodies.iter().enumerate() {
+        let mat = id_of(&b.material);
+        let rho = b
+            .rho_kgm3
+            .or(materials[mat as usize].eos.reference_density())
+            .ok_or_else(|| SetupError {
+                key: format!("setup.bodies.{k}.rho_kgm3"),
+                message: format!(
+                    "material `{}` has no reference density: give rho_kgm3",
+                    b.material
+                ),
+            })?;
+        let m = rho * dx.powi(D as i32);
+        for off in Spheres::lattice(D, b.radius_m / dx) {
+            let mut x = Vector::<D>::zeros();
+            let mut v = Vector::<D>::zeros();
+            for d in 0..D {
+                x[d] = b.center_m[d] + off[d] * dx;
+                v[d] = b.velocity_mps[d];
+            }
+            p.id.push(p.pos.len() as u32);
+            p.pos.push(x);
+            p.vel.push(v);
+            p.mass.push(m);
+            p.rho.push(rho);
+            p.u.push(b.u_jkg);
+            p.material.push(mat);
+            p.body.push(k as u16);
+            p.frozen.push(false);
         }
     }
     Ok(p)

@@ -1,0 +1,431 @@
+//! Self-gravity by a Barnes & Hut (1986) octree with monopole and quadrupole
+//! moments, softened consistently with the SPH kernel.
+//!
+//! - **Tree.** Particles are sorted by a 63-bit Morton key of their position
+//!   in the bounding cube, so every octree node is a contiguous range of the
+//!   sorted order; the tree is built top-down by splitting ranges on the next
+//!   three key bits (in parallel near the root). Leaves hold at most
+//!   [`LEAF_SIZE`] particles. Rebuilt every evaluation.
+//! - **Moments.** Mass, centre of mass and the traceless quadrupole
+//!   `Q_ab = sum m (3 d_a d_b - d^2 delta_ab)` about the centre of mass,
+//!   combined upwards by the parallel-axis theorem.
+//! - **Opening.** A node of edge `s` is used whole when the particle is farther
+//!   from its centre of mass than `s / theta + delta`, `delta` the offset of
+//!   the centre of mass from the node centre (this guards the classic failure
+//!   of `s / r < theta` when the mass sits at one corner). Default
+//!   `theta = 0.5`; `tests/gravity.rs` tabulates the force error from 0.3 to 1.0.
+//! - **Softening.** Each particle is a mass distributed like the SPH kernel
+//!   of support `eps` (the smoothing length by default): the pair force is
+//!   `G m M(r/eps) / r^2` with `M(q)` the kernel's mass fraction inside `q`,
+//!   Newtonian beyond `eps`. `M` and the matching potential are tabulated once
+//!   from the kernel itself, so the softening follows whichever kernel the
+//!   scene uses. Nodes are only accepted beyond `s / theta >= eps` or not at
+//!   all, so multipoles never need softening.
+//!
+//! Walks gather per particle (no atomics): the result is independent of the
+//! thread count. Tree forces are not pairwise antisymmetric, so momentum is
+//! conserved to the tree's accuracy, not to round-off (`docs/validation.md`).
+
+use crate::kernel::Kernel;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Most particles in a leaf.
+pub const LEAF_SIZE: usize = 8;
+
+/// Gravity settings of a scene (`[gravity]`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GravityParams {
+    /// Opening angle.
+    #[serde(default = "default_theta")]
+    pub theta: f64,
+    /// Softening length [m]: the kernel support of a particle's mass. Default:
+    /// the smoothing length `h`.
+    #[serde(default)]
+    pub softening_length_m: Option<f64>,
+    /// The gravitational constant [m^3 kg^-1 s^-2].
+    #[serde(default = "default_g")]
+    pub constant_si: f64,
+}
+
+fn default_theta() -> f64 {
+    0.5
+}
+fn default_g() -> f64 {
+    crate::math::G_SI
+}
+
+type V3 = [f64; 3];
+
+#[inline]
+fn sub(a: &V3, b: &V3) -> V3 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+#[inline]
+fn dot(a: &V3, b: &V3) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Kernel-softened pair interaction, tabulated in `q = r / eps`.
+#[derive(Clone, Debug)]
+pub struct Softening {
+    eps: f64,
+    /// `M(q)` at `q = k / (TABLE - 1)`.
+    mass: Vec<f64>,
+    /// `-phi(q) eps / (G m)`: dimensionless potential depth.
+    pot: Vec<f64>,
+}
+
+const TABLE: usize = 4097;
+
+impl Softening {
+    pub fn new(kernel: Kernel, eps: f64) -> Self {
+        let dq = 1.0 / (TABLE - 1) as f64;
+        let density = |q: f64| kernel.w(q, 1.0, 3) * 4.0 * std::f64::consts::PI * q * q;
+        // M(q) by Simpson's rule on each table interval (midpoint included).
+        let mut mass = vec![0.0; TABLE];
+        for k in 1..TABLE {
+            let (a, b) = ((k - 1) as f64 * dq, k as f64 * dq);
+            mass[k] =
+                mass[k - 1] + dq / 6.0 * (density(a) + 4.0 * density(0.5 * (a + b)) + density(b));
+        }
+        // Normalise away the quadrature's tiny error so M(1) = 1 exactly.
+        let total = mass[TABLE - 1];
+        for m in &mut mass {
+            *m /= total;
+        }
+        // phi(q) = -(1 + int_q^1 M(s)/s^2 ds) in units of G m / eps.
+        let mut pot = vec![1.0; TABLE];
+        let f = |k: usize| {
+            if k == 0 {
+                0.0
+            } else {
+                mass[k] / (k as f64 * dq).powi(2)
+            }
+        };
+        for k in (0..TABLE - 1).rev() {
+            pot[k] = pot[k + 1] + 0.5 * dq * (f(k) + f(k + 1));
+        }
+        Self { eps, mass, pot }
+    }
+
+    pub fn length_m(&self) -> f64 {
+        self.eps
+    }
+
+    #[inline]
+    fn lookup(table: &[f64], q: f64) -> f64 {
+        let x = q * (TABLE - 1) as f64;
+        let k = (x as usize).min(TABLE - 2);
+        let f = x - k as f64;
+        table[k] + f * (table[k + 1] - table[k])
+    }
+
+    /// `(M(r/eps) / r^3, potential per unit G m)` at separation `r`.
+    #[inline]
+    pub fn pair(&self, r: f64) -> (f64, f64) {
+        if r >= self.eps {
+            let inv = 1.0 / r;
+            (inv * inv * inv, -inv)
+        } else if r > 0.0 {
+            let q = r / self.eps;
+            (
+                Self::lookup(&self.mass, q) / (r * r * r),
+                -Self::lookup(&self.pot, q) / self.eps,
+            )
+        } else {
+            (0.0, -self.pot[0] / self.eps)
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+struct Node {
+    /// Centre of mass.
+    com: V3,
+    mass: f64,
+    /// Traceless quadrupole about the centre of mass: xx, yy, zz, xy, xz, yz.
+    quad: [f64; 6],
+    /// Edge length and geometric centre.
+    size: f64,
+    centre: V3,
+    /// Range of the Morton order.
+    start: u32,
+    end: u32,
+    /// Children (indices into `nodes`), empty for a leaf.
+    children: Vec<u32>,
+}
+
+/// An octree over a set of particles.
+pub struct Tree {
+    nodes: Vec<Node>,
+    order: Vec<u32>,
+}
+
+/// Spreads the low 21 bits of `x` to every third bit.
+fn spread(mut x: u64) -> u64 {
+    x &= 0x1f_ffff;
+    x = (x | x << 32) & 0x1f00000000ffff;
+    x = (x | x << 16) & 0x1f0000ff0000ff;
+    x = (x | x << 8) & 0x100f00f00f00f00f;
+    x = (x | x << 4) & 0x10c30c30c30c30c3;
+    x = (x | x << 2) & 0x1249249249249249;
+    x
+}
+
+const LEVELS: u32 = 21;
+
+impl Tree {
+    /// Builds the tree over `pos` (3-vectors) with masses `mass`.
+    pub fn build(pos: &[V3], mass: &[f64]) -> Self {
+        let n = pos.len();
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for x in pos {
+            for d in 0..3 {
+                lo[d] = lo[d].min(x[d]);
+                hi[d] = hi[d].max(x[d]);
+            }
+        }
+        let size = (0..3)
+            .map(|d| hi[d] - lo[d])
+            .fold(0.0, f64::max)
+            .max(f64::MIN_POSITIVE)
+            * (1.0 + 1e-12);
+        let scale = (1u64 << LEVELS) as f64 / size;
+        let mut keyed: Vec<(u64, u32)> = pos
+            .par_iter()
+            .enumerate()
+            .map(|(i, x)| {
+                let c = |d: usize| (((x[d] - lo[d]) * scale) as u64).min((1 << LEVELS) - 1);
+                (
+                    spread(c(0)) | spread(c(1)) << 1 | spread(c(2)) << 2,
+                    i as u32,
+                )
+            })
+            .collect();
+        keyed.par_sort_unstable();
+        let keys: Vec<u64> = keyed.iter().map(|k| k.0).collect();
+        let order: Vec<u32> = keyed.iter().map(|k| k.1).collect();
+        let centre = [lo[0] + 0.5 * size, lo[1] + 0.5 * size, lo[2] + 0.5 * size];
+        let mut nodes = Vec::with_capacity(2 * n / LEAF_SIZE + 8);
+        let root = build_node(&keys, &order, pos, mass, 0, n, 0, centre, size);
+        flatten(root, &mut nodes);
+        Self { nodes, order }
+    }
+
+    /// Gravitational acceleration and potential at each particle, leaving
+    /// out its self-interaction.
+    pub fn accelerations(
+        &self,
+        pos: &[V3],
+        mass: &[f64],
+        soft: &Softening,
+        theta: f64,
+        g: f64,
+    ) -> Vec<(V3, f64)> {
+        (0..pos.len())
+            .into_par_iter()
+            .map(|i| self.walk(i, pos, mass, soft, theta, g))
+            .collect()
+    }
+
+    fn walk(
+        &self,
+        i: usize,
+        pos: &[V3],
+        mass: &[f64],
+        soft: &Softening,
+        theta: f64,
+        g: f64,
+    ) -> (V3, f64) {
+        let x = pos[i];
+        let mut acc = [0.0; 3];
+        let mut phi = 0.0;
+        let mut stack = vec![0u32];
+        while let Some(k) = stack.pop() {
+            let node = &self.nodes[k as usize];
+            let d = sub(&x, &node.com);
+            let r2 = dot(&d, &d);
+            let delta = sub(&node.com, &node.centre);
+            let open_r = node.size / theta + dot(&delta, &delta).sqrt();
+            if r2 > open_r * open_r && open_r >= soft.length_m() {
+                // Monopole + quadrupole.
+                let r = r2.sqrt();
+                let inv_r2 = 1.0 / r2;
+                let inv_r = 1.0 / r;
+                let inv_r3 = inv_r * inv_r2;
+                let inv_r5 = inv_r3 * inv_r2;
+                let q = &node.quad;
+                let qd = [
+                    q[0] * d[0] + q[3] * d[1] + q[4] * d[2],
+                    q[3] * d[0] + q[1] * d[1] + q[5] * d[2],
+                    q[4] * d[0] + q[5] * d[1] + q[2] * d[2],
+                ];
+                let dqd = dot(&d, &qd);
+                for a in 0..3 {
+                    acc[a] += g
+                        * (-node.mass * d[a] * inv_r3 + qd[a] * inv_r5
+                            - 2.5 * dqd * d[a] * inv_r5 * inv_r2);
+                }
+                phi += -g * (node.mass * inv_r + 0.5 * dqd * inv_r5);
+            } else if node.children.is_empty() {
+                for &j in &self.order[node.start as usize..node.end as usize] {
+                    let j = j as usize;
+                    if j == i {
+                        continue;
+                    }
+                    let d = sub(&x, &pos[j]);
+                    let (f, p) = soft.pair(dot(&d, &d).sqrt());
+                    for a in 0..3 {
+                        acc[a] -= g * mass[j] * f * d[a];
+                    }
+                    phi += g * mass[j] * p;
+                }
+            } else {
+                // Children in reverse so they are visited in Morton order.
+                stack.extend(node.children.iter().rev());
+            }
+        }
+        (acc, phi)
+    }
+}
+
+/// A node under construction (children owned, flattened afterwards).
+struct Built {
+    node: Node,
+    children: Vec<Built>,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn build_node(
+    keys: &[u64],
+    order: &[u32],
+    pos: &[V3],
+    mass: &[f64],
+    start: usize,
+    end: usize,
+    level: u32,
+    centre: V3,
+    size: f64,
+) -> Built {
+    let leaf = end - start <= LEAF_SIZE || level == LEVELS;
+    let mut children = Vec::new();
+    if !leaf {
+        let shift = 3 * (LEVELS - level - 1);
+        let mut ranges = Vec::with_capacity(8);
+        let mut s = start;
+        for oct in 0..8u64 {
+            let e = s + keys[s..end].partition_point(|k| (k >> shift) & 7 <= oct);
+            if e > s {
+                ranges.push((oct, s, e));
+            }
+            s = e;
+        }
+        let make = |&(oct, s, e): &(u64, usize, usize)| {
+            let half = 0.5 * size;
+            let c = [
+                centre[0] + if oct & 1 != 0 { 0.25 } else { -0.25 } * size,
+                centre[1] + if oct & 2 != 0 { 0.25 } else { -0.25 } * size,
+                centre[2] + if oct & 4 != 0 { 0.25 } else { -0.25 } * size,
+            ];
+            build_node(keys, order, pos, mass, s, e, level + 1, c, half)
+        };
+        children = if end - start > 4096 {
+            ranges.par_iter().map(make).collect()
+        } else {
+            ranges.iter().map(make).collect()
+        };
+    }
+    // Moments.
+    let (mut m, mut com) = (0.0, [0.0; 3]);
+    let mut quad = [0.0; 6];
+    if children.is_empty() {
+        for &j in &order[start..end] {
+            let j = j as usize;
+            m += mass[j];
+            for a in 0..3 {
+                com[a] += mass[j] * pos[j][a];
+            }
+        }
+        for a in 0..3 {
+            com[a] /= m;
+        }
+        for &j in &order[start..end] {
+            let j = j as usize;
+            add_quad(&mut quad, mass[j], &sub(&pos[j], &com));
+        }
+    } else {
+        for c in &children {
+            m += c.node.mass;
+            for a in 0..3 {
+                com[a] += c.node.mass * c.node.com[a];
+            }
+        }
+        for a in 0..3 {
+            com[a] /= m;
+        }
+        for c in &children {
+            for k in 0..6 {
+                quad[k] += c.node.quad[k];
+            }
+            add_quad(&mut quad, c.node.mass, &sub(&c.node.com, &com));
+        }
+    }
+    Built {
+        node: Node {
+            com,
+            mass: m,
+            quad,
+            size,
+            centre,
+            start: start as u32,
+            end: end as u32,
+            children: Vec::new(),
+        },
+        children,
+    }
+}
+
+/// Adds `m (3 d d^T - d^2 I)` to a packed quadrupole.
+fn add_quad(q: &mut [f64; 6], m: f64, d: &V3) {
+    let d2 = dot(d, d);
+    q[0] += m * (3.0 * d[0] * d[0] - d2);
+    q[1] += m * (3.0 * d[1] * d[1] - d2);
+    q[2] += m * (3.0 * d[2] * d[2] - d2);
+    q[3] += m * 3.0 * d[0] * d[1];
+    q[4] += m * 3.0 * d[0] * d[2];
+    q[5] += m * 3.0 * d[1] * d[2];
+}
+
+/// Flattens the owned tree into `nodes` (root first, depth first).
+fn flatten(b: Built, nodes: &mut Vec<Node>) -> u32 {
+    let k = nodes.len() as u32;
+    nodes.push(b.node);
+    let kids: Vec<u32> = b.children.into_iter().map(|c| flatten(c, nodes)).collect();
+    nodes[k as usize].children = kids;
+    k
+}
+
+/// Direct summation with the same softening: the reference for the tree.
+pub fn direct_accelerations(pos: &[V3], mass: &[f64], soft: &Softening, g: f64) -> Vec<(V3, f64)> {
+    (0..pos.len())
+        .into_par_iter()
+        .map(|i| {
+            let mut acc = [0.0; 3];
+            let mut phi = 0.0;
+            for j in 0..pos.len() {
+                if j == i {
+                    continue;
+                }
+                let d = sub(&pos[i], &pos[j]);
+                let (f, p) = soft.pair(dot(&d, &d).sqrt());
+                for a in 0..3 {
+                    acc[a] -= g * mass[j] * f * d[a];
+                }
+                phi += g * mass[j] * p;
+            }
+            (acc, phi)
+        })
+        .collect()
+}
