@@ -10,6 +10,7 @@
 pub mod analytic;
 pub mod bodies;
 pub mod eos;
+pub mod fragments;
 pub mod gravity;
 pub mod hydro;
 pub mod integrate;
@@ -18,6 +19,7 @@ pub mod material;
 pub mod math;
 pub mod model;
 pub mod neighbour;
+pub mod outcome;
 pub mod output;
 pub mod particles;
 pub mod run;

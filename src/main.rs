@@ -41,6 +41,9 @@ enum Command {
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
+        /// Total particle count (same as --set setup.particles=N).
+        #[arg(long)]
+        particles: Option<usize>,
         /// Write a snapshot at every output time.
         #[arg(long)]
         snapshots: bool,
@@ -211,11 +214,15 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
             mut overrides,
             t_end_s,
             threads,
+            particles,
             snapshots,
             quiet,
         } => {
             if let Some(t) = t_end_s {
                 overrides.push(format!("time.t_end_s={t:e}"));
+            }
+            if let Some(n) = particles {
+                overrides.push(format!("setup.particles={n}"));
             }
             if threads == Some(0) {
                 return Err(InputError("--threads must be at least 1".into()).into());
@@ -233,7 +240,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
                 "{}: {} particles, h = {:e} m, {} steps in {:.2} s; outputs in {}",
                 scn.run.name,
                 report.n_particles,
-                smoothing_length_m(&scn),
+                smoothing_length_m(&scn, &materials),
                 report.steps,
                 report.wall_time_s,
                 out.display()

@@ -35,24 +35,41 @@ pub struct SummaryWriter {
 
 impl SummaryWriter {
     pub fn create(path: &Path) -> io::Result<Self> {
-        let mut file = BufWriter::new(
-            OpenOptions::new()
-                .create(true)
-                .write(true)
-                .truncate(true)
-                .open(path)?,
-        );
-        writeln!(file, "{SUMMARY_HEADER}")?;
+        Self::create_with(path, "")
+    }
+
+    /// With extra columns (`extra_header` starts with a comma, or is empty).
+    pub fn create_with(path: &Path, extra_header: &str) -> io::Result<Self> {
+        let file = OpenOptions::new()
+            .create(true)
+            .write(true)
+            .truncate(true)
+            .open(path)?;
+        let mut file = BufWriter::new(file);
+        writeln!(file, "{SUMMARY_HEADER}{extra_header}")?;
         file.flush()?;
         Ok(Self { file })
     }
 
     pub fn row(&mut self, t_s: f64, dt_s: f64, steps: u64, n: usize, b: &Budget) -> io::Result<()> {
+        self.row_with(t_s, dt_s, steps, n, b, "")
+    }
+
+    /// A row with extra values (`extra` starts with a comma, or is empty).
+    pub fn row_with(
+        &mut self,
+        t_s: f64,
+        dt_s: f64,
+        steps: u64,
+        n: usize,
+        b: &Budget,
+        extra: &str,
+    ) -> io::Result<()> {
         let [px, py, pz] = b.momentum;
         let [lx, ly, lz] = b.angular_momentum;
         writeln!(
             self.file,
-            "{t_s},{dt_s},{steps},{n},{},{},{},{},{px},{py},{pz},{lx},{ly},{lz}",
+            "{t_s},{dt_s},{steps},{n},{},{},{},{},{px},{py},{pz},{lx},{ly},{lz}{extra}",
             b.e_kin_j,
             b.e_int_j,
             b.e_grav_j,
@@ -73,23 +90,32 @@ fn xyz<const D: usize>(v: &Vector<D>) -> [f64; 3] {
 }
 
 /// A particle snapshot as CSV text (floats in shortest round-trip form, so
-/// equal text means equal bits). `p` is the pressure of each particle.
+/// equal text means equal bits). `p` is the pressure of each particle; with
+/// `fragment`, the columns `body,fragment` follow.
 pub fn snapshot_csv<const D: usize, F: Fields>(
     s: &Particles<D, F>,
     p: &[f64],
     materials: &[Material],
+    fragment: Option<&[u32]>,
 ) -> String {
-    let mut out = String::with_capacity(s.len() * 160);
+    let mut out = String::with_capacity(s.len() * 170);
     out.push_str(SNAPSHOT_HEADER);
+    if fragment.is_some() {
+        out.push_str(",body,fragment");
+    }
     out.push('\n');
     for i in 0..s.len() {
         let [x, y, z] = xyz(&s.pos[i]);
         let [vx, vy, vz] = xyz(&s.vel[i]);
-        let _ = writeln!(
+        let _ = write!(
             out,
             "{},{x},{y},{z},{vx},{vy},{vz},{},{},{},{},{}",
             s.id[i], s.mass[i], s.rho[i], p[i], s.u[i], materials[s.material[i] as usize].name
         );
+        if let Some(f) = fragment {
+            let _ = write!(out, ",{},{}", s.body[i], f[i]);
+        }
+        out.push('\n');
     }
     out
 }

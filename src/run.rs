@@ -1,11 +1,16 @@
 //! The headless runner: sets up a scenario, steps it to the end and writes
 //! the outputs. The only place (with the CLI) that does I/O or owns threads.
 
+use crate::fragments::{Fragment, find_fragments};
 use crate::hydro::Hydro;
 use crate::material::Material;
 use crate::model::Model;
+use crate::outcome::{
+    ImpactRecord, MIN_FRAGMENT_PARTICLES, classify, detect_impact, escape_speed_mps, fragment_stats,
+};
 use crate::output::{SummaryWriter, snapshot_csv, snapshot_path, write_atomic};
 use crate::particles::Particles;
+use crate::scenario::setup::Setup;
 use crate::scenario::setup::{self, SetupError};
 use crate::scenario::{ModelKind, Scenario};
 use crate::sim::{SimError, Simulation};
@@ -53,10 +58,17 @@ pub struct RunReport {
 }
 
 /// The constant smoothing length (kernel support radius) of a scenario [m].
-pub fn smoothing_length_m(s: &Scenario) -> f64 {
+pub fn smoothing_length_m(s: &Scenario, materials: &[Material]) -> f64 {
+    let density = |name: &str| {
+        s.materials
+            .keys()
+            .position(|k| k == name)
+            .and_then(|i| materials.get(i))
+            .and_then(|m| m.eos.reference_density())
+    };
     s.sph
         .smoothing_length_m
-        .unwrap_or(s.sph.h_over_spacing * s.setup.spacing_m())
+        .unwrap_or(s.sph.h_over_spacing * s.setup.spacing_in(s.run.dimension, &density))
 }
 
 /// Checks that `dir` can be created and written, before any work is done.
@@ -109,7 +121,7 @@ fn run_json(
         "scenario": s,
         "materials": materials,
         "threads": threads,
-        "smoothing_length_m": smoothing_length_m(s),
+        "smoothing_length_m": smoothing_length_m(s, materials),
         "status": status,
     });
     if let (Some(o), serde_json::Value::Object(e)) = (v.as_object_mut(), extra) {
@@ -135,7 +147,7 @@ fn run_dim<const D: usize, M: Model<D, Fields = ()>>(
         path: out.clone(),
         source,
     };
-    let h_m = smoothing_length_m(s);
+    let h_m = smoothing_length_m(s, materials);
     let particles: Particles<D> =
         setup::build::<D>(s, materials, h_m).map_err(|source| RunError::Setup {
             origin: opts.scenario_origin.clone(),
@@ -161,17 +173,50 @@ fn run_dim<const D: usize, M: Model<D, Fields = ()>>(
         Some(g) => sim.with_gravity(g.clone()),
         None => sim,
     };
-    let mut summary = SummaryWriter::create(&out.join("summary.csv")).map_err(io_err)?;
+    let analysis = CollisionAnalysis::new(s, materials, &sim.state);
+    let mut impact: Option<ImpactRecord> = None;
+    let extra_header = if analysis.is_some() {
+        ",n_frag,m1_frac,m2_frac,m3_frac,water3_frac"
+    } else {
+        ""
+    };
+    let mut summary =
+        SummaryWriter::create_with(&out.join("summary.csv"), extra_header).map_err(io_err)?;
+    let fragments = |sim: &Simulation<'_, D, M>| {
+        analysis
+            .as_ref()
+            .map(|a| find_fragments(&sim.state, sim.neighbours(), a.n_materials, 2))
+    };
     let write_snapshot = |sim: &Simulation<'_, D, M>, index: usize| -> Result<PathBuf, RunError> {
         let p = output_pressure(&sim.state, materials);
         let path = snapshot_path(out, index);
-        write_atomic(&path, snapshot_csv(&sim.state, &p, materials).as_bytes()).map_err(io_err)?;
+        let frag = fragments(sim);
+        let ids = frag.as_ref().map(|f| f.0.as_slice());
+        write_atomic(
+            &path,
+            snapshot_csv(&sim.state, &p, materials, ids).as_bytes(),
+        )
+        .map_err(io_err)?;
         Ok(path)
+    };
+    let extra_row = |sim: &Simulation<'_, D, M>| -> String {
+        match (&analysis, fragments(sim)) {
+            (Some(a), Some((_, f))) => {
+                let st = fragment_stats(&f, a.water);
+                format!(
+                    ",{},{},{},{},{}",
+                    st.n_frag, st.m_frac[0], st.m_frac[1], st.m_frac[2], st.water3_frac
+                )
+            }
+            _ => String::new(),
+        }
     };
     let t_end = s.time.t_end_s;
     let every = s.time.output_interval_s;
     let n_out = (t_end / every).ceil() as usize;
-    summary.row(0.0, 0.0, 0, n, &sim.budget()).map_err(io_err)?;
+    summary
+        .row_with(0.0, 0.0, 0, n, &sim.budget(), &extra_row(&sim))
+        .map_err(io_err)?;
     let mut last_snapshot = if snapshots {
         Some(write_snapshot(&sim, 0)?)
     } else {
@@ -186,14 +231,15 @@ fn run_dim<const D: usize, M: Model<D, Fields = ()>>(
         ProgressStyle::with_template("{bar:30.cyan/blue} {percent:>3}% {msg} | ETA {eta}")
             .expect("static template"),
     );
-    let mut last_dt = 0.0;
     for k in 1..=n_out {
         let t_out = (k as f64 * every).min(t_end);
         while sim.t_s < t_out {
             let remaining = t_out - sim.t_s;
             match sim.step(remaining) {
-                Ok(info) => {
-                    last_dt = info.dt_s;
+                Ok(_) => {
+                    if let (Some(a), None) = (&analysis, &impact) {
+                        impact = detect_impact(&sim.state, sim.neighbours(), sim.t_s, a.v_esc_mps);
+                    }
                     // Land exactly on the output time despite rounding.
                     if t_out - sim.t_s < 1e-12 * t_out {
                         sim.t_s = t_out;
@@ -222,13 +268,27 @@ fn run_dim<const D: usize, M: Model<D, Fields = ()>>(
             ));
         }
         summary
-            .row(sim.t_s, last_dt, sim.steps, n, &sim.budget())
+            .row_with(
+                sim.t_s,
+                sim.step_limit().dt_s,
+                sim.steps,
+                n,
+                &sim.budget(),
+                &extra_row(&sim),
+            )
             .map_err(io_err)?;
         if snapshots || k == n_out {
             last_snapshot = Some(write_snapshot(&sim, k)?);
         }
     }
     bar.finish_and_clear();
+    if let (Some(a), Some((_, frags))) = (&analysis, fragments(&sim)) {
+        write_atomic(
+            &out.join("outcome.json"),
+            &a.outcome_json(impact.as_ref(), &frags, materials),
+        )
+        .map_err(io_err)?;
+    }
     let wall = start.elapsed().as_secs_f64();
     let extra = json!({ "steps": sim.steps, "derivative_evaluations": sim.evaluations,
         "rejected_steps": sim.rejected_steps, "wall_time_s": wall, "t_s": sim.t_s, "n_particles": n });
@@ -246,6 +306,106 @@ fn run_dim<const D: usize, M: Model<D, Fields = ()>>(
         n_particles: n,
         final_snapshot: last_snapshot.expect("final snapshot written"),
     })
+}
+
+/// What the runner tracks in a collision scene.
+struct CollisionAnalysis {
+    v_esc_mps: f64,
+    /// Material index of the water (the target's shell).
+    water: Option<usize>,
+    n_materials: usize,
+    m_projectile_kg: f64,
+    m_target_kg: f64,
+}
+
+impl CollisionAnalysis {
+    fn new<const D: usize>(s: &Scenario, materials: &[Material], p: &Particles<D>) -> Option<Self> {
+        let Setup::Collision(c) = &s.setup else {
+            return None;
+        };
+        let index = |name: &str| s.materials.keys().position(|k| k == name);
+        let rho = |name: &str| {
+            index(name)
+                .and_then(|i| materials[i].eos.reference_density())
+                .unwrap_or(f64::NAN)
+        };
+        let radii = c.radii(
+            rho(&c.projectile_material),
+            rho(&c.core_material),
+            rho(&c.shell_material),
+        );
+        let mass = |b: u16| {
+            (0..p.len())
+                .filter(|&i| p.body[i] == b)
+                .map(|i| p.mass[i])
+                .sum::<f64>()
+        };
+        let (mp, mt) = (mass(0), mass(1));
+        Some(Self {
+            v_esc_mps: escape_speed_mps(mp + mt, radii.projectile_m + radii.target_m),
+            water: index(&c.shell_material),
+            n_materials: materials.len(),
+            m_projectile_kg: mp,
+            m_target_kg: mt,
+        })
+    }
+
+    fn outcome_json(
+        &self,
+        impact: Option<&ImpactRecord>,
+        frags: &[Fragment],
+        materials: &[Material],
+    ) -> Vec<u8> {
+        let total: f64 = frags.iter().map(|f| f.mass_kg).sum();
+        let water_total: f64 = self
+            .water
+            .map_or(0.0, |w| frags.iter().map(|f| f.material_mass_kg[w]).sum());
+        let water_in = |k: usize| {
+            self.water.map_or(0.0, |w| {
+                frags
+                    .iter()
+                    .take(k)
+                    .map(|f| f.material_mass_kg[w])
+                    .sum::<f64>()
+            }) / water_total.max(f64::MIN_POSITIVE)
+        };
+        let listed: Vec<serde_json::Value> = frags
+            .iter()
+            .filter(|f| f.particles >= MIN_FRAGMENT_PARTICLES)
+            .map(|f| {
+                let by_material: serde_json::Map<String, serde_json::Value> =
+                    materials.iter().zip(&f.material_mass_kg).map(|(m, v)| (m.name.clone(), (*v).into())).collect();
+                json!({
+                    "id": f.id, "particles": f.particles, "mass_kg": f.mass_kg, "mass_frac": f.mass_kg / total,
+                    "material_mass_kg": by_material,
+                    "water_from_projectile_kg": self.water.map_or(0.0, |w| f.body_material_mass_kg[0][w]),
+                    "water_from_target_kg": self.water.map_or(0.0, |w| f.body_material_mass_kg.get(1).map_or(0.0, |b| b[w])),
+                    "center_m": f.center_m, "velocity_mps": f.velocity_mps, "spin_kgm2ps": f.spin_kgm2ps,
+                })
+            })
+            .collect();
+        let impact_json = match impact {
+            Some(i) => json!({ "t_s": i.t_s, "speed_mps": i.speed_mps, "speed_vesc": i.speed_vesc,
+                "angle_deg": i.angle_deg, "b_km": i.b_km, "r_km": i.r_km }),
+            None => {
+                json!({ "t_s": null, "speed_mps": null, "speed_vesc": null, "angle_deg": null, "b_km": null, "r_km": null })
+            }
+        };
+        let v = json!({
+            "impact": impact_json,
+            "escape_speed_mps": self.v_esc_mps,
+            "n_fragments": frags.len(),
+            "fragments_min_particles": MIN_FRAGMENT_PARTICLES,
+            "fragments": listed,
+            "water_retained_largest_frac": water_in(1),
+            "water_retained_three_largest_frac": water_in(3),
+            "classification": classify(impact.is_some(), frags, self.m_projectile_kg, self.m_target_kg),
+            "classification_rule": "fly-by: no contact; merging: m1 >= 0.9 M; hit-and-run: m2 >= M_P / 2; partial accretion: m1 > M_T; else erosion/disruption (after Leinhardt & Stewart 2012)",
+        });
+        let mut bytes = serde_json::to_vec_pretty(&v).expect("plain data");
+        bytes.push(b'\n');
+        bytes
+    }
 }
 
 /// Pressure of each particle at its current state, for output.
@@ -278,7 +438,7 @@ pub fn simulation<'m, const D: usize>(
     s: &Scenario,
     materials: &'m [Material],
 ) -> Result<Simulation<'m, D, Hydro>, RunError> {
-    let h_m = smoothing_length_m(s);
+    let h_m = smoothing_length_m(s, materials);
     let particles: Particles<D> =
         setup::build::<D>(s, materials, h_m).map_err(|source| RunError::Setup {
             origin: s.run.name.clone(),

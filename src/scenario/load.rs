@@ -180,8 +180,11 @@ fn apply_override(doc: &mut toml_edit::DocumentMut, arg: &str) -> Result<(), Sce
     }
     let last = parts[k];
     match table.get_mut(last) {
-        Some(item) if item.is_table_like() => {
-            return Err(err(&format!("`{last}` is a table, not a value")));
+        // A whole table may be replaced by an inline table: `impact={...}`.
+        Some(item) if item.is_table_like() && !value.is_inline_table() => {
+            return Err(err(&format!(
+                "`{last}` is a table, not a value: give an inline table `{{ ... }}` to replace it"
+            )));
         }
         Some(item) => *item = toml_edit::Item::Value(value),
         None => {

@@ -4,6 +4,8 @@
 //! `[time_step]`, `[sph]`, `[materials.NAME]` and `[setup]`. Shipped
 //! scenarios write every default out, so a file documents itself.
 
+pub mod collision;
+pub mod grid;
 mod load;
 pub mod setup;
 
@@ -29,6 +31,9 @@ pub struct Scenario {
     /// Self-gravity; absent: none (no tree is built).
     #[serde(default)]
     pub gravity: Option<crate::gravity::GravityParams>,
+    /// Start geometry of a `collision` set-up.
+    #[serde(default)]
+    pub impact: Option<collision::Impact>,
 }
 
 /// Which physics a run uses.

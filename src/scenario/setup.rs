@@ -18,6 +18,7 @@ pub enum Setup {
     ShockTube(ShockTube),
     Sedov(Sedov),
     Spheres(Spheres),
+    Collision(super::collision::Collision),
 }
 
 /// Bodies cut from one cubic lattice spacing (as the paper: one spacing for
@@ -167,6 +168,7 @@ impl Setup {
             Setup::ShockTube(s) => &s.material,
             Setup::Sedov(s) => &s.material,
             Setup::Spheres(s) => s.bodies.first().map_or("", |b| &b.material),
+            Setup::Collision(c) => &c.projectile_material,
         }
     }
 
@@ -179,6 +181,14 @@ impl Setup {
                 .enumerate()
                 .map(|(k, b)| (format!("setup.bodies.{k}.material"), b.material.as_str()))
                 .collect(),
+            Setup::Collision(c) => vec![
+                (
+                    "setup.projectile_material".into(),
+                    c.projectile_material.as_str(),
+                ),
+                ("setup.core_material".into(), c.core_material.as_str()),
+                ("setup.shell_material".into(), c.shell_material.as_str()),
+            ],
             _ => vec![("setup.material".into(), self.material_name())],
         }
     }
@@ -200,6 +210,7 @@ impl Setup {
                     })
                     .fold(0usize, |a, b| a.saturating_add(b))
             }
+            Setup::Collision(c) => c.particles,
         }
     }
 
@@ -215,13 +226,23 @@ impl Setup {
             },
             Setup::Sedov(s) => s.box_size_m / s.particles_per_side as f64,
             Setup::Spheres(s) => s.spacing_m(3),
+            Setup::Collision(_) => f64::NAN,
         }
     }
 
-    /// Particle spacing in `dim` dimensions [m].
-    pub fn spacing_in(&self, dim: usize) -> f64 {
+    /// Particle spacing in `dim` dimensions [m]; `densities` gives a
+    /// material's reference density by name (collision scenes need it).
+    pub fn spacing_in(&self, dim: usize, density: &dyn Fn(&str) -> Option<f64>) -> f64 {
         match self {
             Setup::Spheres(s) => s.spacing_m(dim),
+            Setup::Collision(c) => {
+                let d = |n: &str| density(n).unwrap_or(f64::NAN);
+                c.spacing_m(&c.radii(
+                    d(&c.projectile_material),
+                    d(&c.core_material),
+                    d(&c.shell_material),
+                ))
+            }
             _ => self.spacing_m(),
         }
     }
@@ -311,7 +332,7 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
             Setup::ShockTube(_) => "setup.particles",
             Setup::Sedov(_) => "setup.particles_per_side",
             Setup::Spheres(sp) if sp.spacing_m.is_some() => "setup.spacing_m",
-            Setup::Spheres(_) => "setup.particles",
+            Setup::Spheres(_) | Setup::Collision(_) => "setup.particles",
         };
         return Err((
             key.into(),
@@ -391,6 +412,72 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
             }
         }
         Setup::Spheres(_) => {}
+        Setup::Collision(c) => {
+            if s.run.dimension != 3 {
+                return Err((
+                    "run.dimension".into(),
+                    format!("collision scenes are 3D, got {}", s.run.dimension),
+                ));
+            }
+            positive("setup.mass_kg", c.mass_kg)?;
+            if !(0.0..1.0).contains(&c.shell_mass_fraction) {
+                return Err((
+                    "setup.shell_mass_fraction".into(),
+                    format!("must be in [0, 1), got {}", c.shell_mass_fraction),
+                ));
+            }
+            if c.particles < 2 {
+                return Err((
+                    "setup.particles".into(),
+                    format!("must be at least 2, got {}", c.particles),
+                ));
+            }
+            let Some(i) = &s.impact else {
+                return Err(("impact".into(), "a collision scene needs an [impact] table (v0_mps and b0_km, or angle_deg and speed_mps / speed_vesc)".into()));
+            };
+            let paper = i.v0_mps.is_some() || i.b0_km.is_some() || i.r0_km.is_some();
+            let contact = i.angle_deg.is_some()
+                || i.speed_mps.is_some()
+                || i.speed_vesc.is_some()
+                || i.start_separation.is_some();
+            if paper == contact {
+                return Err(("impact".into(), "give either the paper's v0_mps (with b0_km, r0_km) or the contact form angle_deg with speed_mps or speed_vesc".into()));
+            }
+            if paper {
+                let v0 = i
+                    .v0_mps
+                    .ok_or_else(|| ("impact.v0_mps".to_string(), "missing".to_string()))?;
+                non_negative("impact.v0_mps", v0)?;
+                non_negative("impact.b0_km", i.b0_km.unwrap_or(0.0))?;
+                if let Some(r) = i.r0_km {
+                    positive("impact.r0_km", r)?;
+                }
+            } else {
+                let a = i.angle_deg.unwrap_or(0.0);
+                if !(0.0..=90.0).contains(&a) {
+                    return Err((
+                        "impact.angle_deg".into(),
+                        format!("must be in [0, 90], got {a}"),
+                    ));
+                }
+                match (i.speed_mps, i.speed_vesc) {
+                    (Some(v), None) => positive("impact.speed_mps", v)?,
+                    (None, Some(v)) => positive("impact.speed_vesc", v)?,
+                    _ => {
+                        return Err((
+                            "impact.speed_mps".into(),
+                            "give exactly one of speed_mps and speed_vesc".into(),
+                        ));
+                    }
+                }
+                if let Some(f) = i.start_separation.filter(|f| !(*f > 1.0 && f.is_finite())) {
+                    return Err((
+                        "impact.start_separation".into(),
+                        format!("must exceed 1 (bodies touching), got {f}"),
+                    ));
+                }
+            }
+        }
     }
     Ok(())
 }
@@ -492,6 +579,16 @@ pub fn build<const D: usize>(
     };
     if let Setup::Spheres(sp) = &s.setup {
         return build_spheres::<D>(sp, materials, &id_of);
+    }
+    if let Setup::Collision(c) = &s.setup {
+        let p3 = super::collision::build(
+            c,
+            s.impact.as_ref().expect("validated"),
+            materials,
+            &id_of,
+            h_m,
+        )?;
+        return Ok(to_dim::<D>(p3));
     }
     let mat_id = id_of(s.setup.material_name());
     let material = &materials[mat_id as usize];
@@ -604,7 +701,7 @@ pub fn build<const D: usize>(
                 push(x, Vector::<D>::zeros(), m, b.rho_kgm3, u, false);
             }
         }
-        Setup::Spheres(_) => unreachable!("spheres are built above"),
+        Setup::Spheres(_) | Setup::Collision(_) => unreachable!("built above"),
     }
     Ok(p)
 }
@@ -661,4 +758,28 @@ fn build_spheres<const D: usize>(
         }
     }
     Ok(p)
+}
+
+/// Re-types 3D particles for a `D`-dimensional run (collision scenes are
+/// validated to be 3D, so this copies).
+fn to_dim<const D: usize>(p: Particles<3>) -> Particles<D> {
+    let conv = |v: &Vector<3>| {
+        let mut o = Vector::<D>::zeros();
+        for d in 0..D.min(3) {
+            o[d] = v[d];
+        }
+        o
+    };
+    Particles {
+        id: p.id,
+        pos: p.pos.iter().map(conv).collect(),
+        vel: p.vel.iter().map(conv).collect(),
+        mass: p.mass,
+        rho: p.rho,
+        u: p.u,
+        material: p.material,
+        body: p.body,
+        frozen: p.frozen,
+        fields: (),
+    }
 }

@@ -1,0 +1,275 @@
+//! The collision scenes of Maindl et al. (2015), Sect. 3: a basalt
+//! projectile and a target with a basalt core and an ice shell holding
+//! `shell_mass_fraction` of its mass (eq. 12), both of mass `mass_kg`, cut
+//! from one cubic lattice spacing; particle masses follow the local material
+//! density. Body 0 is the projectile, body 1 the target.
+//!
+//! Two ways to place them (`[impact]`):
+//! - the paper's: projectile `r0` from the target (default `5 (R_P + R_T)`),
+//!   impact parameter `b0`, speed `v0` in the target's rest frame, moving
+//!   along +y (Fig. 1);
+//! - by contact conditions: speed (m/s or in units of the mutual escape speed
+//!   `sqrt(2 G M_tot / (R_P + R_T))`) and angle at contact; the start is put
+//!   `start_separation` (in units of `R_P + R_T`) apart on the two-body orbit
+//!   that reaches contact with exactly those values (energy and angular
+//!   momentum of point masses), so the approach is short. Contact is where
+//!   the run detects it (Sect. 4.1: particles within `h`): at a centre
+//!   distance of `R_P + R_T + h - dx`, the outermost lattice particles lying
+//!   about half a spacing inside each surface.
+//!
+//! Both are then moved to the barycentric frame.
+
+use super::setup::SetupError;
+use crate::material::Material;
+use crate::math::{G_SI, Vector};
+use crate::particles::Particles;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// The bodies of a collision scene.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Collision {
+    /// Total particle count the lattice spacing is chosen for.
+    pub particles: usize,
+    /// Mass of each body [kg] (Ceres: 9.43e20).
+    pub mass_kg: f64,
+    /// Mass fraction of the target's ice shell (0.3 in the paper).
+    pub shell_mass_fraction: f64,
+    pub projectile_material: String,
+    pub core_material: String,
+    pub shell_material: String,
+}
+
+/// Where and how fast the bodies start (`[impact]`).
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Impact {
+    /// Paper form: initial speed in the target frame [m/s].
+    #[serde(default)]
+    pub v0_mps: Option<f64>,
+    /// Paper form: impact parameter [km].
+    #[serde(default)]
+    pub b0_km: Option<f64>,
+    /// Paper form: initial distance [km]; default 5 (R_P + R_T).
+    #[serde(default)]
+    pub r0_km: Option<f64>,
+    /// Contact form: angle at contact [deg], 0 head-on.
+    #[serde(default)]
+    pub angle_deg: Option<f64>,
+    /// Contact form: speed at contact [m/s].
+    #[serde(default)]
+    pub speed_mps: Option<f64>,
+    /// Contact form: speed at contact in units of the mutual escape speed.
+    #[serde(default)]
+    pub speed_vesc: Option<f64>,
+    /// Contact form: starting distance in units of R_P + R_T (default 1.5).
+    #[serde(default)]
+    pub start_separation: Option<f64>,
+}
+
+/// Radii of the bodies [m]: projectile, target, target core.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Radii {
+    pub projectile_m: f64,
+    pub target_m: f64,
+    pub core_m: f64,
+}
+
+impl Collision {
+    /// Eq. (12) for the target, a uniform sphere for the projectile.
+    pub fn radii(&self, rho_projectile: f64, rho_core: f64, rho_shell: f64) -> Radii {
+        let c = self.shell_mass_fraction;
+        let sphere = |m: f64, rho: f64| (3.0 * m / (4.0 * PI * rho)).cbrt();
+        Radii {
+            projectile_m: sphere(self.mass_kg, rho_projectile),
+            target_m: ((c + (1.0 - c) * rho_shell / rho_core) * self.mass_kg * 3.0
+                / (4.0 * PI)
+                / rho_shell)
+                .cbrt(),
+            core_m: sphere((1.0 - c) * self.mass_kg, rho_core),
+        }
+    }
+
+    pub fn spacing_m(&self, r: &Radii) -> f64 {
+        let volume = 4.0 / 3.0 * PI * (r.projectile_m.powi(3) + r.target_m.powi(3));
+        (volume / self.particles as f64).cbrt()
+    }
+}
+
+/// Relative position and velocity (projectile minus target) at the start.
+pub fn initial_relative_state(
+    impact: &Impact,
+    radii: &Radii,
+    m_tot: f64,
+    contact_m: f64,
+) -> Result<([f64; 3], [f64; 3]), SetupError> {
+    let sum = radii.projectile_m + radii.target_m;
+    let err = |key: &str, message: String| SetupError {
+        key: format!("impact.{key}"),
+        message,
+    };
+    if let Some(v0) = impact.v0_mps {
+        let b0 = impact.b0_km.unwrap_or(0.0) * 1e3;
+        let r0 = impact.r0_km.map_or(5.0 * sum, |r| r * 1e3);
+        if b0 >= r0 {
+            return Err(err(
+                "b0_km",
+                format!(
+                    "must be smaller than the start distance r0 = {} km",
+                    r0 / 1e3
+                ),
+            ));
+        }
+        if r0 <= sum {
+            return Err(err(
+                "r0_km",
+                format!(
+                    "the bodies overlap at the start: r0 must exceed R_P + R_T = {} km",
+                    sum / 1e3
+                ),
+            ));
+        }
+        return Ok(([b0, -(r0 * r0 - b0 * b0).sqrt(), 0.0], [0.0, v0, 0.0]));
+    }
+    let v_esc = (2.0 * G_SI * m_tot / sum).sqrt();
+    let speed = match (impact.speed_mps, impact.speed_vesc) {
+        (Some(v), None) => v,
+        (None, Some(f)) => f * v_esc,
+        _ => {
+            return Err(err(
+                "speed_mps",
+                "give exactly one of speed_mps and speed_vesc".into(),
+            ));
+        }
+    };
+    let alpha = impact.angle_deg.unwrap_or(0.0).to_radians();
+    let rs = impact.start_separation.unwrap_or(1.5) * sum;
+    if rs <= contact_m {
+        return Err(err(
+            "start_separation",
+            format!(
+                "must put the bodies farther apart than contact ({} km)",
+                contact_m / 1e3
+            ),
+        ));
+    }
+    // Point-mass orbit: energy and angular momentum at contact, then at rs.
+    let energy = 0.5 * speed * speed - G_SI * m_tot / contact_m;
+    let l = contact_m * speed * alpha.sin();
+    let v2 = 2.0 * (energy + G_SI * m_tot / rs);
+    let vt = l / rs;
+    let vr2 = v2 - vt * vt;
+    if vr2 < 0.0 {
+        return Err(err(
+            "start_separation",
+            format!(
+                "this orbit does not reach {} (R_P + R_T); it turns back before: start closer",
+                rs / sum
+            ),
+        ));
+    }
+    // Projectile below the target, moving up (+y) and sideways (+x).
+    Ok(([0.0, -rs, 0.0], [vt, vr2.sqrt(), 0.0]))
+}
+
+/// Builds the scene: particles of both bodies in the barycentric frame.
+pub fn build(
+    c: &Collision,
+    impact: &Impact,
+    materials: &[Material],
+    id_of: &dyn Fn(&str) -> u16,
+    h_m: f64,
+) -> Result<Particles<3>, SetupError> {
+    let (pm, cm, sm) = (
+        id_of(&c.projectile_material),
+        id_of(&c.core_material),
+        id_of(&c.shell_material),
+    );
+    let rho = |k: u16, key: &str| {
+        materials[k as usize]
+            .eos
+            .reference_density()
+            .ok_or_else(|| SetupError {
+                key: format!("setup.{key}"),
+                message: format!(
+                    "material `{}` has no reference density",
+                    materials[k as usize].name
+                ),
+            })
+    };
+    let (rp, rc, rs) = (
+        rho(pm, "projectile_material")?,
+        rho(cm, "core_material")?,
+        rho(sm, "shell_material")?,
+    );
+    let radii = c.radii(rp, rc, rs);
+    let dx = c.spacing_m(&radii);
+    let contact = radii.projectile_m + radii.target_m + (h_m - dx).max(0.0);
+    let (rel_x, rel_v) = initial_relative_state(impact, &radii, 2.0 * c.mass_kg, contact)?;
+    let mut p = Particles::<3> {
+        id: vec![],
+        pos: vec![],
+        vel: vec![],
+        mass: vec![],
+        rho: vec![],
+        u: vec![],
+        material: vec![],
+        body: vec![],
+        frozen: vec![],
+        fields: (),
+    };
+    let n = (radii.target_m.max(radii.projectile_m) / dx).ceil() as i64 + 1;
+    for (body, radius, centre, velocity) in [
+        (0u16, radii.projectile_m, rel_x, rel_v),
+        (1, radii.target_m, [0.0; 3], [0.0; 3]),
+    ] {
+        for i in -n..=n {
+            for j in -n..=n {
+                for k in -n..=n {
+                    let off = [
+                        (i as f64 + 0.5) * dx,
+                        (j as f64 + 0.5) * dx,
+                        (k as f64 + 0.5) * dx,
+                    ];
+                    let r = (off[0] * off[0] + off[1] * off[1] + off[2] * off[2]).sqrt();
+                    if r > radius {
+                        continue;
+                    }
+                    let (mat, density) = match body {
+                        0 => (pm, rp),
+                        _ if r <= radii.core_m => (cm, rc),
+                        _ => (sm, rs),
+                    };
+                    p.id.push(p.pos.len() as u32);
+                    p.pos.push(Vector::<3>::new(
+                        centre[0] + off[0],
+                        centre[1] + off[1],
+                        centre[2] + off[2],
+                    ));
+                    p.vel
+                        .push(Vector::<3>::new(velocity[0], velocity[1], velocity[2]));
+                    p.mass.push(density * dx * dx * dx);
+                    p.rho.push(density);
+                    p.u.push(0.0);
+                    p.material.push(mat);
+                    p.body.push(body);
+                    p.frozen.push(false);
+                }
+            }
+        }
+    }
+    // Barycentric frame.
+    let m: f64 = p.mass.iter().sum();
+    let mut com = Vector::<3>::zeros();
+    let mut vcom = Vector::<3>::zeros();
+    for i in 0..p.len() {
+        com += p.pos[i] * (p.mass[i] / m);
+        vcom += p.vel[i] * (p.mass[i] / m);
+    }
+    for i in 0..p.len() {
+        p.pos[i] -= com;
+        p.vel[i] -= vcom;
+    }
+    Ok(p)
+}

@@ -1,0 +1,92 @@
+//! Scenario grids: a base scenario and axes of values for its keys, run in
+//! every combination and for every model (`scenarios/maindl2015/grid.toml`
+//! is the paper's Table 3).
+
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Grid {
+    /// Base scenario, relative to the grid file.
+    pub base: PathBuf,
+    pub models: Vec<String>,
+    pub axes: Vec<Axis>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Axis {
+    /// Dotted scenario key, as for `--set`.
+    pub key: String,
+    pub values: Vec<f64>,
+}
+
+/// One grid point: a name and the `--set` overrides that make it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GridPoint {
+    pub name: String,
+    pub overrides: Vec<String>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum GridError {
+    #[error("cannot read grid {path}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{path}: {message}")]
+    Parse { path: PathBuf, message: String },
+}
+
+impl Grid {
+    pub fn load(path: &Path) -> Result<Self, GridError> {
+        let text = std::fs::read_to_string(path).map_err(|source| GridError::Io {
+            path: path.into(),
+            source,
+        })?;
+        let g: Grid = toml::from_str(&text).map_err(|e| GridError::Parse {
+            path: path.into(),
+            message: e.to_string(),
+        })?;
+        if g.models.is_empty() || g.axes.iter().any(|a| a.values.is_empty()) {
+            return Err(GridError::Parse {
+                path: path.into(),
+                message: "models and every axis need at least one value".into(),
+            });
+        }
+        Ok(g)
+    }
+
+    /// Every combination of the axes, for every model, in a fixed order
+    /// (models outermost, then the axes as written).
+    pub fn points(&self) -> Vec<GridPoint> {
+        let mut combos: Vec<Vec<(String, f64)>> = vec![vec![]];
+        for a in &self.axes {
+            combos = combos
+                .into_iter()
+                .flat_map(|c| {
+                    a.values.iter().map(move |&v| {
+                        let mut c = c.clone();
+                        c.push((a.key.clone(), v));
+                        c
+                    })
+                })
+                .collect();
+        }
+        let mut out = Vec::new();
+        for model in &self.models {
+            for c in &combos {
+                let mut name = model.clone();
+                let mut overrides = vec![format!("run.model={model:?}")];
+                for (k, v) in c {
+                    name.push_str(&format!("_{}{}", k.rsplit('.').next().unwrap_or(k), v));
+                    overrides.push(format!("{k}={v:?}"));
+                }
+                out.push(GridPoint { name, overrides });
+            }
+        }
+        out
+    }
+}

@@ -1,0 +1,226 @@
+//! The paper's collision scene: bodies (eq. 12), start states, contact
+//! conditions, fragments and the Table 3 grid.
+
+mod common;
+use common::*;
+use nalgebra::SVector;
+use shatter::fragments::{brute_force_fragments, find_fragments};
+use shatter::neighbour::CellGrid;
+use shatter::outcome::{detect_impact, escape_speed_mps};
+use shatter::particles::Particles;
+use shatter::scenario::setup::Setup;
+
+fn base(
+    overrides: &[&str],
+) -> (
+    shatter::scenario::Scenario,
+    Vec<shatter::material::Material>,
+) {
+    scenario("scenarios/maindl2015/base.toml", overrides)
+}
+
+#[test]
+fn bodies_follow_eq_12() {
+    let (s, m) = base(&["setup.particles=20000"]);
+    let Setup::Collision(c) = &s.setup else {
+        panic!("collision scene expected")
+    };
+    let r = c.radii(2700.0, 2700.0, 917.0);
+    // The paper: R_T about 509 km, R_P about 437 km.
+    assert!(
+        (r.target_m / 1e3 - 509.1).abs() < 0.5,
+        "R_T = {} km",
+        r.target_m / 1e3
+    );
+    assert!(
+        (r.projectile_m / 1e3 - 437.0).abs() < 0.5,
+        "R_P = {} km",
+        r.projectile_m / 1e3
+    );
+    let sim = shatter::run::simulation::<3>(&s, &m).unwrap();
+    let p = &sim.state;
+    // About 20,000 particles at about 35 km spacing (the paper: 19,986).
+    assert!(
+        (p.len() as f64 / 20000.0 - 1.0).abs() < 0.02,
+        "{} particles",
+        p.len()
+    );
+    let h = shatter::run::smoothing_length_m(&s, &m);
+    assert!((h / 2.0 / 1e3 - 35.0).abs() < 1.5, "spacing {} km", h / 2e3);
+    let mass = |f: &dyn Fn(usize) -> bool| {
+        (0..p.len())
+            .filter(|&i| f(i))
+            .map(|i| p.mass[i])
+            .sum::<f64>()
+    };
+    let (mp, mt) = (mass(&|i| p.body[i] == 0), mass(&|i| p.body[i] == 1));
+    let ice = mass(&|i| p.body[i] == 1 && m[p.material[i] as usize].name == "ice");
+    for (what, got, want, tol) in [
+        ("M_P", mp, 9.43e20, 0.02),
+        ("M_T", mt, 9.43e20, 0.02),
+        ("ice fraction", ice / mt, 0.3, 0.02),
+    ] {
+        assert!(
+            (got / want - 1.0).abs() < tol,
+            "{what}: {got} against {want}"
+        );
+    }
+    assert!((0..p.len()).all(|i| p.body[i] == 1 || m[p.material[i] as usize].name == "basalt"));
+    // Barycentric frame.
+    let b = sim.budget();
+    let scale = mp * 1000.0;
+    assert!(
+        b.momentum.iter().all(|x| x.abs() < 1e-12 * scale),
+        "{:?}",
+        b.momentum
+    );
+}
+
+#[test]
+fn paper_start_state_is_r0_b0_v0_in_the_target_frame() {
+    let (s, m) = base(&[
+        "impact.v0_mps=1500",
+        "impact.b0_km=819",
+        "setup.particles=3000",
+    ]);
+    let sim = shatter::run::simulation::<3>(&s, &m).unwrap();
+    let p = shatter::bodies::body_centre(&sim.state, 0).unwrap();
+    let t = shatter::bodies::body_centre(&sim.state, 1).unwrap();
+    let (dx, dv) = (p.position_m - t.position_m, p.velocity_mps - t.velocity_mps);
+    // Lattice centres sit on the body centres up to the lattice's asymmetry.
+    assert!(
+        (dx.norm() / 4730.0e3 - 1.0).abs() < 2e-3,
+        "r0 = {} km",
+        dx.norm() / 1e3
+    );
+    assert!(
+        (dx[0] / 819.0e3 - 1.0).abs() < 2e-2,
+        "b0 = {} km",
+        dx[0] / 1e3
+    );
+    assert!((dv - SVector::<f64, 3>::new(0.0, 1500.0, 0.0)).norm() < 1e-9);
+}
+
+#[test]
+fn contact_form_reaches_the_requested_angle_and_speed() {
+    let (s, m) = base(&[
+        "impact={ angle_deg = 45.0, speed_vesc = 1.5, start_separation = 1.3 }",
+        "setup.particles=3000",
+    ]);
+    let mut sim = shatter::run::simulation::<3>(&s, &m).unwrap();
+    let v_esc = escape_speed_mps(sim.state.mass.iter().sum(), 946.0e3);
+    let hit = loop {
+        sim.step(f64::INFINITY).unwrap();
+        if let Some(i) = detect_impact(&sim.state, sim.neighbours(), sim.t_s, v_esc) {
+            break i;
+        }
+        assert!(sim.t_s < 1e4, "no contact");
+    };
+    eprintln!("{hit:?}");
+    assert!(
+        (hit.angle_deg - 45.0).abs() < 1.0,
+        "angle {}",
+        hit.angle_deg
+    );
+    assert!(
+        (hit.speed_vesc / 1.5 - 1.0).abs() < 0.01,
+        "speed {} v_esc",
+        hit.speed_vesc
+    );
+}
+
+fn uniform(seed: &mut u64) -> f64 {
+    *seed = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut z = *seed;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+}
+
+#[test]
+fn friends_of_friends_matches_brute_force() {
+    // Clumps of different sizes and a sprinkle of loners.
+    let mut seed = 5;
+    let mut p = Particles::<3> {
+        id: vec![],
+        pos: vec![],
+        vel: vec![],
+        mass: vec![],
+        rho: vec![],
+        u: vec![],
+        material: vec![],
+        body: vec![],
+        frozen: vec![],
+        fields: (),
+    };
+    for (c, r, n) in [
+        ([0.0, 0.0, 0.0], 3.0, 600),
+        ([10.0, 0.0, 0.0], 1.5, 200),
+        ([0.0, 9.0, 4.0], 0.8, 60),
+        ([30.0, 30.0, 30.0], 40.0, 150),
+    ] {
+        for _ in 0..n {
+            let x = [
+                c[0] + r * (2.0 * uniform(&mut seed) - 1.0),
+                c[1] + r * (2.0 * uniform(&mut seed) - 1.0),
+                c[2] + r * (2.0 * uniform(&mut seed) - 1.0),
+            ];
+            p.id.push(p.pos.len() as u32);
+            p.pos.push(SVector::from(x));
+            p.vel.push(SVector::from([
+                uniform(&mut seed),
+                0.0,
+                -uniform(&mut seed),
+            ]));
+            p.mass.push(0.5 + uniform(&mut seed));
+            p.rho.push(1.0);
+            p.u.push(0.0);
+            p.material.push((uniform(&mut seed) * 2.0) as u16);
+            p.body.push((uniform(&mut seed) * 2.0) as u16);
+            p.frozen.push(false);
+        }
+    }
+    let h = 0.7;
+    let nl = CellGrid::build(&p.pos, h).neighbours(&p.pos, h);
+    let (ids, frags) = find_fragments(&p, &nl, 2, 2);
+    let (bids, bfrags) = brute_force_fragments(&p, h, 2, 2);
+    assert_eq!(ids, bids);
+    assert_eq!(frags.len(), bfrags.len());
+    assert!(frags.len() > 4, "{} fragments", frags.len());
+    for (a, b) in frags.iter().zip(&bfrags) {
+        assert_eq!(
+            (a.particles, a.mass_kg.to_bits()),
+            (b.particles, b.mass_kg.to_bits())
+        );
+    }
+    // Largest first; the masses add up.
+    assert!(frags.windows(2).all(|w| w[0].mass_kg >= w[1].mass_kg));
+    let total: f64 = p.mass.iter().sum();
+    assert!((frags.iter().map(|f| f.mass_kg).sum::<f64>() / total - 1.0).abs() < 1e-12);
+    let by_material: f64 = frags.iter().flat_map(|f| f.material_mass_kg.iter()).sum();
+    assert!((by_material / total - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn grid_is_table_3() {
+    let path = repo("scenarios/maindl2015/grid.toml");
+    let g = shatter::scenario::grid::Grid::load(&path).unwrap();
+    let points = g.points();
+    assert_eq!(points.len(), 84);
+    assert_eq!(
+        g.axes[0].values,
+        vec![231.0, 516.0, 537.0, 1000.0, 1500.0, 2000.0, 3000.0]
+    );
+    assert_eq!(
+        g.axes[1].values,
+        vec![0.0, 219.0, 437.0, 819.0, 946.0, 1892.0]
+    );
+    let names: std::collections::BTreeSet<_> = points.iter().map(|p| p.name.clone()).collect();
+    assert_eq!(names.len(), 84, "names must be unique");
+    // Every hydro point is a valid scenario (the solid model is not built yet).
+    for p in points.iter().filter(|p| p.name.starts_with("hydro")) {
+        let o: Vec<String> = p.overrides.clone();
+        shatter::scenario::load_scenario(&repo("scenarios/maindl2015").join(&g.base), &o)
+            .unwrap_or_else(|e| panic!("{}: {e}", p.name));
+    }
+}

@@ -1,0 +1,53 @@
+//! The paper's head-on scenes (Table 3, b0 = 0) at 5000 particles in the
+//! hydro model: the impact speed at first contact against Table 4.
+
+mod common;
+use common::*;
+use shatter::outcome::{detect_impact, escape_speed_mps};
+
+/// Steps the paper's scene at `v0` until first contact; the impact speed.
+fn impact_speed(v0: f64) -> f64 {
+    let (s, m) = scenario(
+        "scenarios/maindl2015/base.toml",
+        &[
+            &format!("impact.v0_mps={v0}"),
+            "impact.b0_km=0",
+            "setup.particles=5000",
+        ],
+    );
+    let mut sim = shatter::run::simulation::<3>(&s, &m).unwrap();
+    let mass: f64 = sim.state.mass.iter().sum();
+    // R_P + R_T = 946 km (eq. 12); v_esc only scales the reported ratio.
+    let v_esc = escape_speed_mps(mass, 946.0e3);
+    loop {
+        sim.step(f64::INFINITY).unwrap();
+        if let Some(i) = detect_impact(&sim.state, sim.neighbours(), sim.t_s, v_esc) {
+            eprintln!(
+                "v0 = {v0} m/s: impact at t = {:.0} s, v = {:.1} m/s = {:.3} v_esc, angle {:.3} deg",
+                i.t_s, i.speed_mps, i.speed_vesc, i.angle_deg
+            );
+            assert!(i.angle_deg < 0.5, "head-on impact at {} deg", i.angle_deg);
+            return i.speed_mps;
+        }
+        assert!(sim.t_s < 3.0e4, "no impact by {} s", sim.t_s);
+    }
+}
+
+#[test]
+fn head_on_impact_speeds_match_table_4() {
+    // Table 4, hydro: v0 -> v_0,i [m/s]; bounds as the issue states them.
+    for (v0, paper, tol) in [
+        (1000.0, 1096.0, 0.02),
+        (1500.0, 1566.0, 0.02),
+        (516.0, 679.0, 0.02),
+        (231.0, 492.0, 0.03),
+    ] {
+        let v = impact_speed(v0);
+        let rel = v / paper - 1.0;
+        eprintln!(
+            "  against Table 4: {v:.1} vs {paper} m/s ({:+.2} %)",
+            100.0 * rel
+        );
+        assert!(rel.abs() <= tol, "v0 = {v0}: {v} m/s against {paper} m/s");
+    }
+}
