@@ -29,6 +29,11 @@ pub mod validation;
 
 /// Scenarios shipped inside the binary, by name.
 pub const EMBEDDED_SCENARIOS: &[(&str, &str)] = &[
+    ("demo", include_str!("../scenarios/maindl2015/demo.toml")),
+    (
+        "maindl2015",
+        include_str!("../scenarios/maindl2015/base.toml"),
+    ),
     ("sod", include_str!("../scenarios/validation/sod.toml")),
     ("sedov", include_str!("../scenarios/validation/sedov.toml")),
 ];

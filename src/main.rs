@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// The scene `shatter run` uses when none is given.
-const DEFAULT_SCENE: &str = "sod";
+const DEFAULT_SCENE: &str = "demo";
 
 #[derive(Parser)]
 #[command(
@@ -26,7 +26,7 @@ struct Cli {
 enum Command {
     /// Run a scenario headless and write summary.csv, snapshots and run.json.
     Run {
-        /// Scenario file, or the name of an embedded scene (sod, sedov).
+        /// Scenario file, or the name of an embedded scene (demo, maindl2015, sod, sedov).
         #[arg(default_value = DEFAULT_SCENE)]
         scenario: String,
         /// Output folder.
