@@ -75,6 +75,25 @@ pub enum Limiter {
 }
 
 impl Limiter {
+    const ALL: [Limiter; 7] = [
+        Limiter::Courant,
+        Limiter::Acceleration,
+        Limiter::Density,
+        Limiter::Energy,
+        Limiter::MaxStep,
+        Limiter::ErrorControl,
+        Limiter::OutputTime,
+    ];
+
+    /// A stable code for checkpoints.
+    pub fn code(self) -> u8 {
+        Self::ALL.iter().position(|l| *l == self).expect("listed") as u8
+    }
+
+    pub fn from_code(c: u8) -> Option<Self> {
+        Self::ALL.get(c as usize).copied()
+    }
+
     pub fn as_str(self) -> &'static str {
         match self {
             Limiter::Courant => "courant",

@@ -9,6 +9,7 @@
 
 pub mod analytic;
 pub mod bodies;
+pub mod checkpoint;
 pub mod eos;
 pub mod fragments;
 pub mod gravity;

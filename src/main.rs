@@ -51,6 +51,15 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Continue a killed or interrupted run from its last checkpoint.
+    Resume {
+        /// The run's output folder.
+        dir: PathBuf,
+        #[arg(long)]
+        threads: Option<usize>,
+        #[arg(long, short)]
+        quiet: bool,
+    },
     /// Run a validation scenario and print its errors against the exact solution.
     Validate {
         /// Scenario file or embedded scene (sod, sedov).
@@ -244,6 +253,26 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
                 report.steps,
                 report.wall_time_s,
                 out.display()
+            );
+            Ok(())
+        }
+        Command::Resume {
+            dir,
+            threads,
+            quiet,
+        } => {
+            let opts = RunOptions {
+                out_dir: dir.clone(),
+                threads,
+                snapshots: false,
+                progress: !quiet,
+                scenario_origin: String::new(),
+            };
+            let report = shatter::run::resume(&opts)?;
+            println!(
+                "resumed: {} steps in total; outputs in {}",
+                report.steps,
+                dir.display()
             );
             Ok(())
         }

@@ -29,6 +29,32 @@ pub struct ImpactRecord {
     pub b_km: f64,
 }
 
+impl ImpactRecord {
+    /// For checkpoints: t, r_km, speed, speed_vesc, angle, b_km.
+    pub fn to_array(&self) -> [f64; 6] {
+        [
+            self.t_s,
+            self.r_km,
+            self.speed_mps,
+            self.speed_vesc,
+            self.angle_deg,
+            self.b_km,
+        ]
+    }
+
+    /// The inverse of [`Self::to_array`]; NaN time means no impact.
+    pub fn from_array(a: [f64; 6]) -> Option<Self> {
+        (!a[0].is_nan()).then_some(Self {
+            t_s: a[0],
+            r_km: a[1],
+            speed_mps: a[2],
+            speed_vesc: a[3],
+            angle_deg: a[4],
+            b_km: a[5],
+        })
+    }
+}
+
 /// The mutual escape speed `sqrt(2 G M / (R_P + R_T))` [m/s].
 pub fn escape_speed_mps(m_tot_kg: f64, radii_sum_m: f64) -> f64 {
     (2.0 * G_SI * m_tot_kg / radii_sum_m).sqrt()

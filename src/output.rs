@@ -51,6 +51,21 @@ impl SummaryWriter {
         Ok(Self { file })
     }
 
+    /// Reopens a summary for appending, keeping its header and the first
+    /// `rows` data rows (those of the checkpoint being resumed); rows written
+    /// after that checkpoint are dropped, since they will be written again.
+    pub fn resume(path: &Path, rows: usize) -> io::Result<Self> {
+        let text = std::fs::read_to_string(path)?;
+        let kept: Vec<&str> = text.lines().take(rows + 1).collect();
+        let mut body = kept.join("\n");
+        body.push('\n');
+        write_atomic(path, body.as_bytes())?;
+        let file = OpenOptions::new().append(true).open(path)?;
+        Ok(Self {
+            file: BufWriter::new(file),
+        })
+    }
+
     pub fn row(&mut self, t_s: f64, dt_s: f64, steps: u64, n: usize, b: &Budget) -> io::Result<()> {
         self.row_with(t_s, dt_s, steps, n, b, "")
     }

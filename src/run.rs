@@ -42,6 +42,8 @@ pub enum RunError {
     Setup { origin: String, source: SetupError },
     #[error("run stopped (last good state written to {snapshot})")]
     Sim { source: SimError, snapshot: PathBuf },
+    #[error("cannot resume the run in {dir}: {message}")]
+    Resume { dir: PathBuf, message: String },
     #[error("cannot start {threads} worker threads: {message}")]
     Threads { threads: usize, message: String },
 }
@@ -92,6 +94,16 @@ pub fn run(s: &Scenario, materials: &[Material], opts: &RunOptions) -> Result<Ru
     let threads = opts
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    run_in_pool(s, materials, opts, threads, None)
+}
+
+fn run_in_pool(
+    s: &Scenario,
+    materials: &[Material],
+    opts: &RunOptions,
+    threads: usize,
+    checkpoint: Option<&[u8]>,
+) -> Result<RunReport, RunError> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -100,11 +112,40 @@ pub fn run(s: &Scenario, materials: &[Material], opts: &RunOptions) -> Result<Ru
             message: e.to_string(),
         })?;
     pool.install(|| match (s.run.dimension, s.run.model) {
-        (1, ModelKind::Hydro) => run_dim::<1, _>(s, materials, opts, threads, Hydro),
-        (2, ModelKind::Hydro) => run_dim::<2, _>(s, materials, opts, threads, Hydro),
-        (3, ModelKind::Hydro) => run_dim::<3, _>(s, materials, opts, threads, Hydro),
+        (1, ModelKind::Hydro) => run_dim::<1, _>(s, materials, opts, threads, Hydro, checkpoint),
+        (2, ModelKind::Hydro) => run_dim::<2, _>(s, materials, opts, threads, Hydro, checkpoint),
+        (3, ModelKind::Hydro) => run_dim::<3, _>(s, materials, opts, threads, Hydro, checkpoint),
         (d, _) => unreachable!("dimension {d} was validated"),
     })
+}
+
+/// Continues the run in `opts.out_dir` from its last checkpoint, with the
+/// scenario and materials recorded in its run.json. The result is bit for
+/// bit that of an uninterrupted run.
+pub fn resume(opts: &RunOptions) -> Result<RunReport, RunError> {
+    let dir = &opts.out_dir;
+    let bad = |what: &str, e: String| RunError::Resume {
+        dir: dir.clone(),
+        message: format!("{what}: {e}"),
+    };
+    let run: serde_json::Value = serde_json::from_slice(
+        &std::fs::read(dir.join("run.json")).map_err(|e| bad("run.json", e.to_string()))?,
+    )
+    .map_err(|e| bad("run.json", e.to_string()))?;
+    let text = run["scenario_toml"]
+        .as_str()
+        .ok_or_else(|| bad("run.json", "no scenario_toml".into()))?;
+    let s: Scenario = toml::from_str(text).map_err(|e| bad("run.json scenario", e.to_string()))?;
+    let materials: Vec<Material> = serde_json::from_value(run["materials"].clone())
+        .map_err(|e| bad("run.json materials", e.to_string()))?;
+    let bytes = std::fs::read(dir.join("checkpoint.bin"))
+        .map_err(|e| bad("checkpoint.bin", e.to_string()))?;
+    let threads = opts
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let mut o = opts.clone();
+    o.scenario_origin = run["scenario_origin"].as_str().unwrap_or("").to_string();
+    run_in_pool(&s, &materials, &o, threads, Some(&bytes))
 }
 
 fn run_json(
@@ -119,6 +160,7 @@ fn run_json(
         "shatter_version": env!("CARGO_PKG_VERSION"),
         "scenario_origin": opts.scenario_origin,
         "scenario": s,
+        "scenario_toml": toml::to_string(s).unwrap_or_default(),
         "materials": materials,
         "threads": threads,
         "smoothing_length_m": smoothing_length_m(s, materials),
@@ -138,6 +180,7 @@ fn run_dim<const D: usize, M: Model<D, Fields = ()>>(
     opts: &RunOptions,
     threads: usize,
     model: M,
+    checkpoint: Option<&[u8]>,
 ) -> Result<RunReport, RunError> {
     let start = Instant::now();
     let out = &opts.out_dir;
@@ -175,13 +218,28 @@ fn run_dim<const D: usize, M: Model<D, Fields = ()>>(
     };
     let analysis = CollisionAnalysis::new(s, materials, &sim.state);
     let mut impact: Option<ImpactRecord> = None;
+    let mut resumed_at = None;
+    if let Some(bytes) = checkpoint {
+        let bad = |e: crate::checkpoint::CheckpointError| RunError::Resume {
+            dir: out.clone(),
+            message: e.to_string(),
+        };
+        let progress =
+            crate::checkpoint::decode(bytes, &mut sim.state, &mut sim.rates).map_err(bad)?;
+        sim.restore_progress(&progress);
+        impact = ImpactRecord::from_array(progress.impact);
+        resumed_at = Some(progress.output_index as usize);
+    }
     let extra_header = if analysis.is_some() {
         ",n_frag,m1_frac,m2_frac,m3_frac,water3_frac"
     } else {
         ""
     };
-    let mut summary =
-        SummaryWriter::create_with(&out.join("summary.csv"), extra_header).map_err(io_err)?;
+    let summary_path = out.join("summary.csv");
+    let mut summary = match resumed_at {
+        Some(k) => SummaryWriter::resume(&summary_path, k + 1).map_err(io_err)?,
+        None => SummaryWriter::create_with(&summary_path, extra_header).map_err(io_err)?,
+    };
     let fragments = |sim: &Simulation<'_, D, M>| {
         analysis
             .as_ref()
@@ -214,13 +272,24 @@ fn run_dim<const D: usize, M: Model<D, Fields = ()>>(
     let t_end = s.time.t_end_s;
     let every = s.time.output_interval_s;
     let n_out = (t_end / every).ceil() as usize;
-    summary
-        .row_with(0.0, 0.0, 0, n, &sim.budget(), &extra_row(&sim))
-        .map_err(io_err)?;
-    let mut last_snapshot = if snapshots {
-        Some(write_snapshot(&sim, 0)?)
-    } else {
-        None
+    let save_checkpoint = |sim: &Simulation<'_, D, M>, k: usize, impact: &Option<ImpactRecord>| {
+        let progress = sim.progress(k as u64, impact.map_or([f64::NAN; 6], |i| i.to_array()));
+        let bytes = crate::checkpoint::encode(&sim.state, &sim.rates, &progress);
+        write_atomic(&out.join("checkpoint.bin"), &bytes).map_err(io_err)
+    };
+    let mut last_snapshot = None;
+    let k_start = match resumed_at {
+        Some(k) => k + 1,
+        None => {
+            summary
+                .row_with(0.0, 0.0, 0, n, &sim.budget(), &extra_row(&sim))
+                .map_err(io_err)?;
+            if snapshots {
+                last_snapshot = Some(write_snapshot(&sim, 0)?);
+            }
+            save_checkpoint(&sim, 0, &impact)?;
+            1
+        }
     };
     let bar = if opts.progress {
         ProgressBar::new(1000)
@@ -231,7 +300,7 @@ fn run_dim<const D: usize, M: Model<D, Fields = ()>>(
         ProgressStyle::with_template("{bar:30.cyan/blue} {percent:>3}% {msg} | ETA {eta}")
             .expect("static template"),
     );
-    for k in 1..=n_out {
+    for k in k_start..=n_out {
         let t_out = (k as f64 * every).min(t_end);
         while sim.t_s < t_out {
             let remaining = t_out - sim.t_s;
@@ -280,6 +349,11 @@ fn run_dim<const D: usize, M: Model<D, Fields = ()>>(
         if snapshots || k == n_out {
             last_snapshot = Some(write_snapshot(&sim, k)?);
         }
+        save_checkpoint(&sim, k, &impact)?;
+    }
+    if last_snapshot.is_none() {
+        // A resumed run that had already finished: the final state again.
+        last_snapshot = Some(write_snapshot(&sim, n_out)?);
     }
     bar.finish_and_clear();
     if let (Some(a), Some((_, frags))) = (&analysis, fragments(&sim)) {

@@ -184,6 +184,43 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         self.evaluations += 1;
     }
 
+    /// The progress scalars a checkpoint needs (the impact record is the
+    /// caller's).
+    pub fn progress(&self, output_index: u64, impact: [f64; 6]) -> crate::checkpoint::Progress {
+        crate::checkpoint::Progress {
+            t_s: self.t_s,
+            steps: self.steps,
+            evaluations: self.evaluations,
+            rejected_steps: self.rejected_steps,
+            output_index,
+            next_dt_s: self.next.dt_s,
+            next_limiter: self.next.limiter.code(),
+            next_particle: self.next.particle as u64,
+            rk_dt_s: self.rk_dt_s,
+            e_grav_j: self.e_grav_j,
+            impact,
+        }
+    }
+
+    /// Puts back the progress of a checkpoint whose state and rates have
+    /// been loaded into `self.state` and `self.rates`. The neighbour lists
+    /// are rebuilt at the next evaluation, as in an uninterrupted run.
+    pub fn restore_progress(&mut self, p: &crate::checkpoint::Progress) {
+        self.t_s = p.t_s;
+        self.steps = p.steps;
+        self.evaluations = p.evaluations;
+        self.rejected_steps = p.rejected_steps;
+        self.next = StepLimit {
+            dt_s: p.next_dt_s,
+            limiter: Limiter::from_code(p.next_limiter).unwrap_or(Limiter::MaxStep),
+            particle: p.next_particle as usize,
+        };
+        self.rk_dt_s = p.rk_dt_s;
+        self.e_grav_j = p.e_grav_j;
+        let grid = CellGrid::build(&self.state.pos, self.h_m);
+        self.neighbours = grid.neighbours(&self.state.pos, self.h_m);
+    }
+
     /// Neighbour lists of the last evaluation.
     pub fn neighbours(&self) -> &NeighbourList {
         &self.neighbours

@@ -1,0 +1,199 @@
+//! Checkpoints: the complete state of a hydro run at an output time, as raw
+//! little-endian numbers, so a resumed run continues bit for bit.
+//!
+//! What must be saved beyond the particles: the rates of the last
+//! evaluation (the leapfrog's were taken at the *predicted* state and cannot
+//! be recomputed from the saved one), the step limit, the RK2 step proposal,
+//! the counters and the impact record. Files are written atomically.
+
+use crate::math::Vector;
+use crate::particles::{Particles, Rates};
+
+const MAGIC: &[u8; 8] = b"SHATCKP1";
+
+#[derive(Debug, thiserror::Error)]
+pub enum CheckpointError {
+    #[error("not a shatter checkpoint (bad header)")]
+    Magic,
+    #[error("checkpoint is truncated")]
+    Truncated,
+    #[error(
+        "checkpoint is for {found} particles in {found_dim}D, the scenario has {want} in {want_dim}D"
+    )]
+    Mismatch {
+        found: usize,
+        found_dim: usize,
+        want: usize,
+        want_dim: usize,
+    },
+}
+
+/// Scalars of the run's progress.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Progress {
+    pub t_s: f64,
+    pub steps: u64,
+    pub evaluations: u64,
+    pub rejected_steps: u64,
+    /// Index of the last output written.
+    pub output_index: u64,
+    pub next_dt_s: f64,
+    pub next_limiter: u8,
+    pub next_particle: u64,
+    pub rk_dt_s: f64,
+    pub e_grav_j: f64,
+    /// Impact record, NaN-filled when none: t, r_km, speed, speed_vesc, angle, b_km.
+    pub impact: [f64; 6],
+}
+
+struct Writer(Vec<u8>);
+
+impl Writer {
+    fn f(&mut self, x: f64) {
+        self.0.extend_from_slice(&x.to_le_bytes());
+    }
+    fn u(&mut self, x: u64) {
+        self.0.extend_from_slice(&x.to_le_bytes());
+    }
+    fn vecs<const D: usize>(&mut self, v: &[Vector<D>]) {
+        for x in v {
+            for d in 0..D {
+                self.f(x[d]);
+            }
+        }
+    }
+    fn fs(&mut self, v: &[f64]) {
+        for &x in v {
+            self.f(x);
+        }
+    }
+}
+
+struct Reader<'a>(&'a [u8]);
+
+impl Reader<'_> {
+    fn bytes<const N: usize>(&mut self) -> Result<[u8; N], CheckpointError> {
+        if self.0.len() < N {
+            return Err(CheckpointError::Truncated);
+        }
+        let (a, b) = self.0.split_at(N);
+        self.0 = b;
+        Ok(a.try_into().expect("length checked"))
+    }
+    fn f(&mut self) -> Result<f64, CheckpointError> {
+        Ok(f64::from_le_bytes(self.bytes::<8>()?))
+    }
+    fn u(&mut self) -> Result<u64, CheckpointError> {
+        Ok(u64::from_le_bytes(self.bytes::<8>()?))
+    }
+    fn vecs<const D: usize>(&mut self, n: usize) -> Result<Vec<Vector<D>>, CheckpointError> {
+        (0..n)
+            .map(|_| {
+                let mut x = Vector::<D>::zeros();
+                for d in 0..D {
+                    x[d] = self.f()?;
+                }
+                Ok(x)
+            })
+            .collect()
+    }
+    fn fs(&mut self, n: usize) -> Result<Vec<f64>, CheckpointError> {
+        (0..n).map(|_| self.f()).collect()
+    }
+}
+
+/// Serialises a hydro state with its rates and progress.
+pub fn encode<const D: usize>(s: &Particles<D>, r: &Rates<D>, p: &Progress) -> Vec<u8> {
+    let mut w = Writer(Vec::with_capacity(s.len() * (8 * (4 * D + 10) + 8) + 256));
+    w.0.extend_from_slice(MAGIC);
+    w.u(D as u64);
+    w.u(s.len() as u64);
+    for x in [p.t_s, p.next_dt_s, p.rk_dt_s, p.e_grav_j] {
+        w.f(x);
+    }
+    for x in [
+        p.steps,
+        p.evaluations,
+        p.rejected_steps,
+        p.output_index,
+        p.next_limiter as u64,
+        p.next_particle,
+    ] {
+        w.u(x);
+    }
+    w.fs(&p.impact);
+    for i in 0..s.len() {
+        w.u(s.id[i] as u64 | (s.material[i] as u64) << 32 | (s.body[i] as u64) << 48);
+        w.u(s.frozen[i] as u64);
+    }
+    w.vecs(&s.pos);
+    w.vecs(&s.vel);
+    for v in [&s.mass, &s.rho, &s.u] {
+        w.fs(v);
+    }
+    w.vecs(&r.acc);
+    for v in [&r.drho, &r.du, &r.vsig, &r.p, &r.cs] {
+        w.fs(v);
+    }
+    w.0
+}
+
+/// Restores what [`encode`] wrote into `s` and `r` (which must have the
+/// scenario's particle count), returning the progress.
+pub fn decode<const D: usize>(
+    bytes: &[u8],
+    s: &mut Particles<D>,
+    r: &mut Rates<D>,
+) -> Result<Progress, CheckpointError> {
+    let mut rd = Reader(bytes);
+    if &rd.bytes::<8>()? != MAGIC {
+        return Err(CheckpointError::Magic);
+    }
+    let (dim, n) = (rd.u()? as usize, rd.u()? as usize);
+    if dim != D || n != s.len() {
+        return Err(CheckpointError::Mismatch {
+            found: n,
+            found_dim: dim,
+            want: s.len(),
+            want_dim: D,
+        });
+    }
+    let (t_s, next_dt_s, rk_dt_s, e_grav_j) = (rd.f()?, rd.f()?, rd.f()?, rd.f()?);
+    let (steps, evaluations, rejected_steps, output_index) = (rd.u()?, rd.u()?, rd.u()?, rd.u()?);
+    let (next_limiter, next_particle) = (rd.u()? as u8, rd.u()?);
+    let mut impact = [0.0; 6];
+    for x in &mut impact {
+        *x = rd.f()?;
+    }
+    for i in 0..n {
+        let packed = rd.u()?;
+        s.id[i] = packed as u32;
+        s.material[i] = (packed >> 32) as u16;
+        s.body[i] = (packed >> 48) as u16;
+        s.frozen[i] = rd.u()? != 0;
+    }
+    s.pos = rd.vecs(n)?;
+    s.vel = rd.vecs(n)?;
+    s.mass = rd.fs(n)?;
+    s.rho = rd.fs(n)?;
+    s.u = rd.fs(n)?;
+    r.acc = rd.vecs(n)?;
+    r.drho = rd.fs(n)?;
+    r.du = rd.fs(n)?;
+    r.vsig = rd.fs(n)?;
+    r.p = rd.fs(n)?;
+    r.cs = rd.fs(n)?;
+    Ok(Progress {
+        t_s,
+        steps,
+        evaluations,
+        rejected_steps,
+        output_index,
+        next_dt_s,
+        next_limiter,
+        next_particle,
+        rk_dt_s,
+        e_grav_j,
+        impact,
+    })
+}

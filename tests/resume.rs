@@ -1,0 +1,96 @@
+//! A run killed half-way and resumed ends bit for bit where an uninterrupted
+//! run ends; files written before the kill are complete.
+
+mod common;
+use common::*;
+use std::path::Path;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+const SCENE: &[&str] = &[
+    "--set",
+    "setup.particles=800",
+    "--t-end-s",
+    "6000",
+    "--threads",
+    "2",
+];
+
+/// Output index stored in a checkpoint (bytes 80..88, see src/checkpoint.rs).
+fn checkpoint_index(dir: &Path) -> Option<u64> {
+    let b = std::fs::read(dir.join("checkpoint.bin")).ok()?;
+    Some(u64::from_le_bytes(b.get(80..88)?.try_into().ok()?))
+}
+
+#[test]
+fn killed_run_resumes_bit_identically() {
+    let root = tempfile::tempdir().unwrap();
+    let (a, b) = (root.path().join("a"), root.path().join("b"));
+    let mut args = vec!["run", "demo", "--out", a.to_str().unwrap(), "-q"];
+    args.extend_from_slice(SCENE);
+    let out = shatter(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+
+    // The same run, killed (SIGKILL) once a few outputs are checkpointed.
+    let mut args = vec!["run", "demo", "--out", b.to_str().unwrap(), "-q"];
+    args.extend_from_slice(SCENE);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_shatter"))
+        .args(&args)
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while checkpoint_index(&b).is_none_or(|k| k < 4) {
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "no checkpoint written"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(b.join("run.json")).unwrap()).unwrap();
+    assert_eq!(
+        run["status"], "running",
+        "the run must have been killed before it finished"
+    );
+    // Every file left behind is complete: the summary's rows all parse.
+    let (_, rows) = csv(&b.join("summary.csv"));
+    assert!(
+        rows.iter()
+            .all(|r| r.iter().all(|v| v.parse::<f64>().is_ok()))
+    );
+
+    let out = shatter(&["resume", b.to_str().unwrap(), "-q"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for file in ["summary.csv", "outcome.json", "snapshots/000020.csv"] {
+        let (x, y) = (
+            std::fs::read(a.join(file)).unwrap(),
+            std::fs::read(b.join(file)).unwrap(),
+        );
+        assert!(x == y, "{file} differs after resume");
+    }
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(b.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run["status"], "finished");
+}
+
+#[test]
+fn resume_without_a_run_is_a_clear_error() {
+    let root = tempfile::tempdir().unwrap();
+    let out = shatter(&["resume", root.path().to_str().unwrap(), "-q"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("cannot resume") && err.contains("run.json"),
+        "{err}"
+    );
+}
