@@ -74,6 +74,50 @@ pub struct Rates<const D: usize, R: Clone = ()> {
     pub fields: R,
 }
 
+/// One particle's initial values, for [`Particles::push`].
+#[derive(Clone, Copy, Debug)]
+pub struct NewParticle<const D: usize> {
+    pub pos: Vector<D>,
+    pub vel: Vector<D>,
+    pub mass: f64,
+    pub rho: f64,
+    pub u: f64,
+    pub material: u16,
+    pub body: u16,
+    pub frozen: bool,
+}
+
+impl<const D: usize> Particles<D> {
+    /// No particles, no model fields (what set-ups start from).
+    pub fn empty() -> Self {
+        Self {
+            id: Vec::new(),
+            pos: Vec::new(),
+            vel: Vec::new(),
+            mass: Vec::new(),
+            rho: Vec::new(),
+            u: Vec::new(),
+            material: Vec::new(),
+            body: Vec::new(),
+            frozen: Vec::new(),
+            fields: (),
+        }
+    }
+
+    /// Appends a particle; its id is its index.
+    pub fn push(&mut self, n: NewParticle<D>) {
+        self.id.push(self.pos.len() as u32);
+        self.pos.push(n.pos);
+        self.vel.push(n.vel);
+        self.mass.push(n.mass);
+        self.rho.push(n.rho);
+        self.u.push(n.u);
+        self.material.push(n.material);
+        self.body.push(n.body);
+        self.frozen.push(n.frozen);
+    }
+}
+
 impl<const D: usize, F: Fields> Particles<D, F> {
     pub fn len(&self) -> usize {
         self.pos.len()

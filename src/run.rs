@@ -190,32 +190,14 @@ fn run_dim<const D: usize, M: Model<D, Fields = ()>>(
         path: out.clone(),
         source,
     };
-    let h_m = smoothing_length_m(s, materials);
-    let particles: Particles<D> =
-        setup::build::<D>(s, materials, h_m).map_err(|source| RunError::Setup {
-            origin: opts.scenario_origin.clone(),
-            source,
-        })?;
-    let n = particles.len();
+    let mut sim = simulation_with::<D, M>(s, materials, model, &opts.scenario_origin)?;
+    let h_m = sim.h_m;
+    let n = sim.state.len();
     write_atomic(
         &out.join("run.json"),
         &run_json(s, materials, opts, threads, "running", json!({})),
     )
     .map_err(io_err)?;
-    let sim = Simulation::new(
-        model,
-        materials,
-        s.sph.kernel,
-        h_m,
-        s.sph.balsara,
-        s.time.integrator,
-        s.time_step.clone(),
-        particles,
-    );
-    let mut sim = match &s.gravity {
-        Some(g) => sim.with_gravity(g.clone()),
-        None => sim,
-    };
     let analysis = CollisionAnalysis::new(s, materials, &sim.state);
     let mut impact: Option<ImpactRecord> = None;
     let mut resumed_at = None;
@@ -512,14 +494,25 @@ pub fn simulation<'m, const D: usize>(
     s: &Scenario,
     materials: &'m [Material],
 ) -> Result<Simulation<'m, D, Hydro>, RunError> {
+    simulation_with(s, materials, Hydro, &s.run.name)
+}
+
+/// A simulation of `model` at the scenario's initial state; `origin` names
+/// the scenario in set-up errors.
+fn simulation_with<'m, const D: usize, M: Model<D, Fields = ()>>(
+    s: &Scenario,
+    materials: &'m [Material],
+    model: M,
+    origin: &str,
+) -> Result<Simulation<'m, D, M>, RunError> {
     let h_m = smoothing_length_m(s, materials);
     let particles: Particles<D> =
         setup::build::<D>(s, materials, h_m).map_err(|source| RunError::Setup {
-            origin: s.run.name.clone(),
+            origin: origin.to_string(),
             source,
         })?;
     let sim = Simulation::new(
-        Hydro,
+        model,
         materials,
         s.sph.kernel,
         h_m,

@@ -7,7 +7,7 @@ use nalgebra::SVector;
 use shatter::fragments::{brute_force_fragments, find_fragments};
 use shatter::neighbour::CellGrid;
 use shatter::outcome::{detect_impact, escape_speed_mps};
-use shatter::particles::Particles;
+use shatter::particles::{NewParticle, Particles};
 use shatter::scenario::setup::Setup;
 
 fn base(
@@ -141,18 +141,7 @@ fn uniform(seed: &mut u64) -> f64 {
 fn friends_of_friends_matches_brute_force() {
     // Clumps of different sizes and a sprinkle of loners.
     let mut seed = 5;
-    let mut p = Particles::<3> {
-        id: vec![],
-        pos: vec![],
-        vel: vec![],
-        mass: vec![],
-        rho: vec![],
-        u: vec![],
-        material: vec![],
-        body: vec![],
-        frozen: vec![],
-        fields: (),
-    };
+    let mut p = Particles::<3>::empty();
     for (c, r, n) in [
         ([0.0, 0.0, 0.0], 3.0, 600),
         ([10.0, 0.0, 0.0], 1.5, 200),
@@ -165,19 +154,16 @@ fn friends_of_friends_matches_brute_force() {
                 c[1] + r * (2.0 * uniform(&mut seed) - 1.0),
                 c[2] + r * (2.0 * uniform(&mut seed) - 1.0),
             ];
-            p.id.push(p.pos.len() as u32);
-            p.pos.push(SVector::from(x));
-            p.vel.push(SVector::from([
-                uniform(&mut seed),
-                0.0,
-                -uniform(&mut seed),
-            ]));
-            p.mass.push(0.5 + uniform(&mut seed));
-            p.rho.push(1.0);
-            p.u.push(0.0);
-            p.material.push((uniform(&mut seed) * 2.0) as u16);
-            p.body.push((uniform(&mut seed) * 2.0) as u16);
-            p.frozen.push(false);
+            p.push(NewParticle {
+                pos: SVector::from(x),
+                vel: SVector::from([uniform(&mut seed), 0.0, -uniform(&mut seed)]),
+                mass: 0.5 + uniform(&mut seed),
+                rho: 1.0,
+                u: 0.0,
+                material: (uniform(&mut seed) * 2.0) as u16,
+                body: (uniform(&mut seed) * 2.0) as u16,
+                frozen: false,
+            });
         }
     }
     let h = 0.7;

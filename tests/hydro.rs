@@ -7,37 +7,26 @@ use shatter::kernel::{Kernel, KernelEval};
 use shatter::material::Material;
 use shatter::model::SphContext;
 use shatter::neighbour::CellGrid;
-use shatter::particles::Particles;
+use shatter::particles::{NewParticle, Particles};
 
 fn lattice_2d(n: usize, dx: f64, vel: impl Fn(f64, f64) -> [f64; 2]) -> Particles<2> {
-    let mut p = Particles::<2> {
-        id: vec![],
-        pos: vec![],
-        vel: vec![],
-        mass: vec![],
-        rho: vec![],
-        u: vec![],
-        material: vec![],
-        body: vec![],
-        frozen: vec![],
-        fields: (),
-    };
+    let mut p = Particles::<2>::empty();
     for i in 0..n {
         for j in 0..n {
             let (x, y) = (
                 (i as f64 - 0.5 * n as f64) * dx,
                 (j as f64 - 0.5 * n as f64) * dx,
             );
-            p.id.push(p.pos.len() as u32);
-            p.pos.push(SVector::from([x, y]));
-            p.vel.push(SVector::from(vel(x, y)));
-            p.mass.push(dx * dx);
-            p.rho.push(1.0);
-            p.u.push(1.0);
-            p.material.push(0);
-            p.body.push(0);
-            p.body.push(0);
-            p.frozen.push(false);
+            p.push(NewParticle {
+                pos: SVector::from([x, y]),
+                vel: SVector::from(vel(x, y)),
+                mass: dx * dx,
+                rho: 1.0,
+                u: 1.0,
+                material: 0,
+                body: 0,
+                frozen: false,
+            });
         }
     }
     p

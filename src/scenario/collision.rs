@@ -22,7 +22,7 @@
 use super::setup::SetupError;
 use crate::material::Material;
 use crate::math::{G_SI, Vector};
-use crate::particles::Particles;
+use crate::particles::{NewParticle, Particles};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -207,18 +207,7 @@ pub fn build(
     let dx = c.spacing_m(&radii);
     let contact = radii.projectile_m + radii.target_m + (h_m - dx).max(0.0);
     let (rel_x, rel_v) = initial_relative_state(impact, &radii, 2.0 * c.mass_kg, contact)?;
-    let mut p = Particles::<3> {
-        id: vec![],
-        pos: vec![],
-        vel: vec![],
-        mass: vec![],
-        rho: vec![],
-        u: vec![],
-        material: vec![],
-        body: vec![],
-        frozen: vec![],
-        fields: (),
-    };
+    let mut p = Particles::<3>::empty();
     let n = (radii.target_m.max(radii.projectile_m) / dx).ceil() as i64 + 1;
     for (body, radius, centre, velocity) in [
         (0u16, radii.projectile_m, rel_x, rel_v),
@@ -241,20 +230,20 @@ pub fn build(
                         _ if r <= radii.core_m => (cm, rc),
                         _ => (sm, rs),
                     };
-                    p.id.push(p.pos.len() as u32);
-                    p.pos.push(Vector::<3>::new(
-                        centre[0] + off[0],
-                        centre[1] + off[1],
-                        centre[2] + off[2],
-                    ));
-                    p.vel
-                        .push(Vector::<3>::new(velocity[0], velocity[1], velocity[2]));
-                    p.mass.push(density * dx * dx * dx);
-                    p.rho.push(density);
-                    p.u.push(0.0);
-                    p.material.push(mat);
-                    p.body.push(body);
-                    p.frozen.push(false);
+                    p.push(NewParticle {
+                        pos: Vector::<3>::new(
+                            centre[0] + off[0],
+                            centre[1] + off[1],
+                            centre[2] + off[2],
+                        ),
+                        vel: Vector::<3>::new(velocity[0], velocity[1], velocity[2]),
+                        mass: density * dx * dx * dx,
+                        rho: density,
+                        u: 0.0,
+                        material: mat,
+                        body,
+                        frozen: false,
+                    });
                 }
             }
         }

@@ -5,7 +5,7 @@ use super::Scenario;
 use crate::eos::Eos;
 use crate::material::Material;
 use crate::math::Vector;
-use crate::particles::Particles;
+use crate::particles::{NewParticle, Particles};
 use serde::{Deserialize, Serialize};
 
 /// Most particles a set-up may ask for: beyond this a typo is likelier than
@@ -592,28 +592,18 @@ pub fn build<const D: usize>(
     }
     let mat_id = id_of(s.setup.material_name());
     let material = &materials[mat_id as usize];
-    let mut p = Particles::<D> {
-        id: Vec::new(),
-        pos: Vec::new(),
-        vel: Vec::new(),
-        mass: Vec::new(),
-        rho: Vec::new(),
-        u: Vec::new(),
-        material: Vec::new(),
-        body: Vec::new(),
-        frozen: Vec::new(),
-        fields: (),
-    };
-    let mut push = |x: Vector<D>, v: Vector<D>, m: f64, rho: f64, u: f64, frozen: bool| {
-        p.id.push(p.pos.len() as u32);
-        p.pos.push(x);
-        p.vel.push(v);
-        p.mass.push(m);
-        p.rho.push(rho);
-        p.u.push(u);
-        p.material.push(mat_id);
-        p.body.push(0);
-        p.frozen.push(frozen);
+    let mut p = Particles::<D>::empty();
+    let mut push = |pos: Vector<D>, vel: Vector<D>, mass: f64, rho: f64, u: f64, frozen: bool| {
+        p.push(NewParticle {
+            pos,
+            vel,
+            mass,
+            rho,
+            u,
+            material: mat_id,
+            body: 0,
+            frozen,
+        });
     };
     match &s.setup {
         Setup::ShockTube(t) => {
@@ -714,18 +704,7 @@ fn build_spheres<const D: usize>(
     id_of: &dyn Fn(&str) -> u16,
 ) -> Result<Particles<D>, SetupError> {
     let dx = sp.spacing_m(D);
-    let mut p = Particles::<D> {
-        id: Vec::new(),
-        pos: Vec::new(),
-        vel: Vec::new(),
-        mass: Vec::new(),
-        rho: Vec::new(),
-        u: Vec::new(),
-        material: Vec::new(),
-        body: Vec::new(),
-        frozen: Vec::new(),
-        fields: (),
-    };
+    let mut p = Particles::<D>::empty();
     for (k, b) in sp.bodies.iter().enumerate() {
         let mat = id_of(&b.material);
         let rho = b
@@ -746,15 +725,16 @@ fn build_spheres<const D: usize>(
                 x[d] = b.center_m[d] + off[d] * dx;
                 v[d] = b.velocity_mps[d];
             }
-            p.id.push(p.pos.len() as u32);
-            p.pos.push(x);
-            p.vel.push(v);
-            p.mass.push(m);
-            p.rho.push(rho);
-            p.u.push(b.u_jkg);
-            p.material.push(mat);
-            p.body.push(k as u16);
-            p.frozen.push(false);
+            p.push(NewParticle {
+                pos: x,
+                vel: v,
+                mass: m,
+                rho,
+                u: b.u_jkg,
+                material: mat,
+                body: k as u16,
+                frozen: false,
+            });
         }
     }
     Ok(p)
