@@ -49,6 +49,20 @@ pub struct SphereBody {
     pub rho_kgm3: Option<f64>,
     #[serde(default)]
     pub u_jkg: f64,
+    /// An inner sphere of another material (the target's basalt core).
+    #[serde(default)]
+    pub core: Option<SphereCore>,
+}
+
+/// The core of a layered sphere.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SphereCore {
+    pub material: String,
+    pub radius_m: f64,
+    /// Density [kg/m^3]; default the material's reference density.
+    #[serde(default)]
+    pub rho_kgm3: Option<f64>,
 }
 
 impl Spheres {
@@ -179,7 +193,15 @@ impl Setup {
                 .bodies
                 .iter()
                 .enumerate()
-                .map(|(k, b)| (format!("setup.bodies.{k}.material"), b.material.as_str()))
+                .flat_map(|(k, b)| {
+                    std::iter::once((format!("setup.bodies.{k}.material"), b.material.as_str()))
+                        .chain(b.core.iter().map(move |c| {
+                            (
+                                format!("setup.bodies.{k}.core.material"),
+                                c.material.as_str(),
+                            )
+                        }))
+                })
                 .collect(),
             Setup::Collision(c) => vec![
                 (
@@ -505,6 +527,21 @@ fn validate_spheres(sp: &Spheres, dim: usize) -> Result<(), (String, String)> {
     for (k, b) in sp.bodies.iter().enumerate() {
         let key = |f: &str| format!("setup.bodies.{k}.{f}");
         positive(&key("radius_m"), b.radius_m)?;
+        if let Some(c) = &b.core {
+            positive(&key("core.radius_m"), c.radius_m)?;
+            if c.radius_m >= b.radius_m {
+                return Err((
+                    key("core.radius_m"),
+                    format!(
+                        "must be smaller than the body's radius {} m, got {}",
+                        b.radius_m, c.radius_m
+                    ),
+                ));
+            }
+            if let Some(r) = c.rho_kgm3 {
+                positive(&key("core.rho_kgm3"), r)?;
+            }
+        }
         if let Some(r) = b.rho_kgm3 {
             positive(&key("rho_kgm3"), r)?;
         }
@@ -717,7 +754,24 @@ fn build_spheres<const D: usize>(
                     b.material
                 ),
             })?;
-        let m = rho * dx.powi(D as i32);
+        // The core, if any: its material and density inside its radius.
+        let core = match &b.core {
+            Some(c) => {
+                let cm = id_of(&c.material);
+                let crho = c
+                    .rho_kgm3
+                    .or(materials[cm as usize].eos.reference_density())
+                    .ok_or_else(|| SetupError {
+                        key: format!("setup.bodies.{k}.core.rho_kgm3"),
+                        message: format!(
+                            "material `{}` has no reference density: give rho_kgm3",
+                            c.material
+                        ),
+                    })?;
+                Some((c.radius_m, cm, crho))
+            }
+            None => None,
+        };
         for off in Spheres::lattice(D, b.radius_m / dx) {
             let mut x = Vector::<D>::zeros();
             let mut v = Vector::<D>::zeros();
@@ -725,13 +779,18 @@ fn build_spheres<const D: usize>(
                 x[d] = b.center_m[d] + off[d] * dx;
                 v[d] = b.velocity_mps[d];
             }
+            let r = (off[0] * off[0] + off[1] * off[1] + off[2] * off[2]).sqrt() * dx;
+            let (material, rho) = match core {
+                Some((rc, cm, crho)) if r <= rc => (cm, crho),
+                _ => (mat, rho),
+            };
             p.push(NewParticle {
                 pos: x,
                 vel: v,
-                mass: m,
+                mass: rho * dx.powi(D as i32),
                 rho,
                 u: b.u_jkg,
-                material: mat,
+                material,
                 body: k as u16,
                 frozen: false,
             });
