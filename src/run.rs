@@ -227,22 +227,25 @@ fn run_dim<const D: usize, M: Model<D, Fields = ()>>(
             .as_ref()
             .map(|a| find_fragments(&sim.state, sim.neighbours(), a.n_materials, 2))
     };
-    let write_snapshot = |sim: &Simulation<'_, D, M>, index: usize| -> Result<PathBuf, RunError> {
-        let p = output_pressure(&sim.state, materials);
-        let path = snapshot_path(out, index);
-        let frag = fragments(sim);
-        let ids = frag.as_ref().map(|f| f.0.as_slice());
-        write_atomic(
-            &path,
-            snapshot_csv(&sim.state, &p, materials, ids).as_bytes(),
-        )
-        .map_err(io_err)?;
-        Ok(path)
-    };
-    let extra_row = |sim: &Simulation<'_, D, M>| -> String {
-        match (&analysis, fragments(sim)) {
+    // Fragments are found once per output and shared by the snapshot, the
+    // summary row and (at the end) outcome.json.
+    type Found = Option<(Vec<u32>, Vec<Fragment>)>;
+    let write_snapshot =
+        |sim: &Simulation<'_, D, M>, index: usize, frag: &Found| -> Result<PathBuf, RunError> {
+            let p = output_pressure(&sim.state, materials);
+            let path = snapshot_path(out, index);
+            let ids = frag.as_ref().map(|f| f.0.as_slice());
+            write_atomic(
+                &path,
+                snapshot_csv(&sim.state, &p, materials, ids).as_bytes(),
+            )
+            .map_err(io_err)?;
+            Ok(path)
+        };
+    let extra_row = |frag: &Found| -> String {
+        match (&analysis, frag) {
             (Some(a), Some((_, f))) => {
-                let st = fragment_stats(&f, a.water);
+                let st = fragment_stats(f, a.water);
                 format!(
                     ",{},{},{},{},{}",
                     st.n_frag, st.m_frac[0], st.m_frac[1], st.m_frac[2], st.water3_frac
@@ -263,11 +266,12 @@ fn run_dim<const D: usize, M: Model<D, Fields = ()>>(
     let k_start = match resumed_at {
         Some(k) => k + 1,
         None => {
+            let frag0 = fragments(&sim);
             summary
-                .row_with(0.0, 0.0, 0, n, &sim.budget(), &extra_row(&sim))
+                .row_with(0.0, 0.0, 0, n, &sim.budget(), &extra_row(&frag0))
                 .map_err(io_err)?;
             if snapshots {
-                last_snapshot = Some(write_snapshot(&sim, 0)?);
+                last_snapshot = Some(write_snapshot(&sim, 0, &frag0)?);
             }
             save_checkpoint(&sim, 0, &impact)?;
             1
@@ -282,6 +286,7 @@ fn run_dim<const D: usize, M: Model<D, Fields = ()>>(
         ProgressStyle::with_template("{bar:30.cyan/blue} {percent:>3}% {msg} | ETA {eta}")
             .expect("static template"),
     );
+    let mut final_frag = None;
     for k in k_start..=n_out {
         let t_out = (k as f64 * every).min(t_end);
         while sim.t_s < t_out {
@@ -298,7 +303,7 @@ fn run_dim<const D: usize, M: Model<D, Fields = ()>>(
                 }
                 Err(source) => {
                     bar.abandon();
-                    let snapshot = write_snapshot(&sim, k)?;
+                    let snapshot = write_snapshot(&sim, k, &fragments(&sim))?;
                     let extra = json!({ "error": source.to_string(), "steps": sim.steps,
                         "t_s": sim.t_s, "wall_time_s": start.elapsed().as_secs_f64() });
                     write_atomic(
@@ -318,6 +323,7 @@ fn run_dim<const D: usize, M: Model<D, Fields = ()>>(
                 sim.steps as f64 / elapsed.max(1e-9)
             ));
         }
+        let frag = fragments(&sim);
         summary
             .row_with(
                 sim.t_s,
@@ -325,23 +331,25 @@ fn run_dim<const D: usize, M: Model<D, Fields = ()>>(
                 sim.steps,
                 n,
                 &sim.budget(),
-                &extra_row(&sim),
+                &extra_row(&frag),
             )
             .map_err(io_err)?;
         if snapshots || k == n_out {
-            last_snapshot = Some(write_snapshot(&sim, k)?);
+            last_snapshot = Some(write_snapshot(&sim, k, &frag)?);
         }
         save_checkpoint(&sim, k, &impact)?;
+        final_frag = Some(frag);
     }
+    // A resumed run that had already finished writes its final state again.
+    let final_frag = final_frag.unwrap_or_else(|| fragments(&sim));
     if last_snapshot.is_none() {
-        // A resumed run that had already finished: the final state again.
-        last_snapshot = Some(write_snapshot(&sim, n_out)?);
+        last_snapshot = Some(write_snapshot(&sim, n_out, &final_frag)?);
     }
     bar.finish_and_clear();
-    if let (Some(a), Some((_, frags))) = (&analysis, fragments(&sim)) {
+    if let (Some(a), Some((_, frags))) = (&analysis, &final_frag) {
         write_atomic(
             &out.join("outcome.json"),
-            &a.outcome_json(impact.as_ref(), &frags, materials),
+            &a.outcome_json(impact.as_ref(), frags, materials),
         )
         .map_err(io_err)?;
     }
