@@ -519,7 +519,7 @@ fn simulation_with<'m, const D: usize, M: Model<D, Fields = ()>>(
             origin: origin.to_string(),
             source,
         })?;
-    let sim = Simulation::new(
+    Ok(Simulation::new(
         model,
         materials,
         s.sph.kernel,
@@ -528,11 +528,8 @@ fn simulation_with<'m, const D: usize, M: Model<D, Fields = ()>>(
         s.time.integrator,
         s.time_step.clone(),
         particles,
-    );
-    Ok(match &s.gravity {
-        Some(g) => sim.with_gravity(g.clone()),
-        None => sim,
-    })
+        s.gravity.clone(),
+    ))
 }
 
 /// Evolves a validated hydro scenario in `D` dimensions to its end time,

@@ -100,8 +100,14 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         integrator: Integrator,
         time_step: TimeStepParams,
         state: Particles<D, M::Fields>,
+        gravity: Option<GravityParams>,
     ) -> Self {
         let rates = state.zero_rates();
+        // Softening: `softening_length_m`, or the smoothing length.
+        let gravity = gravity.map(|g| {
+            let soft = Softening::new(kernel, g.softening_length_m.unwrap_or(h_m));
+            (g, soft)
+        });
         let mut sim = Self {
             model,
             materials,
@@ -121,23 +127,13 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
                 limiter: Limiter::MaxStep,
                 particle: 0,
             },
-            gravity: None,
+            gravity,
             e_grav_j: 0.0,
             rk_dt_s: f64::INFINITY,
             neighbours: NeighbourList::default(),
         };
         sim.refresh();
         sim
-    }
-
-    /// Turns self-gravity on (softening: `params.softening_length_m`, or the
-    /// smoothing length) and re-evaluates the rates.
-    pub fn with_gravity(mut self, params: GravityParams) -> Self {
-        let eps = params.softening_length_m.unwrap_or(self.h_m);
-        let soft = Softening::new(self.kernel, eps);
-        self.gravity = Some((params, soft));
-        self.refresh();
-        self
     }
 
     /// Rates and step limit at the current state.
