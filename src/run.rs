@@ -59,7 +59,8 @@ pub struct RunReport {
     pub final_snapshot: PathBuf,
 }
 
-/// The constant smoothing length (kernel support radius) of a scenario [m].
+/// The constant smoothing length (kernel support radius) of a scenario [m],
+/// with reference densities from its resolved material table.
 pub fn smoothing_length_m(s: &Scenario, materials: &[Material]) -> f64 {
     let density = |name: &str| {
         s.materials
@@ -68,9 +69,7 @@ pub fn smoothing_length_m(s: &Scenario, materials: &[Material]) -> f64 {
             .and_then(|i| materials.get(i))
             .and_then(|m| m.eos.reference_density())
     };
-    s.sph
-        .smoothing_length_m
-        .unwrap_or(s.sph.h_over_spacing * s.setup.spacing_in(s.run.dimension, &density))
+    s.smoothing_length_m(&density)
 }
 
 /// Checks that `dir` can be created and written, before any work is done.

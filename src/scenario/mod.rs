@@ -36,6 +36,17 @@ pub struct Scenario {
     pub impact: Option<collision::Impact>,
 }
 
+impl Scenario {
+    /// The constant smoothing length (kernel support radius) [m]: the given
+    /// one, or `h_over_spacing` times the set-up's spacing. `density` gives a
+    /// material's reference density by name.
+    pub fn smoothing_length_m(&self, density: &dyn Fn(&str) -> Option<f64>) -> f64 {
+        self.sph
+            .smoothing_length_m
+            .unwrap_or(self.sph.h_over_spacing * self.setup.spacing_m(self.run.dimension, density))
+    }
+}
+
 /// Which physics a run uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

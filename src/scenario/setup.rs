@@ -236,8 +236,9 @@ impl Setup {
         }
     }
 
-    /// Particle spacing [m].
-    pub fn spacing_m(&self) -> f64 {
+    /// Particle spacing in `dim` dimensions [m]; `density` gives a
+    /// material's reference density by name (collision scenes need it).
+    pub fn spacing_m(&self, dim: usize, density: &dyn Fn(&str) -> Option<f64>) -> f64 {
         match self {
             Setup::ShockTube(s) => match s.lattice {
                 TubeLattice::EqualSpacing => (s.x_max_m - s.x_min_m) / s.particles as f64,
@@ -247,15 +248,6 @@ impl Setup {
                 }
             },
             Setup::Sedov(s) => s.box_size_m / s.particles_per_side as f64,
-            Setup::Spheres(s) => s.spacing_m(3),
-            Setup::Collision(_) => f64::NAN,
-        }
-    }
-
-    /// Particle spacing in `dim` dimensions [m]; `densities` gives a
-    /// material's reference density by name (collision scenes need it).
-    pub fn spacing_in(&self, dim: usize, density: &dyn Fn(&str) -> Option<f64>) -> f64 {
-        match self {
             Setup::Spheres(s) => s.spacing_m(dim),
             Setup::Collision(c) => {
                 let d = |n: &str| density(n).unwrap_or(f64::NAN);
@@ -265,7 +257,6 @@ impl Setup {
                     d(&c.shell_material),
                 ))
             }
-            _ => self.spacing_m(),
         }
     }
 }
@@ -391,10 +382,8 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
                     return Err((format!("setup.{side}.v_mps"), "must be finite".into()));
                 }
             }
-            let h = s
-                .sph
-                .smoothing_length_m
-                .unwrap_or(s.sph.h_over_spacing * s.setup.spacing_m());
+            // A shock tube needs no material densities for its spacing.
+            let h = s.smoothing_length_m(&|_| None);
             let m = t.equal_mass_kg();
             let wall_dx = match t.lattice {
                 TubeLattice::EqualSpacing => (t.x_max_m - t.x_min_m) / t.particles as f64,
