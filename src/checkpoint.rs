@@ -1,5 +1,8 @@
-//! Checkpoints: the complete state of a hydro run at an output time, as raw
-//! little-endian numbers, so a resumed run continues bit for bit.
+//! Checkpoints: the complete state of a run at an output time, as raw
+//! little-endian numbers, so a resumed run continues bit for bit. The
+//! model's fields (the solid model's stress and damage) follow the common
+//! part; constant data that the set-up rebuilds from the scenario (the
+//! solid model's flaws, seeded from the scenario's seed) are not stored.
 //!
 //! What must be saved beyond the particles: the rates of the last
 //! evaluation (the leapfrog's were taken at the *predicted* state and cannot
@@ -7,9 +10,9 @@
 //! the counters and the impact record. Files are written atomically.
 
 use crate::math::Vector;
-use crate::particles::{Particles, Rates};
+use crate::particles::{Fields, Particles, Rates};
 
-const MAGIC: &[u8; 8] = b"SHATCKP1";
+const MAGIC: &[u8; 8] = b"SHATCKP2";
 
 #[derive(Debug, thiserror::Error)]
 pub enum CheckpointError {
@@ -17,6 +20,8 @@ pub enum CheckpointError {
     Magic,
     #[error("checkpoint is truncated")]
     Truncated,
+    #[error("checkpoint holds fields of another model")]
+    ModelMismatch,
     #[error(
         "checkpoint is for {found} particles in {found_dim}D, the scenario has {want} in {want_dim}D"
     )]
@@ -102,8 +107,12 @@ impl Reader<'_> {
     }
 }
 
-/// Serialises a hydro state with its rates and progress.
-pub fn encode<const D: usize>(s: &Particles<D>, r: &Rates<D>, p: &Progress) -> Vec<u8> {
+/// Serialises a state with its rates and progress.
+pub fn encode<const D: usize, F: Fields>(
+    s: &Particles<D, F>,
+    r: &Rates<D, F::Rates>,
+    p: &Progress,
+) -> Vec<u8> {
     let mut w = Writer(Vec::with_capacity(s.len() * (8 * (4 * D + 10) + 8) + 256));
     w.0.extend_from_slice(MAGIC);
     w.u(D as u64);
@@ -135,15 +144,20 @@ pub fn encode<const D: usize>(s: &Particles<D>, r: &Rates<D>, p: &Progress) -> V
     for v in [&r.drho, &r.du, &r.vsig, &r.p, &r.cs] {
         w.fs(v);
     }
+    let mut extra = Vec::new();
+    s.fields.write_f64s(&mut extra);
+    F::write_rate_f64s(&r.fields, &mut extra);
+    w.u(extra.len() as u64);
+    w.fs(&extra);
     w.0
 }
 
 /// Restores what [`encode`] wrote into `s` and `r` (which must have the
 /// scenario's particle count), returning the progress.
-pub fn decode<const D: usize>(
+pub fn decode<const D: usize, F: Fields>(
     bytes: &[u8],
-    s: &mut Particles<D>,
-    r: &mut Rates<D>,
+    s: &mut Particles<D, F>,
+    r: &mut Rates<D, F::Rates>,
 ) -> Result<Progress, CheckpointError> {
     let mut rd = Reader(bytes);
     if &rd.bytes::<8>()? != MAGIC {
@@ -183,6 +197,19 @@ pub fn decode<const D: usize>(
     r.vsig = rd.fs(n)?;
     r.p = rd.fs(n)?;
     r.cs = rd.fs(n)?;
+    let n_extra = rd.u()? as usize;
+    if n_extra > rd.0.len() / 8 {
+        return Err(CheckpointError::Truncated);
+    }
+    let extra = rd.fs(n_extra)?;
+    let mut it = extra.iter();
+    s.fields
+        .read_f64s(&mut it)
+        .and_then(|()| F::read_rate_f64s(&mut r.fields, &mut it))
+        .ok_or(CheckpointError::Truncated)?;
+    if it.next().is_some() {
+        return Err(CheckpointError::ModelMismatch);
+    }
     Ok(Progress {
         t_s,
         steps,

@@ -143,6 +143,8 @@ impl<const D: usize> Model<D> for Hydro {
         "hydro"
     }
 
+    fn init_fields(&self, _: &Particles<D>, _: &[crate::material::Material], _: f64) {}
+
     fn rates(
         &self,
         ctx: &SphContext<'_, D>,

@@ -3,7 +3,7 @@
 //! strength in collisions*.
 //!
 //! Layout by concept: [`kernel`], [`neighbour`], [`eos`], [`hydro`] (the
-//! paper's Sect. 2.2), [`integrate`], [`sim`] (one run's state),
+//! paper's Sect. 2.2), [`solid`] (Sect. 2.1), [`integrate`], [`sim`] (one run's state),
 //! [`scenario`] (files and set-ups), [`run`] and [`output`] (I/O),
 //! [`analytic`] (exact solutions used for validation).
 
@@ -26,6 +26,7 @@ pub mod particles;
 pub mod run;
 pub mod scenario;
 pub mod sim;
+pub mod solid;
 pub mod validation;
 
 /// Scenarios shipped inside the binary, by name.

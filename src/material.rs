@@ -39,10 +39,38 @@ impl Default for Viscosity {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Strength {
+    /// Shear modulus mu of Hooke's law, eq. (3) [Pa].
     pub shear_modulus_pa: f64,
+    /// Von Mises yield stress Y, eq. (9) [Pa].
     pub yield_stress_pa: f64,
+    /// Weibull exponent m of eq. (10).
     pub weibull_m: f64,
+    /// Weibull coefficient k of eq. (10) [m^-3] (flaws per unit volume at
+    /// unit strain).
     pub weibull_k_m3: f64,
+    /// Artificial stress against the tensile instability (Monaghan 2000;
+    /// Gray, Monaghan & Swift 2001); absent: off.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub artificial_stress: Option<ArtificialStress>,
+}
+
+/// Parameters of the artificial stress `R f^n`, `f = W(r) / W(dp)`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArtificialStress {
+    /// Fraction epsilon of the tensile principal stress (Gray et al. 2001: 0.3).
+    #[serde(default = "default_as_epsilon")]
+    pub epsilon: f64,
+    /// Exponent n of the kernel ratio (Gray et al. 2001: 4).
+    #[serde(default = "default_as_exponent")]
+    pub exponent: f64,
+}
+
+fn default_as_epsilon() -> f64 {
+    0.3
+}
+fn default_as_exponent() -> f64 {
+    4.0
 }
 
 /// A material as written in a file.
@@ -155,6 +183,20 @@ impl Material {
                     return Err((
                         k.into(),
                         format!("must be a positive finite number, got {v}"),
+                    ));
+                }
+            }
+            if let Some(a) = &s.artificial_stress {
+                if !(a.epsilon > 0.0 && a.epsilon < 1.0) {
+                    return Err((
+                        "strength.artificial_stress.epsilon".into(),
+                        format!("must be in (0, 1), got {}", a.epsilon),
+                    ));
+                }
+                if !(a.exponent >= 1.0 && a.exponent.is_finite()) {
+                    return Err((
+                        "strength.artificial_stress.exponent".into(),
+                        format!("must be a finite number >= 1, got {}", a.exponent),
                     ));
                 }
             }

@@ -10,6 +10,7 @@ use crate::kernel::KernelEval;
 use crate::material::Material;
 use crate::neighbour::NeighbourList;
 use crate::particles::{Fields, Particles, Rates};
+use rayon::prelude::*;
 
 /// Everything constant over one derivative evaluation.
 #[derive(Clone, Debug)]
@@ -37,6 +38,9 @@ pub trait Model<const D: usize>: Send + Sync {
     type Fields: Fields;
     /// `"hydro"` or `"solid"`.
     fn name(&self) -> &'static str;
+    /// The model's fields for particles as set up (zero stress, no damage,
+    /// seeded flaws for the solid model).
+    fn init_fields(&self, s: &Particles<D>, materials: &[Material], h_m: f64) -> Self::Fields;
     /// Fills `out` with the time derivatives of `s` (all entries overwritten).
     fn rates(
         &self,
@@ -45,4 +49,21 @@ pub trait Model<const D: usize>: Send + Sync {
         nl: &NeighbourList,
         out: &mut Rates<D, <Self::Fields as Fields>::Rates>,
     );
+    /// Brings a state just advanced by the integrator back to the admissible
+    /// set (the solid model's yield surface and damage bounds); nothing for
+    /// the hydro model.
+    fn project(&self, _materials: &[Material], _s: &mut Particles<D, Self::Fields>) {}
+    /// Pressure of every particle of `s` as the model sees it [Pa] (for
+    /// outputs): the strengthless EOS unless the model says otherwise.
+    fn output_pressure(&self, materials: &[Material], s: &Particles<D, Self::Fields>) -> Vec<f64> {
+        (0..s.len())
+            .into_par_iter()
+            .map(|i| {
+                materials[s.material[i] as usize]
+                    .eos
+                    .evaluate_strengthless(s.rho[i], s.u[i])
+                    .pressure_pa
+            })
+            .collect()
+    }
 }

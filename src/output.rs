@@ -106,7 +106,8 @@ fn xyz<const D: usize>(v: &Vector<D>) -> [f64; 3] {
 
 /// A particle snapshot as CSV text (floats in shortest round-trip form, so
 /// equal text means equal bits). `p` is the pressure of each particle; with
-/// `fragment`, the columns `body,fragment` follow.
+/// `fragment`, the columns `body,fragment` follow; then the model's own
+/// columns (the solid model's `damage,sxx,syy,szz,sxy,sxz,syz`).
 pub fn snapshot_csv<const D: usize, F: Fields>(
     s: &Particles<D, F>,
     p: &[f64],
@@ -117,6 +118,11 @@ pub fn snapshot_csv<const D: usize, F: Fields>(
     out.push_str(SNAPSHOT_HEADER);
     if fragment.is_some() {
         out.push_str(",body,fragment");
+    }
+    let extra = s.fields.snapshot_header();
+    if !extra.is_empty() {
+        out.push(',');
+        out.push_str(extra);
     }
     out.push('\n');
     for i in 0..s.len() {
@@ -130,6 +136,7 @@ pub fn snapshot_csv<const D: usize, F: Fields>(
         if let Some(f) = fragment {
             let _ = write!(out, ",{},{}", s.body[i], f[i]);
         }
+        s.fields.snapshot_values(i, &mut out);
         out.push('\n');
     }
     out

@@ -21,6 +21,24 @@ pub trait Fields: Clone + Send + Sync {
     fn max_error(&self, other: &Self, rtol: f64) -> f64;
     /// First particle and field name holding a non-finite value.
     fn first_non_finite(&self) -> Option<(usize, &'static str)>;
+    /// Appends the evolved fields as numbers (checkpoints).
+    fn write_f64s(&self, out: &mut Vec<f64>);
+    /// Reads back what [`Fields::write_f64s`] wrote; `None` when `src` runs out.
+    fn read_f64s(&mut self, src: &mut std::slice::Iter<'_, f64>) -> Option<()>;
+    /// Appends the rates as numbers (checkpoints).
+    fn write_rate_f64s(rates: &Self::Rates, out: &mut Vec<f64>);
+    /// Reads back what [`Fields::write_rate_f64s`] wrote.
+    fn read_rate_f64s(rates: &mut Self::Rates, src: &mut std::slice::Iter<'_, f64>) -> Option<()>;
+    /// Extra snapshot columns (header text after a comma); none by default.
+    fn snapshot_header(&self) -> &'static str {
+        ""
+    }
+    /// Particle `i`'s values of the extra columns, each preceded by a comma.
+    fn snapshot_values(&self, _i: usize, _out: &mut String) {}
+    /// Mass-weighted mean damage (Fig. 2 of the paper), where damage is modelled.
+    fn mean_damage(&self, _mass: &[f64]) -> Option<f64> {
+        None
+    }
 }
 
 impl Fields for () {
@@ -34,6 +52,14 @@ impl Fields for () {
     }
     fn first_non_finite(&self) -> Option<(usize, &'static str)> {
         None
+    }
+    fn write_f64s(&self, _: &mut Vec<f64>) {}
+    fn read_f64s(&mut self, _: &mut std::slice::Iter<'_, f64>) -> Option<()> {
+        Some(())
+    }
+    fn write_rate_f64s(_: &(), _: &mut Vec<f64>) {}
+    fn read_rate_f64s(_: &mut (), _: &mut std::slice::Iter<'_, f64>) -> Option<()> {
+        Some(())
     }
 }
 
@@ -53,8 +79,9 @@ pub struct Particles<const D: usize, F: Fields = ()> {
     pub material: Vec<u16>,
     /// Body of origin (index of the set-up's body; 0 where there is one).
     pub body: Vec<u16>,
-    /// Boundary particles held fixed (shock-tube walls); neighbours of the
-    /// others, never moved.
+    /// Kinematic particles: they move with their initial velocity, feel no
+    /// force and keep their density and energy (shock-tube walls at rest,
+    /// the driven grips of a tension rod); neighbours of the others.
     pub frozen: Vec<bool>,
     pub fields: F,
 }
@@ -104,6 +131,23 @@ impl<const D: usize> Particles<D> {
         }
     }
 
+    /// The same particles with a model's fields (built by
+    /// [`crate::model::Model::init_fields`]).
+    pub fn with_fields<F: Fields>(self, fields: F) -> Particles<D, F> {
+        Particles {
+            id: self.id,
+            pos: self.pos,
+            vel: self.vel,
+            mass: self.mass,
+            rho: self.rho,
+            u: self.u,
+            material: self.material,
+            body: self.body,
+            frozen: self.frozen,
+            fields,
+        }
+    }
+
     /// Appends a particle; its id is its index.
     pub fn push(&mut self, n: NewParticle<D>) {
         self.id.push(self.pos.len() as u32);
@@ -150,10 +194,10 @@ impl<const D: usize, F: Fields> Particles<D, F> {
         dt: f64,
     ) {
         for i in 0..self.len() {
+            self.pos[i] = base.pos[i] + vel_rate[i] * dt;
             if base.frozen[i] {
                 continue;
             }
-            self.pos[i] = base.pos[i] + vel_rate[i] * dt;
             self.vel[i] = base.vel[i] + rates.acc[i] * dt;
             self.rho[i] = base.rho[i] + rates.drho[i] * dt;
             self.u[i] = base.u[i] + rates.du[i] * dt;
@@ -174,12 +218,10 @@ impl<const D: usize, F: Fields> Particles<D, F> {
         self.fields.kick(&rates.fields, dt);
     }
 
-    /// Drift: positions by `dt` times the velocity.
+    /// Drift: positions by `dt` times the velocity (kinematic ones too).
     pub fn drift(&mut self, dt: f64) {
         for i in 0..self.len() {
-            if !self.frozen[i] {
-                self.pos[i] += self.vel[i] * dt;
-            }
+            self.pos[i] += self.vel[i] * dt;
         }
     }
 

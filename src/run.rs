@@ -9,11 +9,13 @@ use crate::outcome::{
     ImpactRecord, MIN_FRAGMENT_PARTICLES, classify, detect_impact, escape_speed_mps, fragment_stats,
 };
 use crate::output::{SummaryWriter, snapshot_csv, snapshot_path, write_atomic};
+use crate::particles::Fields;
 use crate::particles::Particles;
 use crate::scenario::setup::Setup;
 use crate::scenario::setup::{self, SetupError};
 use crate::scenario::{ModelKind, Scenario};
 use crate::sim::{SimError, Simulation};
+use crate::solid::Solid;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 use std::path::{Path, PathBuf};
@@ -110,10 +112,14 @@ fn run_in_pool(
             threads,
             message: e.to_string(),
         })?;
+    let solid = || Solid::for_scenario(s, materials);
     pool.install(|| match (s.run.dimension, s.run.model) {
         (1, ModelKind::Hydro) => run_dim::<1, _>(s, materials, opts, threads, Hydro, checkpoint),
         (2, ModelKind::Hydro) => run_dim::<2, _>(s, materials, opts, threads, Hydro, checkpoint),
         (3, ModelKind::Hydro) => run_dim::<3, _>(s, materials, opts, threads, Hydro, checkpoint),
+        (1, ModelKind::Solid) => run_dim::<1, _>(s, materials, opts, threads, solid(), checkpoint),
+        (2, ModelKind::Solid) => run_dim::<2, _>(s, materials, opts, threads, solid(), checkpoint),
+        (3, ModelKind::Solid) => run_dim::<3, _>(s, materials, opts, threads, solid(), checkpoint),
         (d, _) => unreachable!("dimension {d} was validated"),
     })
 }
@@ -173,7 +179,7 @@ fn run_json(
     bytes
 }
 
-fn run_dim<const D: usize, M: Model<D, Fields = ()>>(
+fn run_dim<const D: usize, M: Model<D>>(
     s: &Scenario,
     materials: &[Material],
     opts: &RunOptions,
@@ -211,15 +217,20 @@ fn run_dim<const D: usize, M: Model<D, Fields = ()>>(
         impact = ImpactRecord::from_array(progress.impact);
         resumed_at = Some(progress.output_index as usize);
     }
-    let extra_header = if analysis.is_some() {
-        ",n_frag,m1_frac,m2_frac,m3_frac,water3_frac"
-    } else {
-        ""
-    };
+    let has_damage = sim.state.fields.mean_damage(&sim.state.mass).is_some();
+    let extra_header = format!(
+        "{}{}",
+        if analysis.is_some() {
+            ",n_frag,m1_frac,m2_frac,m3_frac,water3_frac"
+        } else {
+            ""
+        },
+        if has_damage { ",mean_damage" } else { "" }
+    );
     let summary_path = out.join("summary.csv");
     let mut summary = match resumed_at {
         Some(k) => SummaryWriter::resume(&summary_path, k + 1).map_err(io_err)?,
-        None => SummaryWriter::create_with(&summary_path, extra_header).map_err(io_err)?,
+        None => SummaryWriter::create_with(&summary_path, &extra_header).map_err(io_err)?,
     };
     let fragments = |sim: &Simulation<'_, D, M>| {
         analysis
@@ -231,7 +242,7 @@ fn run_dim<const D: usize, M: Model<D, Fields = ()>>(
     type Found = Option<(Vec<u32>, Vec<Fragment>)>;
     let write_snapshot =
         |sim: &Simulation<'_, D, M>, index: usize, frag: &Found| -> Result<PathBuf, RunError> {
-            let p = output_pressure(&sim.state, materials);
+            let p = sim.model.output_pressure(materials, &sim.state);
             let path = snapshot_path(out, index);
             let ids = frag.as_ref().map(|f| f.0.as_slice());
             write_atomic(
@@ -241,8 +252,8 @@ fn run_dim<const D: usize, M: Model<D, Fields = ()>>(
             .map_err(io_err)?;
             Ok(path)
         };
-    let extra_row = |frag: &Found| -> String {
-        match (&analysis, frag) {
+    let extra_row = |sim: &Simulation<'_, D, M>, frag: &Found| -> String {
+        let mut row = match (&analysis, frag) {
             (Some(a), Some((_, f))) => {
                 let st = fragment_stats(f, a.water);
                 format!(
@@ -251,7 +262,11 @@ fn run_dim<const D: usize, M: Model<D, Fields = ()>>(
                 )
             }
             _ => String::new(),
+        };
+        if let Some(d) = sim.state.fields.mean_damage(&sim.state.mass) {
+            row.push_str(&format!(",{d}"));
         }
+        row
     };
     let t_end = s.time.t_end_s;
     let every = s.time.output_interval_s;
@@ -267,7 +282,7 @@ fn run_dim<const D: usize, M: Model<D, Fields = ()>>(
         None => {
             let frag0 = fragments(&sim);
             summary
-                .row_with(0.0, 0.0, 0, n, &sim.budget(), &extra_row(&frag0))
+                .row_with(0.0, 0.0, 0, n, &sim.budget(), &extra_row(&sim, &frag0))
                 .map_err(io_err)?;
             if snapshots {
                 last_snapshot = Some(write_snapshot(&sim, 0, &frag0)?);
@@ -330,7 +345,7 @@ fn run_dim<const D: usize, M: Model<D, Fields = ()>>(
                 sim.steps,
                 n,
                 &sim.budget(),
-                &extra_row(&frag),
+                &extra_row(&sim, &frag),
             )
             .map_err(io_err)?;
         if snapshots || k == n_out {
@@ -382,7 +397,11 @@ struct CollisionAnalysis {
 }
 
 impl CollisionAnalysis {
-    fn new<const D: usize>(s: &Scenario, materials: &[Material], p: &Particles<D>) -> Option<Self> {
+    fn new<const D: usize, F: Fields>(
+        s: &Scenario,
+        materials: &[Material],
+        p: &Particles<D, F>,
+    ) -> Option<Self> {
         let Setup::Collision(c) = &s.setup else {
             return None;
         };
@@ -471,18 +490,6 @@ impl CollisionAnalysis {
     }
 }
 
-/// Pressure of each particle at its current state, for output.
-fn output_pressure<const D: usize>(s: &Particles<D>, materials: &[Material]) -> Vec<f64> {
-    (0..s.len())
-        .map(|i| {
-            materials[s.material[i] as usize]
-                .eos
-                .evaluate_strengthless(s.rho[i], s.u[i])
-                .pressure_pa
-        })
-        .collect()
-}
-
 /// The end state of a run evolved without any output.
 pub struct Evolved<const D: usize> {
     pub state: Particles<D>,
@@ -504,9 +511,18 @@ pub fn simulation<'m, const D: usize>(
     simulation_with(s, materials, Hydro, &s.run.name)
 }
 
+/// A solid-model simulation of a validated scenario at its initial state
+/// (whatever its `run.model` says), for callers that step it themselves.
+pub fn solid_simulation<'m, const D: usize>(
+    s: &Scenario,
+    materials: &'m [Material],
+) -> Result<Simulation<'m, D, Solid>, RunError> {
+    simulation_with(s, materials, Solid::for_scenario(s, materials), &s.run.name)
+}
+
 /// A simulation of `model` at the scenario's initial state; `origin` names
 /// the scenario in set-up errors.
-fn simulation_with<'m, const D: usize, M: Model<D, Fields = ()>>(
+pub fn simulation_with<'m, const D: usize, M: Model<D>>(
     s: &Scenario,
     materials: &'m [Material],
     model: M,
@@ -518,6 +534,8 @@ fn simulation_with<'m, const D: usize, M: Model<D, Fields = ()>>(
             origin: origin.to_string(),
             source,
         })?;
+    let fields = model.init_fields(&particles, materials, h_m);
+    let particles = particles.with_fields(fields);
     Ok(Simulation::new(
         model,
         materials,

@@ -316,6 +316,7 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         let mut new_rates = old_rates;
         self.evaluate(&predicted, &mut new_rates);
         self.state.kick(&new_rates, 0.5 * dt);
+        self.model.project(self.materials, &mut self.state);
         self.rates = new_rates;
         self.t_s += dt;
         self.next = stable_step(&self.state, &self.rates, 0.5 * self.h_m, &self.time_step);
@@ -353,6 +354,7 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
             };
             if err <= 1.0 {
                 self.state = heun;
+                self.model.project(self.materials, &mut self.state);
                 let mut rates = std::mem::replace(&mut self.rates, k2);
                 let s = self.state.clone();
                 self.evaluate(&s, &mut rates);

@@ -13,6 +13,13 @@ pub enum Eos {
     IdealGas { gamma: f64 },
     /// Tillotson (1962), eqs. (7) and (8) of the paper.
     Tillotson(Tillotson),
+    /// Linear elastic solid, `p = K (rho / rho0 - 1)`, `c = sqrt(K / rho0)`:
+    /// the EOS of the elastic test problems (rubber rings, Gray et al. 2001;
+    /// elastic waves), where the bulk modulus must be known exactly.
+    LinearElastic {
+        rho0_kgm3: f64,
+        bulk_modulus_pa: f64,
+    },
 }
 
 /// What an EOS evaluation gives a particle.
@@ -29,6 +36,10 @@ impl Eos {
     pub fn evaluate_strengthless(&self, rho: f64, u: f64) -> EosState {
         match self {
             Eos::IdealGas { gamma } => ideal_gas(*gamma, rho, u),
+            Eos::LinearElastic {
+                rho0_kgm3,
+                bulk_modulus_pa,
+            } => linear_elastic(*rho0_kgm3, *bulk_modulus_pa, rho),
             Eos::Tillotson(t) => {
                 let (p, c, d) = t.evaluate_strengthless(rho, u);
                 EosState {
@@ -44,6 +55,10 @@ impl Eos {
     pub fn evaluate(&self, rho: f64, u: f64) -> EosState {
         match self {
             Eos::IdealGas { gamma } => ideal_gas(*gamma, rho, u),
+            Eos::LinearElastic {
+                rho0_kgm3,
+                bulk_modulus_pa,
+            } => linear_elastic(*rho0_kgm3, *bulk_modulus_pa, rho),
             Eos::Tillotson(t) => {
                 let (p, c, d) = t.evaluate(rho, u);
                 EosState {
@@ -60,6 +75,20 @@ impl Eos {
         match self {
             Eos::IdealGas { .. } => None,
             Eos::Tillotson(t) => Some(t.rho0_kgm3),
+            Eos::LinearElastic { rho0_kgm3, .. } => Some(*rho0_kgm3),
+        }
+    }
+
+    /// Bulk modulus at the reference state [Pa] (Tillotson's `A`, as Table 1
+    /// of the paper sets it), which the solid model's Young's modulus and
+    /// longitudinal sound speed need; a gas has none.
+    pub fn bulk_modulus_pa(&self) -> Option<f64> {
+        match self {
+            Eos::IdealGas { .. } => None,
+            Eos::Tillotson(t) => Some(t.bulk_a_pa),
+            Eos::LinearElastic {
+                bulk_modulus_pa, ..
+            } => Some(*bulk_modulus_pa),
         }
     }
 
@@ -81,6 +110,13 @@ impl Eos {
                     return Err(("gamma".into(), format!("must be > 1, got {gamma}")));
                 }
                 Ok(())
+            }
+            Eos::LinearElastic {
+                rho0_kgm3,
+                bulk_modulus_pa,
+            } => {
+                pos("rho0_kgm3", *rho0_kgm3)?;
+                pos("bulk_modulus_pa", *bulk_modulus_pa)
             }
             Eos::Tillotson(t) => {
                 pos("rho0_kgm3", t.rho0_kgm3)?;
@@ -113,6 +149,15 @@ impl Eos {
                 Ok(())
             }
         }
+    }
+}
+
+#[inline]
+fn linear_elastic(rho0: f64, k: f64, rho: f64) -> EosState {
+    EosState {
+        pressure_pa: k * (rho / rho0 - 1.0),
+        sound_speed_mps: (k / rho0).sqrt(),
+        domain: Domain::LinearElastic,
     }
 }
 

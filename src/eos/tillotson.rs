@@ -70,6 +70,8 @@ pub enum Domain {
     Expanded,
     /// Not Tillotson: the ideal gas of the validation problems.
     IdealGas,
+    /// Not Tillotson: the linear elastic EOS of the elastic test problems.
+    LinearElastic,
 }
 
 impl Domain {
@@ -80,6 +82,7 @@ impl Domain {
             Domain::Hybrid => "hybrid",
             Domain::Expanded => "expanded",
             Domain::IdealGas => "ideal-gas",
+            Domain::LinearElastic => "linear-elastic",
         }
     }
 }
@@ -163,7 +166,9 @@ impl Tillotson {
                     dp_du: we * e.dp_du + wc * c.dp_du + (e.p - c.p) / span,
                 }
             }
-            Domain::IdealGas => unreachable!("Tillotson has no ideal-gas domain"),
+            Domain::IdealGas | Domain::LinearElastic => {
+                unreachable!("not a Tillotson domain")
+            }
         };
         (b, domain)
     }

@@ -320,6 +320,20 @@ fn resolve_materials(
             m.strength = Some(st);
         }
         m.validate().map_err(|(k, msg)| invalid(&k, msg))?;
+        if s.run.model == super::ModelKind::Solid {
+            if m.strength.is_none() {
+                return Err(invalid(
+                    "strength",
+                    "missing: the solid model (run.model = \"solid\") needs a [strength] table with shear_modulus_pa, yield_stress_pa, weibull_m and weibull_k_m3 for every material".into(),
+                ));
+            }
+            if m.eos.bulk_modulus_pa().is_none() {
+                return Err(invalid(
+                    "eos.kind",
+                    "the solid model needs an EOS with a bulk modulus (tillotson or linear_elastic), not an ideal gas".into(),
+                ));
+            }
+        }
         out.push(m);
     }
     Ok(out)

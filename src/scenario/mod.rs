@@ -4,6 +4,7 @@
 //! `[time_step]`, `[sph]`, `[materials.NAME]` and `[setup]`. Shipped
 //! scenarios write every default out, so a file documents itself.
 
+pub mod block;
 pub mod collision;
 pub mod grid;
 mod load;
@@ -34,6 +35,9 @@ pub struct Scenario {
     /// Start geometry of a `collision` set-up.
     #[serde(default)]
     pub impact: Option<collision::Impact>,
+    /// What the solid model includes (read only when `run.model = "solid"`).
+    #[serde(default)]
+    pub solid: crate::solid::SolidOptions,
 }
 
 impl Scenario {
@@ -53,6 +57,8 @@ impl Scenario {
 pub enum ModelKind {
     /// Strengthless: Sect. 2.2 of the paper.
     Hydro,
+    /// Elasto-plastic with brittle failure: Sect. 2.1 of the paper.
+    Solid,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize)]

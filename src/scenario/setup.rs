@@ -18,6 +18,7 @@ pub enum Setup {
     ShockTube(ShockTube),
     Sedov(Sedov),
     Spheres(Spheres),
+    Block(super::block::Block),
     Collision(super::collision::Collision),
 }
 
@@ -52,6 +53,13 @@ pub struct SphereBody {
     /// An inner sphere of another material (the target's basalt core).
     #[serde(default)]
     pub core: Option<SphereCore>,
+    /// A hollow body: no particles inside this radius (a ring in 2D, as the
+    /// colliding rubber rings of Gray et al. 2001) [m].
+    #[serde(default)]
+    pub inner_radius_m: Option<f64>,
+    /// Rigid rotation about the z axis through the centre [rad/s].
+    #[serde(default)]
+    pub spin_radps: f64,
 }
 
 /// The core of a layered sphere.
@@ -182,6 +190,7 @@ impl Setup {
             Setup::ShockTube(s) => &s.material,
             Setup::Sedov(s) => &s.material,
             Setup::Spheres(s) => s.bodies.first().map_or("", |b| &b.material),
+            Setup::Block(b) => &b.material,
             Setup::Collision(c) => &c.projectile_material,
         }
     }
@@ -232,6 +241,7 @@ impl Setup {
                     })
                     .fold(0usize, |a, b| a.saturating_add(b))
             }
+            Setup::Block(b) => b.particle_count(dim),
             Setup::Collision(c) => c.particles,
         }
     }
@@ -249,6 +259,7 @@ impl Setup {
             },
             Setup::Sedov(s) => s.box_size_m / s.particles_per_side as f64,
             Setup::Spheres(s) => s.spacing_m(dim),
+            Setup::Block(b) => b.spacing_m,
             Setup::Collision(c) => {
                 let d = |n: &str| density(n).unwrap_or(f64::NAN);
                 c.spacing_m(&c.radii(
@@ -327,6 +338,9 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
     if let Setup::Spheres(sp) = &s.setup {
         validate_spheres(sp, s.run.dimension)?;
     }
+    if let Setup::Block(b) = &s.setup {
+        b.validate(s.run.dimension)?;
+    }
     for (key, mat) in s.setup.material_names() {
         if !s.materials.contains_key(mat) {
             let known: Vec<_> = s.materials.keys().map(|k| format!("`{k}`")).collect();
@@ -345,6 +359,7 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
             Setup::ShockTube(_) => "setup.particles",
             Setup::Sedov(_) => "setup.particles_per_side",
             Setup::Spheres(sp) if sp.spacing_m.is_some() => "setup.spacing_m",
+            Setup::Block(_) => "setup.spacing_m",
             Setup::Spheres(_) | Setup::Collision(_) => "setup.particles",
         };
         return Err((
@@ -422,7 +437,7 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
                 ));
             }
         }
-        Setup::Spheres(_) => {}
+        Setup::Spheres(_) | Setup::Block(_) => {}
         Setup::Collision(c) => {
             if s.run.dimension != 3 {
                 return Err((
@@ -534,6 +549,18 @@ fn validate_spheres(sp: &Spheres, dim: usize) -> Result<(), (String, String)> {
         if let Some(r) = b.rho_kgm3 {
             positive(&key("rho_kgm3"), r)?;
         }
+        if let Some(r) = b.inner_radius_m {
+            positive(&key("inner_radius_m"), r)?;
+            if r >= b.radius_m {
+                return Err((
+                    key("inner_radius_m"),
+                    format!("must be smaller than radius_m = {}, got {r}", b.radius_m),
+                ));
+            }
+        }
+        if !b.spin_radps.is_finite() {
+            return Err((key("spin_radps"), "must be finite".into()));
+        }
         if !b.u_jkg.is_finite() || b.u_jkg < 0.0 {
             return Err((
                 key("u_jkg"),
@@ -605,6 +632,9 @@ pub fn build<const D: usize>(
     };
     if let Setup::Spheres(sp) = &s.setup {
         return build_spheres::<D>(sp, materials, &id_of);
+    }
+    if let Setup::Block(b) = &s.setup {
+        return Ok(b.build::<D>(id_of(&b.material), materials));
     }
     if let Setup::Collision(c) = &s.setup {
         let p3 = super::collision::build(
@@ -717,7 +747,9 @@ pub fn build<const D: usize>(
                 push(x, Vector::<D>::zeros(), m, b.rho_kgm3, u, false);
             }
         }
-        Setup::Spheres(_) | Setup::Collision(_) => unreachable!("built above"),
+        Setup::Spheres(_) | Setup::Block(_) | Setup::Collision(_) => {
+            unreachable!("built above")
+        }
     }
     Ok(p)
 }
@@ -762,13 +794,18 @@ fn build_spheres<const D: usize>(
             None => None,
         };
         for off in Spheres::lattice(D, b.radius_m / dx) {
+            let r = (off[0] * off[0] + off[1] * off[1] + off[2] * off[2]).sqrt() * dx;
+            if b.inner_radius_m.is_some_and(|ri| r < ri) {
+                continue;
+            }
             let mut x = Vector::<D>::zeros();
             let mut v = Vector::<D>::zeros();
+            // Rigid rotation about z: v = omega x (r - c).
+            let spin = [-b.spin_radps * off[1] * dx, b.spin_radps * off[0] * dx, 0.0];
             for d in 0..D {
                 x[d] = b.center_m[d] + off[d] * dx;
-                v[d] = b.velocity_mps[d];
+                v[d] = b.velocity_mps[d] + spin[d];
             }
-            let r = (off[0] * off[0] + off[1] * off[1] + off[2] * off[2]).sqrt() * dx;
             let (material, rho) = match core {
                 Some((rc, cm, crho)) if r <= rc => (cm, crho),
                 _ => (mat, rho),
