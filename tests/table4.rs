@@ -1,12 +1,14 @@
-//! The paper's head-on scenes (Table 3, b0 = 0) at 5000 particles in the
-//! hydro model: the impact speed at first contact against Table 4.
+//! The paper's head-on scenes (Table 3, b0 = 0) at 5000 particles in both
+//! models: the impact speed at first contact against Table 4.
 
 mod common;
 use common::*;
+use shatter::model::Model;
 use shatter::outcome::{detect_impact, escape_speed_mps};
+use shatter::sim::Simulation;
 
 /// Steps the paper's scene at `v0` until first contact; the impact speed.
-fn impact_speed(v0: f64) -> f64 {
+fn impact_speed(v0: f64, solid: bool) -> f64 {
     let (s, m) = scenario(
         "scenarios/maindl2015/base.toml",
         &[
@@ -15,7 +17,16 @@ fn impact_speed(v0: f64) -> f64 {
             "setup.particles=5000",
         ],
     );
-    let mut sim = shatter::run::simulation::<3>(&s, &m).unwrap();
+    if solid {
+        let sim = shatter::run::solid_simulation::<3>(&s, &m).unwrap();
+        until_contact(sim, v0)
+    } else {
+        let sim = shatter::run::simulation::<3>(&s, &m).unwrap();
+        until_contact(sim, v0)
+    }
+}
+
+fn until_contact<M: Model<3>>(mut sim: Simulation<'_, 3, M>, v0: f64) -> f64 {
     let mass: f64 = sim.state.mass.iter().sum();
     // R_P + R_T = 946 km (eq. 12); v_esc only scales the reported ratio.
     let v_esc = escape_speed_mps(mass, 946.0e3);
@@ -23,8 +34,12 @@ fn impact_speed(v0: f64) -> f64 {
         sim.step(f64::INFINITY).unwrap();
         if let Some(i) = detect_impact(&sim.state, sim.neighbours(), sim.t_s, v_esc) {
             eprintln!(
-                "v0 = {v0} m/s: impact at t = {:.0} s, v = {:.1} m/s = {:.3} v_esc, angle {:.3} deg",
-                i.t_s, i.speed_mps, i.speed_vesc, i.angle_deg
+                "{} v0 = {v0} m/s: impact at t = {:.0} s, v = {:.1} m/s = {:.3} v_esc, angle {:.3} deg",
+                sim.model.name(),
+                i.t_s,
+                i.speed_mps,
+                i.speed_vesc,
+                i.angle_deg
             );
             assert!(i.angle_deg < 0.5, "head-on impact at {} deg", i.angle_deg);
             return i.speed_mps;
@@ -33,16 +48,25 @@ fn impact_speed(v0: f64) -> f64 {
     }
 }
 
-#[test]
-fn head_on_impact_speeds_match_table_4() {
-    // Table 4, hydro: v0 -> v_0,i [m/s]; bounds as the issue states them.
-    for (v0, paper, tol) in [
-        (1000.0, 1096.0, 0.02),
-        (1500.0, 1566.0, 0.02),
-        (516.0, 679.0, 0.02),
-        (231.0, 492.0, 0.03),
-    ] {
-        let v = impact_speed(v0);
+/// Table 4: v0 -> v_0,i [m/s] of the model; bounds as the issue states them.
+fn check(solid: bool) {
+    let table = if solid {
+        [
+            (1000.0, 1096.0, 0.02),
+            (1500.0, 1566.0, 0.02),
+            (516.0, 685.0, 0.02),
+            (231.0, 496.0, 0.03),
+        ]
+    } else {
+        [
+            (1000.0, 1096.0, 0.02),
+            (1500.0, 1566.0, 0.02),
+            (516.0, 679.0, 0.02),
+            (231.0, 492.0, 0.03),
+        ]
+    };
+    for (v0, paper, tol) in table {
+        let v = impact_speed(v0, solid);
         let rel = v / paper - 1.0;
         eprintln!(
             "  against Table 4: {v:.1} vs {paper} m/s ({:+.2} %)",
@@ -50,4 +74,14 @@ fn head_on_impact_speeds_match_table_4() {
         );
         assert!(rel.abs() <= tol, "v0 = {v0}: {v} m/s against {paper} m/s");
     }
+}
+
+#[test]
+fn head_on_impact_speeds_match_table_4_hydro() {
+    check(false);
+}
+
+#[test]
+fn head_on_impact_speeds_match_table_4_solid() {
+    check(true);
 }
