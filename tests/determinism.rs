@@ -61,3 +61,26 @@ fn blast_3d_is_bit_identical_across_thread_counts() {
     let c = run(scene.to_str().unwrap(), "2", &extra);
     assert!(b.0 == c.0, "two runs with 2 threads differ");
 }
+
+/// The solid model (stress, flaws seeded from the seed, damage) on the
+/// tension rod and on a collision with self-gravity.
+#[test]
+fn solid_model_is_bit_identical_across_thread_counts() {
+    let rod = repo("scenarios/validation/tension_rod.toml");
+    let a = run(rod.to_str().unwrap(), "1", &[]);
+    let b = run(rod.to_str().unwrap(), "2", &[]);
+    assert!(a.0 == b.0, "tension rod: final snapshots differ");
+    assert!(a.1 == b.1, "tension rod: summaries differ");
+    let extra = [
+        "--set",
+        "run.model=solid",
+        "--set",
+        "setup.particles=800",
+        "--t-end-s",
+        "4800",
+    ];
+    let a = run("demo", "1", &extra);
+    let b = run("demo", "2", &extra);
+    assert!(a.0 == b.0, "solid collision: final snapshots differ");
+    assert!(a.1 == b.1, "solid collision: summaries differ");
+}

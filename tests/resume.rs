@@ -24,10 +24,22 @@ fn checkpoint_index(dir: &Path) -> Option<u64> {
 
 #[test]
 fn killed_run_resumes_bit_identically() {
+    kill_and_resume(&[]);
+}
+
+/// The solid model's stress, damage and activated flaws are checkpointed
+/// too (its flaws are re-seeded from the scenario).
+#[test]
+fn killed_solid_run_resumes_bit_identically() {
+    kill_and_resume(&["--set", "run.model=solid"]);
+}
+
+fn kill_and_resume(model: &[&str]) {
     let root = tempfile::tempdir().unwrap();
     let (a, b) = (root.path().join("a"), root.path().join("b"));
     let mut args = vec!["run", "demo", "--out", a.to_str().unwrap(), "-q"];
     args.extend_from_slice(SCENE);
+    args.extend_from_slice(model);
     let out = shatter(&args);
     assert!(
         out.status.success(),
@@ -38,6 +50,7 @@ fn killed_run_resumes_bit_identically() {
     // The same run, killed (SIGKILL) once a few outputs are checkpointed.
     let mut args = vec!["run", "demo", "--out", b.to_str().unwrap(), "-q"];
     args.extend_from_slice(SCENE);
+    args.extend_from_slice(model);
     let mut child = Command::new(env!("CARGO_BIN_EXE_shatter"))
         .args(&args)
         .spawn()
