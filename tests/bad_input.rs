@@ -140,6 +140,28 @@ fn override_and_file_errors() {
     );
     let err = input_error(&["run", "sod", "--out", out, "-q", "--threads", "0"]);
     assert!(err.contains("--threads"), "{err}");
+    // The solid model on a gas (no strength, no bulk modulus), and a
+    // negative shear modulus: named material, key and what is allowed.
+    let err = input_error(&["run", "sod", "--out", out, "-q", "--set", "run.model=solid"]);
+    assert!(
+        err.contains("materials.gas.strength") && err.contains("shear_modulus_pa"),
+        "{err}"
+    );
+    let err = input_error(&[
+        "run",
+        "demo",
+        "--out",
+        out,
+        "-q",
+        "--set",
+        "run.model=solid",
+        "--set",
+        "materials.ice.strength={ shear_modulus_pa = -1.0, yield_stress_pa = 1e9, weibull_m = 9.1, weibull_k_m3 = 1e46 }",
+    ]);
+    assert!(
+        err.contains("materials.ice.strength.shear_modulus_pa") && err.contains("positive"),
+        "{err}"
+    );
     // An output folder that cannot be created, checked before any work.
     let blocker = dir.path().join("file");
     std::fs::write(&blocker, "").unwrap();

@@ -1,0 +1,135 @@
+//! Costs of the solver's parts on the paper's scene (5000 particles, the
+//! two Ceres-mass bodies of eq. 12, at their start): `cargo bench`.
+//! Every benchmark counts particles, so divan reports particle-evaluations
+//! per second; the hydro/solid pair gives the cost of strength per
+//! particle-step.
+
+use divan::counter::ItemsCount;
+use shatter::fragments::find_fragments;
+use shatter::gravity::{Softening, Tree};
+use shatter::kernel::KernelEval;
+use shatter::material::Material;
+use shatter::model::{Model, SphContext};
+use shatter::neighbour::CellGrid;
+use shatter::scenario::{Scenario, parse_scenario};
+use shatter::sim::Simulation;
+
+const PARTICLES: usize = 5000;
+
+fn scene() -> (Scenario, Vec<Material>) {
+    let text = shatter::EMBEDDED_SCENARIOS
+        .iter()
+        .find(|(n, _)| *n == "maindl2015")
+        .expect("embedded")
+        .1;
+    parse_scenario(
+        text,
+        "maindl2015",
+        &[
+            format!("setup.particles={PARTICLES}"),
+            "impact.v0_mps=1000".into(),
+            "impact.b0_km=0".into(),
+        ],
+        None,
+    )
+    .expect("valid embedded scene")
+}
+
+fn main() {
+    divan::main();
+}
+
+/// One derivative evaluation of a model's SPH right-hand sides (no gravity).
+fn rates<M: Model<3>>(bencher: divan::Bencher, sim: Simulation<'_, 3, M>) {
+    let ctx = SphContext {
+        kernel: KernelEval::new(sim.kernel, sim.h_m),
+        h_m: sim.h_m,
+        materials: sim.materials,
+        balsara: sim.balsara,
+    };
+    let nl = sim.neighbours().clone();
+    let mut out = sim.state.zero_rates();
+    bencher
+        .counter(ItemsCount::new(sim.state.len()))
+        .bench_local(|| sim.model.rates(&ctx, &sim.state, &nl, &mut out));
+}
+
+#[divan::bench]
+fn hydro_rates(bencher: divan::Bencher) {
+    let (s, m) = scene();
+    rates(bencher, shatter::run::simulation::<3>(&s, &m).unwrap());
+}
+
+#[divan::bench]
+fn solid_rates(bencher: divan::Bencher) {
+    let (s, m) = scene();
+    rates(
+        bencher,
+        shatter::run::solid_simulation::<3>(&s, &m).unwrap(),
+    );
+}
+
+#[divan::bench(args = ["hydro", "solid"])]
+fn whole_step(bencher: divan::Bencher, model: &str) {
+    let (s, m) = scene();
+    if model == "hydro" {
+        let mut sim = shatter::run::simulation::<3>(&s, &m).unwrap();
+        bencher
+            .counter(ItemsCount::new(PARTICLES))
+            .bench_local(|| sim.step(f64::INFINITY).unwrap());
+    } else {
+        let mut sim = shatter::run::solid_simulation::<3>(&s, &m).unwrap();
+        bencher
+            .counter(ItemsCount::new(PARTICLES))
+            .bench_local(|| sim.step(f64::INFINITY).unwrap());
+    }
+}
+
+#[divan::bench]
+fn neighbour_search(bencher: divan::Bencher) {
+    let (s, m) = scene();
+    let sim = shatter::run::simulation::<3>(&s, &m).unwrap();
+    let pos = sim.state.pos.clone();
+    let h = sim.h_m;
+    bencher
+        .counter(ItemsCount::new(pos.len()))
+        .bench_local(|| CellGrid::build(&pos, h).neighbours(&pos, h));
+}
+
+#[divan::bench]
+fn gravity_tree(bencher: divan::Bencher) {
+    let (s, m) = scene();
+    let sim = shatter::run::simulation::<3>(&s, &m).unwrap();
+    let pos: Vec<[f64; 3]> = sim.state.pos.iter().map(|p| [p[0], p[1], p[2]]).collect();
+    let mass = sim.state.mass.clone();
+    let soft = Softening::new(sim.kernel, sim.h_m);
+    bencher.counter(ItemsCount::new(pos.len())).bench_local(|| {
+        Tree::build(&pos, &mass).accelerations(&pos, &mass, &soft, 0.5, shatter::math::G_SI)
+    });
+}
+
+#[divan::bench]
+fn friends_of_friends(bencher: divan::Bencher) {
+    let (s, m) = scene();
+    let sim = shatter::run::simulation::<3>(&s, &m).unwrap();
+    bencher
+        .counter(ItemsCount::new(sim.state.len()))
+        .bench_local(|| find_fragments(&sim.state, sim.neighbours(), m.len(), 2));
+}
+
+#[divan::bench]
+fn tillotson_eos(bencher: divan::Bencher) {
+    let basalt = Material::lookup("basalt", None).unwrap();
+    let states: Vec<(f64, f64)> = (0..PARTICLES)
+        .map(|k| {
+            let f = k as f64 / PARTICLES as f64;
+            (2700.0 * (0.5 + f), 2.0e7 * f)
+        })
+        .collect();
+    bencher.counter(ItemsCount::new(PARTICLES)).bench_local(|| {
+        states
+            .iter()
+            .map(|&(rho, u)| basalt.eos.evaluate_strengthless(rho, u).pressure_pa)
+            .sum::<f64>()
+    });
+}
