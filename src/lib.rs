@@ -23,6 +23,7 @@ pub mod neighbour;
 pub mod outcome;
 pub mod output;
 pub mod particles;
+pub mod plot;
 pub mod run;
 pub mod scenario;
 pub mod sim;

@@ -72,6 +72,19 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Draw xy projections of a run's snapshots (as the paper's Figs. 7-10) to an SVG.
+    Plot {
+        /// The run's output folder (with snapshots/).
+        dir: PathBuf,
+        /// Where the picture goes (default DIR/xy.svg).
+        #[arg(long, short)]
+        out: Option<PathBuf>,
+        /// Snapshot indices to show side by side (default: first, thirds, last).
+        #[arg(long, value_delimiter = ',')]
+        frames: Vec<usize>,
+        #[arg(long, value_enum, default_value = "material")]
+        color: shatter::plot::ColorBy,
+    },
     /// Evaluate a material's equation of state.
     Eos {
         /// Built-in material (basalt, ice) or a material file.
@@ -181,7 +194,11 @@ fn validate(
 /// Input errors (exit code 2) against failures during a run (exit code 1).
 fn exit_code(e: &anyhow::Error) -> u8 {
     for cause in e.chain() {
-        if cause.is::<ScenarioError>() || cause.is::<MaterialError>() || cause.is::<InputError>() {
+        if cause.is::<ScenarioError>()
+            || cause.is::<MaterialError>()
+            || cause.is::<InputError>()
+            || cause.is::<shatter::plot::PlotError>()
+        {
             return 2;
         }
         if let Some(r) = cause.downcast_ref::<RunError>() {
@@ -293,6 +310,12 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
             }
             Ok(())
         }
+        Command::Plot {
+            dir,
+            out,
+            frames,
+            color,
+        } => plot(&dir, out, frames, color),
         Command::Eos {
             material,
             rho,
@@ -338,4 +361,69 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
     }
+}
+
+/// `shatter plot`: snapshot panels side by side, titled by their time.
+fn plot(
+    dir: &std::path::Path,
+    out: Option<PathBuf>,
+    frames: Vec<usize>,
+    color: shatter::plot::ColorBy,
+) -> anyhow::Result<()> {
+    let snaps = dir.join("snapshots");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&snaps)
+        .map_err(|e| InputError(format!("no snapshots in {}: {e}", snaps.display())))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "csv"))
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        return Err(InputError(format!("no snapshots in {}", snaps.display())).into());
+    }
+    let index = |p: &PathBuf| -> usize {
+        p.file_stem()
+            .and_then(|s| s.to_str())
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(0)
+    };
+    let chosen: Vec<&PathBuf> = if frames.is_empty() {
+        let n = files.len() - 1;
+        let mut k = vec![0, n / 3, 2 * n / 3, n];
+        k.dedup();
+        k.into_iter().map(|k| &files[k]).collect()
+    } else {
+        frames
+            .iter()
+            .map(|&f| {
+                files.iter().find(|p| index(p) == f).ok_or_else(|| {
+                    InputError(format!("no snapshot {f:06}.csv in {}", snaps.display()))
+                })
+            })
+            .collect::<Result<_, _>>()?
+    };
+    // Times from summary.csv: row k belongs to snapshot k.
+    let times: Vec<f64> = std::fs::read_to_string(dir.join("summary.csv"))
+        .unwrap_or_default()
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.split(',').next()?.parse().ok())
+        .collect();
+    let mut panels = Vec::new();
+    for p in chosen {
+        let k = index(p);
+        let title = times
+            .get(k)
+            .map_or(format!("snapshot {k}"), |t| format!("t = {t:.4e} s"));
+        panels.push(shatter::plot::snapshot_panel(p, title, color)?);
+    }
+    let name = dir.file_name().and_then(|s| s.to_str()).unwrap_or("run");
+    let svg = shatter::plot::xy_svg(
+        &panels,
+        &format!("{name}: xy projection, colour by {color:?}"),
+    );
+    let out = out.unwrap_or_else(|| dir.join("xy.svg"));
+    shatter::output::write_atomic(&out, svg.as_bytes())
+        .with_context(|| format!("writing {}", out.display()))?;
+    println!("{}", out.display());
+    Ok(())
 }

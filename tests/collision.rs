@@ -203,8 +203,15 @@ fn grid_is_table_3() {
     );
     let names: std::collections::BTreeSet<_> = points.iter().map(|p| p.name.clone()).collect();
     assert_eq!(names.len(), 84, "names must be unique");
-    // Every hydro point is a valid scenario (the solid model is not built yet).
-    for p in points.iter().filter(|p| p.name.starts_with("hydro")) {
+    // Every point, hydro and solid, is a valid scenario.
+    assert_eq!(
+        points
+            .iter()
+            .filter(|p| p.name.starts_with("solid"))
+            .count(),
+        42
+    );
+    for p in &points {
         let o: Vec<String> = p.overrides.clone();
         shatter::scenario::load_scenario(&repo("scenarios/maindl2015").join(&g.base), &o)
             .unwrap_or_else(|e| panic!("{}: {e}", p.name));

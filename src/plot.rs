@@ -1,0 +1,177 @@
+//! Pictures of a run from its outputs: xy projections of snapshots, as the
+//! paper's Figs. 7-10, written as SVG (no fonts or system libraries
+//! needed, so it works on a bare CI machine).
+
+use std::fmt::Write;
+use std::path::Path;
+
+/// How particles are coloured.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ColorBy {
+    /// Basalt red, ice blue (as the paper's figures), other materials from a palette.
+    Material,
+    /// Damage from grey (intact) to dark red (fully damaged), solid runs.
+    Damage,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    #[error("cannot read {path}: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("{path}: {message}")]
+    Format { path: String, message: String },
+}
+
+/// One panel: a title and particles as (x, y, colour).
+pub struct Panel {
+    pub title: String,
+    pub points: Vec<(f64, f64, [u8; 3])>,
+}
+
+const PALETTE: [[u8; 3]; 6] = [
+    [39, 174, 96],
+    [142, 68, 173],
+    [243, 156, 18],
+    [22, 160, 133],
+    [127, 140, 141],
+    [211, 84, 0],
+];
+
+fn material_colour(name: &str, others: &mut Vec<String>) -> [u8; 3] {
+    match name {
+        "basalt" => [192, 57, 43],
+        "ice" => [46, 134, 222],
+        _ => {
+            let k = others.iter().position(|o| o == name).unwrap_or_else(|| {
+                others.push(name.to_string());
+                others.len() - 1
+            });
+            PALETTE[k % PALETTE.len()]
+        }
+    }
+}
+
+fn damage_colour(d: f64) -> [u8; 3] {
+    let d = d.clamp(0.0, 1.0);
+    let lerp = |a: f64, b: f64| (a + (b - a) * d).round() as u8;
+    [lerp(200.0, 150.0), lerp(200.0, 0.0), lerp(200.0, 0.0)]
+}
+
+/// Reads a snapshot CSV into a panel coloured as asked.
+pub fn snapshot_panel(path: &Path, title: String, color: ColorBy) -> Result<Panel, PlotError> {
+    let shown = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| PlotError::Io {
+        path: shown.clone(),
+        source,
+    })?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .ok_or_else(|| PlotError::Format {
+                path: shown.clone(),
+                message: format!("no `{name}` column (columns: {})", header.join(",")),
+            })
+    };
+    let (cx, cy) = (col("x")?, col("y")?);
+    let cc = match color {
+        ColorBy::Material => col("material")?,
+        ColorBy::Damage => col("damage")?,
+    };
+    let mut others = Vec::new();
+    let mut points = Vec::new();
+    for (k, line) in lines.enumerate() {
+        let f: Vec<&str> = line.split(',').collect();
+        let num = |c: usize| {
+            f.get(c)
+                .and_then(|v| v.parse::<f64>().ok())
+                .ok_or_else(|| PlotError::Format {
+                    path: shown.clone(),
+                    message: format!("line {}: bad number in column {}", k + 2, header[c]),
+                })
+        };
+        let rgb = match color {
+            ColorBy::Material => material_colour(f.get(cc).copied().unwrap_or(""), &mut others),
+            ColorBy::Damage => damage_colour(num(cc)?),
+        };
+        points.push((num(cx)?, num(cy)?, rgb));
+    }
+    Ok(Panel { title, points })
+}
+
+/// Panels side by side on one common scale (equal aspect), as SVG text.
+pub fn xy_svg(panels: &[Panel], caption: &str) -> String {
+    let (size, pad, top) = (360.0, 12.0, 28.0);
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for p in panels {
+        for &(x, y, _) in &p.points {
+            x0 = x0.min(x);
+            x1 = x1.max(x);
+            y0 = y0.min(y);
+            y1 = y1.max(y);
+        }
+    }
+    let span = (x1 - x0).max(y1 - y0).max(f64::MIN_POSITIVE) * 1.04;
+    let (xc, yc) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    let scale = size / span;
+    let n = panels.len().max(1) as f64;
+    let width = n * (size + pad) + pad;
+    let height = size + top + 2.0 * pad + 18.0;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" font-family="sans-serif" font-size="13">"#
+    );
+    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    let count = panels.iter().map(|p| p.points.len()).max().unwrap_or(1) as f64;
+    let r = (0.35 * size / count.sqrt()).clamp(0.4, 3.0);
+    for (k, p) in panels.iter().enumerate() {
+        let ox = pad + k as f64 * (size + pad);
+        let _ = writeln!(
+            s,
+            r##"<rect x="{ox}" y="{top}" width="{size}" height="{size}" fill="none" stroke="#999"/>"##
+        );
+        let _ = writeln!(
+            s,
+            r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
+            ox + 0.5 * size,
+            top - 8.0,
+            p.title
+        );
+        // One path per colour of zero-length round-capped segments: a dot
+        // per particle in about 14 bytes.
+        let mut by_colour: Vec<([u8; 3], String)> = Vec::new();
+        for &(x, y, rgb) in &p.points {
+            let px = ox + 0.5 * size + (x - xc) * scale;
+            let py = top + 0.5 * size - (y - yc) * scale;
+            let k = by_colour
+                .iter()
+                .position(|(c, _)| *c == rgb)
+                .unwrap_or_else(|| {
+                    by_colour.push((rgb, String::new()));
+                    by_colour.len() - 1
+                });
+            let _ = write!(by_colour[k].1, "M{px:.1} {py:.1}h0");
+        }
+        for ([cr, cg, cb], d) in by_colour {
+            let _ = writeln!(
+                s,
+                r#"<path d="{d}" stroke="rgb({cr},{cg},{cb})" stroke-width="{:.2}" stroke-linecap="round"/>"#,
+                2.0 * r
+            );
+        }
+    }
+    let _ = writeln!(
+        s,
+        r#"<text x="{pad}" y="{}">{caption} (frame {:.3e} m wide)</text>"#,
+        height - pad,
+        span
+    );
+    s.push_str("</svg>\n");
+    s
+}
