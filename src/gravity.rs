@@ -22,8 +22,8 @@
 //!   scene uses. Nodes are only accepted beyond `s / theta >= eps` or not at
 //!   all, so multipoles never need softening.
 //!
-//! Walks gather per particle (no atomics): the result is independent of the
-//! thread count. Tree forces are not pairwise antisymmetric, so momentum is
+//! Walks are shared by groups of nearby particles and gather (no atomics):
+//! the result is independent of the thread count. Tree forces are not pairwise antisymmetric, so momentum is
 //! conserved to the tree's accuracy, not to round-off (`docs/validation.md`).
 
 use crate::kernel::Kernel;
@@ -32,6 +32,9 @@ use serde::{Deserialize, Serialize};
 
 /// Most particles in a leaf.
 pub const LEAF_SIZE: usize = 8;
+
+/// Most particles in a group that shares one tree walk.
+pub const GROUP_SIZE: usize = 32;
 
 /// Gravity settings of a scene (`[gravity]`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -216,6 +219,14 @@ impl Tree {
 
     /// Gravitational acceleration and potential at each particle, leaving
     /// out its self-interaction.
+    ///
+    /// The tree is walked once per *group* (a node of at most
+    /// [`GROUP_SIZE`] particles) rather than once per particle: a node is
+    /// used whole when the opening criterion holds at the point of the
+    /// group's bounding box nearest to it, hence for every member, so each
+    /// member's force is at least as accurate as with its own walk; the
+    /// interaction list is then applied to every member. The walk's cost is
+    /// shared by the group (`docs/speed-vs-error.md`).
     pub fn accelerations(
         &self,
         pos: &[V3],
@@ -224,70 +235,130 @@ impl Tree {
         theta: f64,
         g: f64,
     ) -> Vec<(V3, f64)> {
-        (0..pos.len())
-            .into_par_iter()
-            .map(|i| self.walk(i, pos, mass, soft, theta, g))
-            .collect()
+        let mut groups = Vec::new();
+        self.collect_groups(0, &mut groups);
+        let per_group: Vec<Vec<(V3, f64)>> = groups
+            .par_iter()
+            .map(|&k| self.walk_group(k, pos, mass, soft, theta, g))
+            .collect();
+        let mut out = vec![([0.0; 3], 0.0); pos.len()];
+        for (&k, res) in groups.iter().zip(per_group) {
+            let node = &self.nodes[k as usize];
+            for (&i, r) in self.order[node.start as usize..node.end as usize]
+                .iter()
+                .zip(res)
+            {
+                out[i as usize] = r;
+            }
+        }
+        out
     }
 
-    fn walk(
+    /// The groups under node `k`, in Morton order.
+    fn collect_groups(&self, k: u32, out: &mut Vec<u32>) {
+        let node = &self.nodes[k as usize];
+        if node.children.is_empty() || (node.end - node.start) as usize <= GROUP_SIZE {
+            out.push(k);
+        } else {
+            for &c in &node.children {
+                self.collect_groups(c, out);
+            }
+        }
+    }
+
+    /// Forces on the members of group node `k`, in the tree's order.
+    fn walk_group(
         &self,
-        i: usize,
+        k: u32,
         pos: &[V3],
         mass: &[f64],
         soft: &Softening,
         theta: f64,
         g: f64,
-    ) -> (V3, f64) {
-        let x = pos[i];
-        let mut acc = [0.0; 3];
-        let mut phi = 0.0;
+    ) -> Vec<(V3, f64)> {
+        let group = &self.nodes[k as usize];
+        let members = &self.order[group.start as usize..group.end as usize];
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for &i in members {
+            for a in 0..3 {
+                lo[a] = lo[a].min(pos[i as usize][a]);
+                hi[a] = hi[a].max(pos[i as usize][a]);
+            }
+        }
+        // Interaction lists: nodes used whole, particles summed directly.
+        let (mut far, mut near) = (Vec::new(), Vec::new());
         let mut stack = vec![0u32];
-        while let Some(k) = stack.pop() {
-            let node = &self.nodes[k as usize];
-            let d = sub(&x, &node.com);
-            let r2 = dot(&d, &d);
+        while let Some(n) = stack.pop() {
+            let node = &self.nodes[n as usize];
+            let mut d2 = 0.0;
+            for a in 0..3 {
+                let gap = (lo[a] - node.com[a]).max(node.com[a] - hi[a]).max(0.0);
+                d2 += gap * gap;
+            }
             let delta = sub(&node.com, &node.centre);
             let open_r = node.size / theta + dot(&delta, &delta).sqrt();
-            if r2 > open_r * open_r && open_r >= soft.length_m() {
-                // Monopole + quadrupole.
-                let r = r2.sqrt();
-                let inv_r2 = 1.0 / r2;
-                let inv_r = 1.0 / r;
-                let inv_r3 = inv_r * inv_r2;
-                let inv_r5 = inv_r3 * inv_r2;
-                let q = &node.quad;
-                let qd = [
-                    q[0] * d[0] + q[3] * d[1] + q[4] * d[2],
-                    q[3] * d[0] + q[1] * d[1] + q[5] * d[2],
-                    q[4] * d[0] + q[5] * d[1] + q[2] * d[2],
-                ];
-                let dqd = dot(&d, &qd);
-                for a in 0..3 {
-                    acc[a] += g
-                        * (-node.mass * d[a] * inv_r3 + qd[a] * inv_r5
-                            - 2.5 * dqd * d[a] * inv_r5 * inv_r2);
-                }
-                phi += -g * (node.mass * inv_r + 0.5 * dqd * inv_r5);
+            if d2 > open_r * open_r && open_r >= soft.length_m() {
+                far.push(n);
             } else if node.children.is_empty() {
-                for &j in &self.order[node.start as usize..node.end as usize] {
-                    let j = j as usize;
-                    if j == i {
-                        continue;
-                    }
-                    let d = sub(&x, &pos[j]);
-                    let (f, p) = soft.pair(dot(&d, &d).sqrt());
-                    for a in 0..3 {
-                        acc[a] -= g * mass[j] * f * d[a];
-                    }
-                    phi += g * mass[j] * p;
-                }
+                near.extend_from_slice(&self.order[node.start as usize..node.end as usize]);
             } else {
                 // Children in reverse so they are visited in Morton order.
                 stack.extend(node.children.iter().rev());
             }
         }
-        (acc, phi)
+        // Gather the lists into contiguous arrays once per group, so the
+        // loops over them stream through memory.
+        let far: Vec<(V3, f64, [f64; 6])> = far
+            .iter()
+            .map(|&n| {
+                let node = &self.nodes[n as usize];
+                (node.com, node.mass, node.quad)
+            })
+            .collect();
+        let near: Vec<(V3, f64, u32)> = near
+            .iter()
+            .map(|&j| (pos[j as usize], mass[j as usize], j))
+            .collect();
+        members
+            .iter()
+            .map(|&i| {
+                let x = pos[i as usize];
+                let mut acc = [0.0; 3];
+                let mut phi = 0.0;
+                for (com, m, q) in &far {
+                    let d = sub(&x, com);
+                    let r2 = dot(&d, &d);
+                    // Monopole + quadrupole.
+                    let inv_r2 = 1.0 / r2;
+                    let inv_r = inv_r2.sqrt();
+                    let inv_r3 = inv_r * inv_r2;
+                    let inv_r5 = inv_r3 * inv_r2;
+                    let qd = [
+                        q[0] * d[0] + q[3] * d[1] + q[4] * d[2],
+                        q[3] * d[0] + q[1] * d[1] + q[5] * d[2],
+                        q[4] * d[0] + q[5] * d[1] + q[2] * d[2],
+                    ];
+                    let dqd = dot(&d, &qd);
+                    let radial = -m * inv_r3 - 2.5 * dqd * inv_r5 * inv_r2;
+                    for a in 0..3 {
+                        acc[a] += g * (d[a] * radial + qd[a] * inv_r5);
+                    }
+                    phi += -g * (m * inv_r + 0.5 * dqd * inv_r5);
+                }
+                for (xj, mj, j) in &near {
+                    if *j == i {
+                        continue;
+                    }
+                    let d = sub(&x, xj);
+                    let (f, p) = soft.pair(dot(&d, &d).sqrt());
+                    for a in 0..3 {
+                        acc[a] -= g * mj * f * d[a];
+                    }
+                    phi += g * mj * p;
+                }
+                (acc, phi)
+            })
+            .collect()
     }
 }
 

@@ -26,7 +26,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
 }
 
 pub const SUMMARY_HEADER: &str =
-    "t_s,dt_s,steps,n_particles,e_kin_j,e_int_j,e_grav_j,e_tot_j,px,py,pz,lx,ly,lz";
+    "t_s,dt_s,steps,n_particles,e_kin_j,e_int_j,e_grav_j,e_tot_j,px,py,pz,lx,ly,lz,n_u_negative";
 
 /// `summary.csv`, one row per output time, flushed as written.
 pub struct SummaryWriter {
@@ -84,11 +84,12 @@ impl SummaryWriter {
         let [lx, ly, lz] = b.angular_momentum;
         writeln!(
             self.file,
-            "{t_s},{dt_s},{steps},{n},{},{},{},{},{px},{py},{pz},{lx},{ly},{lz}{extra}",
+            "{t_s},{dt_s},{steps},{n},{},{},{},{},{px},{py},{pz},{lx},{ly},{lz},{}{extra}",
             b.e_kin_j,
             b.e_int_j,
             b.e_grav_j,
-            b.e_tot_j()
+            b.e_tot_j(),
+            b.n_u_negative
         )?;
         self.file.flush()
     }

@@ -39,6 +39,9 @@ pub struct Budget {
     pub e_grav_j: f64,
     pub momentum: [f64; 3],
     pub angular_momentum: [f64; 3],
+    /// Particles whose specific internal energy has fallen below zero (the
+    /// EOS evaluates them at zero; reported, not hidden).
+    pub n_u_negative: usize,
 }
 
 impl Budget {
@@ -406,6 +409,7 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
             e_grav_j: self.e_grav_j,
             momentum,
             angular_momentum,
+            n_u_negative: (0..n).filter(|&i| s.u[i] < 0.0 && !s.frozen[i]).count(),
         }
     }
 }

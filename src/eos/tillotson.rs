@@ -149,7 +149,14 @@ impl Tillotson {
 
     /// Pressure and derivatives exactly as eqs. (7) and (8) with the
     /// interpolation of the partial-vaporisation domain.
+    ///
+    /// Tillotson's energies are non-negative: a specific energy driven below
+    /// zero (the round-off of strong cooling by expansion, or a time step
+    /// too long for the energy equation) is evaluated as zero, so that
+    /// `omega = 1 + u / (E0 eta^2)` cannot reach zero and divide; the
+    /// runner counts such particles in `summary.csv` (`n_u_negative`).
     pub fn branch(&self, rho: f64, u: f64) -> (Branch, Domain) {
+        let u = u.max(0.0);
         let domain = self.domain(rho, u);
         let b = match domain {
             Domain::Compressed | Domain::ColdExpanded => self.eq7(rho, u),
