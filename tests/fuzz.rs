@@ -1,0 +1,121 @@
+//! Fuzzing the scenario loader and the `--set` overrides for panics: every
+//! mutation of a shipped scenario either loads (and then sets up without a
+//! panic) or is refused with an error; never a panic.
+
+use proptest::prelude::*;
+use shatter::scenario::parse_scenario;
+use shatter::scenario::setup::build;
+
+const SCENES: &[&str] = &[
+    include_str!("../scenarios/validation/sod.toml"),
+    include_str!("../scenarios/validation/sedov.toml"),
+    include_str!("../scenarios/validation/rings.toml"),
+    include_str!("../scenarios/validation/tension_rod.toml"),
+    include_str!("../scenarios/validation/elastic_wave.toml"),
+    include_str!("../scenarios/maindl2015/demo.toml"),
+    include_str!("../scenarios/hard/far_ejecta.toml"),
+];
+
+/// Values that break naive parsers and validators.
+const NASTY: &[&str] = &[
+    "-1",
+    "0",
+    "1e400",
+    "-1e400",
+    "nan",
+    "inf",
+    "-inf",
+    "1e-320",
+    "99999999999999",
+    "\"x\"",
+    "\"\"",
+    "[1, 2]",
+    "[]",
+    "{ a = 1 }",
+    "{}",
+    "true",
+    "2.5",
+    "-0.0",
+    "\"solid\"",
+    "\"hydro\"",
+    "3",
+    "4",
+    "1e30",
+    "[1e9, -1e9, 0]",
+];
+
+/// Loads (and, when small enough, sets up) a scenario; panics propagate.
+fn exercise(text: &str, overrides: &[String]) {
+    let Ok((s, m)) = parse_scenario(text, "fuzz.toml", overrides, None) else {
+        return;
+    };
+    if s.setup.particle_count(s.run.dimension) > 5000 {
+        return;
+    }
+    let h = shatter::run::smoothing_length_m(&s, &m);
+    let _ = match s.run.dimension {
+        1 => build::<1>(&s, &m, h).map(|_| ()),
+        2 => build::<2>(&s, &m, h).map(|_| ()),
+        _ => build::<3>(&s, &m, h).map(|_| ()),
+    };
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(400))]
+
+    /// A value on a random line replaced by a nasty one.
+    #[test]
+    fn value_replaced(scene in 0..SCENES.len(), line in 0usize..200, v in 0..NASTY.len()) {
+        let text = SCENES[scene];
+        let lines: Vec<&str> = text.lines().collect();
+        let k = line % lines.len();
+        let mut out = String::new();
+        for (i, l) in lines.iter().enumerate() {
+            if i == k {
+                if let Some((key, _)) = l.split_once('=') {
+                    out.push_str(&format!("{key}= {}", NASTY[v]));
+                } else {
+                    out.push_str(l);
+                }
+            } else {
+                out.push_str(l);
+            }
+            out.push('\n');
+        }
+        exercise(&out, &[]);
+    }
+
+    /// Random bytes written over the text, lines dropped.
+    #[test]
+    fn bytes_mangled(scene in 0..SCENES.len(), edits in prop::collection::vec((0usize..4000, any::<u8>()), 1..6), drop in 0usize..200) {
+        let mut bytes = SCENES[scene].as_bytes().to_vec();
+        for (at, b) in edits {
+            let i = at % bytes.len();
+            bytes[i] = b;
+        }
+        let text = String::from_utf8_lossy(&bytes).to_string();
+        let kept: String = text
+            .lines()
+            .enumerate()
+            .filter(|(i, _)| *i != drop)
+            .map(|(_, l)| format!("{l}\n"))
+            .collect();
+        exercise(&kept, &[]);
+    }
+
+    /// `--set` with random keys (real ones, deeper ones, array indices) and values.
+    #[test]
+    fn overrides(scene in 0..SCENES.len(), keys in prop::collection::vec((0usize..24, 0..NASTY.len()), 1..4)) {
+        const KEYS: &[&str] = &[
+            "run.dimension", "run.model", "time.t_end_s", "time.output_interval_s",
+            "sph.h_over_spacing", "sph.smoothing_length_m", "setup.particles", "setup.spacing_m",
+            "setup.bodies.0.radius_m", "setup.bodies.1.center_m", "setup.bodies.5.radius_m",
+            "setup.size_m", "setup.size_m.1", "setup.grip_layers", "setup.left.rho_kgm3",
+            "impact.v0_mps", "impact.b0_km", "impact.angle_deg", "gravity.theta",
+            "materials.rock.strength.shear_modulus_pa", "solid.damage", "time_step.dt_min_s",
+            "setup", "nonsense",
+        ];
+        let o: Vec<String> = keys.iter().map(|(k, v)| format!("{}={}", KEYS[*k], NASTY[*v])).collect();
+        exercise(SCENES[scene], &o);
+    }
+}

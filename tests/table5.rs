@@ -1,0 +1,85 @@
+//! Inclined impacts of the paper's grid (Table 5) at the paper's resolution
+//! (20,000 particles) in both models: the impact angle and speed at first
+//! contact against the paper's values, within the uncertainty it states for
+//! the angle.
+//!
+//! Contact is detected at one smoothing length, so the angle depends on the
+//! resolution: at 5000 particles (h = 93 km instead of 70 km) contact comes
+//! earlier on the inward-bending orbit and the angle is smaller (hydro, v0 =
+//! 1000 m/s, b0 = 437 km: 22.6 deg against the paper's 24 +- 1). The test
+//! therefore runs at 20k particles, an estimated 5 to 10 minutes per case on
+//! 2 cores (not yet run to completion: the first measurement is pending),
+//! too long for CI: `cargo test --release --test table5 -- --ignored`
+//! (`SHATTER_TABLE5_PARTICLES` sets another count).
+
+mod common;
+use common::*;
+use shatter::model::Model;
+use shatter::outcome::{ImpactRecord, detect_impact, escape_speed_mps};
+use shatter::sim::Simulation;
+
+fn impact(v0: f64, b0_km: f64, solid: bool) -> ImpactRecord {
+    let (s, m) = scenario(
+        "scenarios/maindl2015/base.toml",
+        &[
+            &format!("impact.v0_mps={v0}"),
+            &format!("impact.b0_km={b0_km}"),
+            &format!("setup.particles={}", particles()),
+        ],
+    );
+    if solid {
+        until_contact(shatter::run::solid_simulation::<3>(&s, &m).unwrap())
+    } else {
+        until_contact(shatter::run::simulation::<3>(&s, &m).unwrap())
+    }
+}
+
+fn particles() -> usize {
+    std::env::var("SHATTER_TABLE5_PARTICLES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(20_000)
+}
+
+fn until_contact<M: Model<3>>(mut sim: Simulation<'_, 3, M>) -> ImpactRecord {
+    let mass: f64 = sim.state.mass.iter().sum();
+    let v_esc = escape_speed_mps(mass, 946.0e3);
+    loop {
+        sim.step(f64::INFINITY).unwrap();
+        if let Some(i) = detect_impact(&sim.state, sim.neighbours(), sim.t_s, v_esc) {
+            return i;
+        }
+        assert!(sim.t_s < 3.0e4, "no impact by {} s", sim.t_s);
+    }
+}
+
+/// (v0, b0 [km], model, paper alpha [deg], its uncertainty, paper v_0,i [m/s]).
+const CASES: [(f64, f64, bool, f64, f64, f64); 4] = [
+    (1000.0, 437.0, false, 24.0, 1.0, 1095.0),
+    (1000.0, 946.0, false, 59.0, 5.0, 1092.0),
+    (1000.0, 437.0, true, 25.0, 1.0, 1096.0),
+    (1000.0, 946.0, true, 62.0, 5.0, 1095.0),
+];
+
+#[test]
+#[ignore = "20k particles, too long for CI; run with --ignored"]
+fn inclined_impacts_match_table_5() {
+    for (v0, b0, solid, alpha, d_alpha, v_paper) in CASES {
+        let i = impact(v0, b0, solid);
+        let model = if solid { "solid" } else { "hydro" };
+        eprintln!(
+            "{model} v0 = {v0} m/s, b0 = {b0} km: alpha {:.2} deg (paper {alpha} +- {d_alpha}), v {:.1} m/s (paper {v_paper}, {:+.2} %), b {:.1} km, t {:.0} s",
+            i.angle_deg,
+            i.speed_mps,
+            100.0 * (i.speed_mps / v_paper - 1.0),
+            i.b_km,
+            i.t_s
+        );
+        assert!(
+            (i.angle_deg - alpha).abs() <= d_alpha,
+            "{model} b0 = {b0}: alpha {} against {alpha} +- {d_alpha}",
+            i.angle_deg
+        );
+        assert!((i.speed_mps / v_paper - 1.0).abs() < 0.02);
+    }
+}
