@@ -4,7 +4,7 @@
 //! the angle.
 //!
 //! Contact is detected at one smoothing length, so the angle depends on the
-//! resolution: at 5000 particles (h = 93 km instead of 70 km) contact comes
+//! resolution: at 5000 particles (h = 113 km instead of 70 km) contact comes
 //! earlier on the inward-bending orbit and the angle is smaller (hydro, v0 =
 //! 1000 m/s, b0 = 437 km: 22.6 deg against the paper's 24 +- 1). The test
 //! therefore runs at 20k particles, an estimated 5 to 10 minutes per case on
