@@ -119,3 +119,71 @@ proptest! {
         exercise(SCENES[scene], &o);
     }
 }
+
+/// The command line itself: random subcommands, flags and values never
+/// panic; the exit code is 0, 1 (a run failed) or 2 (bad input).
+#[test]
+fn command_line_never_panics() {
+    const WORDS: &[&str] = &[
+        "run",
+        "resume",
+        "validate",
+        "eos",
+        "plot",
+        "--out",
+        "--set",
+        "--threads",
+        "--particles",
+        "--t-end-s",
+        "--frames",
+        "--color",
+        "--rho",
+        "--u",
+        "--json",
+        "-q",
+        "sod",
+        "demo",
+        "basalt",
+        "ice",
+        "nonsense",
+        "0",
+        "-1",
+        "2",
+        "1e-3",
+        "nan",
+        "inf",
+        "time.t_end_s=1e-3",
+        "run.model=solid",
+        "setup.particles=0",
+        "=",
+        "",
+        "--",
+        "damage",
+        "1,2",
+        "/dev/null",
+    ];
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig::with_cases(60));
+    let words = prop::collection::vec(0..WORDS.len(), 1..7);
+    runner
+        .run(&words, |w| {
+            let mut args: Vec<String> = w.iter().map(|&k| WORDS[k].to_string()).collect();
+            // Keep any run that starts short and in a scratch folder.
+            args.extend(["--t-end-s".into(), "1e-3".into(), "--out".into()]);
+            args.push(out.to_str().unwrap().into());
+            let o = std::process::Command::new(env!("CARGO_BIN_EXE_shatter"))
+                .args(&args)
+                .output()
+                .unwrap();
+            let err = String::from_utf8_lossy(&o.stderr);
+            prop_assert!(!err.contains("panicked"), "{args:?}: {err}");
+            prop_assert!(
+                matches!(o.status.code(), Some(0..=2)),
+                "{args:?}: {:?} {err}",
+                o.status
+            );
+            Ok(())
+        })
+        .unwrap();
+}
