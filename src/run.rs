@@ -64,14 +64,7 @@ pub struct RunReport {
 /// The constant smoothing length (kernel support radius) of a scenario [m],
 /// with reference densities from its resolved material table.
 pub fn smoothing_length_m(s: &Scenario, materials: &[Material]) -> f64 {
-    let density = |name: &str| {
-        s.materials
-            .keys()
-            .position(|k| k == name)
-            .and_then(|i| materials.get(i))
-            .and_then(|m| m.eos.reference_density())
-    };
-    s.smoothing_length_m(&density)
+    s.smoothing_length_m(&s.reference_density(materials))
 }
 
 /// Checks that `dir` can be created and written, before any work is done.

@@ -41,6 +41,21 @@ pub struct Scenario {
 }
 
 impl Scenario {
+    /// A material's reference density by its name in this scenario, from
+    /// the resolved material table (in the order of the `materials` keys).
+    pub fn reference_density<'a>(
+        &'a self,
+        materials: &'a [crate::material::Material],
+    ) -> impl Fn(&str) -> Option<f64> + 'a {
+        move |name: &str| {
+            self.materials
+                .keys()
+                .position(|k| k == name)
+                .and_then(|i| materials.get(i))
+                .and_then(|m| m.eos.reference_density())
+        }
+    }
+
     /// The constant smoothing length (kernel support radius) [m]: the given
     /// one, or `h_over_spacing` times the set-up's spacing. `density` gives a
     /// material's reference density by name.

@@ -352,13 +352,7 @@ impl Solid {
     /// The model a scenario asks for: its `[solid]` options, its spacing
     /// (for the artificial stress) and its seed (for the flaws).
     pub fn for_scenario(s: &crate::scenario::Scenario, materials: &[Material]) -> Self {
-        let density = |name: &str| {
-            s.materials
-                .keys()
-                .position(|k| k == name)
-                .and_then(|i| materials.get(i))
-                .and_then(|m| m.eos.reference_density())
-        };
+        let density = s.reference_density(materials);
         Self {
             options: s.solid.clone(),
             spacing_m: s.setup.spacing_m(s.run.dimension, &density),
