@@ -187,3 +187,19 @@ fn command_line_never_panics() {
         })
         .unwrap();
 }
+
+/// Found by `value_replaced`: a spacing of 2.5 m under a 100 km body asks
+/// for about 3e11 particles; validation must refuse it from the volume,
+/// before it enumerates (and stores) the lattice.
+#[test]
+fn an_absurd_lattice_is_refused_before_it_is_built() {
+    let text = SCENES[6].replace("spacing_m = 10000.0", "spacing_m = 2.5");
+    let Err(err) = parse_scenario(&text, "far_ejecta.toml", &[], None) else {
+        panic!("a 3e11-particle lattice was accepted");
+    };
+    let msg = err.to_string();
+    assert!(
+        msg.contains("setup.spacing_m") && msg.contains("allowed: 1 to"),
+        "{msg}"
+    );
+}

@@ -92,6 +92,40 @@ impl Spheres {
         (volume / n).powf(1.0 / dim as f64)
     }
 
+    /// Number of lattice points of [`Self::lattice`] in the shell between
+    /// `inner_dx` and `radius_dx` spacings, counted without storing them
+    /// (validation runs before any allocation); `usize::MAX` when the
+    /// sphere's volume alone exceeds [`MAX_PARTICLES`].
+    fn lattice_count(dim: usize, radius_dx: f64, inner_dx: f64) -> usize {
+        let volume = match dim {
+            1 => 2.0 * radius_dx,
+            2 => std::f64::consts::PI * radius_dx * radius_dx,
+            _ => 4.0 / 3.0 * std::f64::consts::PI * radius_dx.powi(3),
+        };
+        if !(volume.is_finite() && volume <= 2.0 * MAX_PARTICLES as f64) {
+            return usize::MAX;
+        }
+        let n = radius_dx.ceil() as i64 + 1;
+        let range = |d: usize| if d < dim { -n..=n } else { 0..=0 };
+        let mut count = 0usize;
+        for i in range(0) {
+            for j in range(1) {
+                for k in range(2) {
+                    let p = [
+                        i as f64 + 0.5,
+                        if dim > 1 { j as f64 + 0.5 } else { 0.0 },
+                        if dim > 2 { k as f64 + 0.5 } else { 0.0 },
+                    ];
+                    let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+                    if r <= radius_dx && r >= inner_dx {
+                        count += 1;
+                    }
+                }
+            }
+        }
+        count
+    }
+
     /// Lattice offsets (in spacings) inside a sphere of `radius / dx` spacings.
     fn lattice(dim: usize, radius_dx: f64) -> Vec<[f64; 3]> {
         let n = radius_dx.ceil() as i64 + 1;
@@ -226,7 +260,9 @@ impl Setup {
 
     pub fn particle_count(&self, dim: usize) -> usize {
         match self {
-            Setup::ShockTube(s) => s.particles + 2 * s.boundary_particles,
+            Setup::ShockTube(s) => s
+                .particles
+                .saturating_add(s.boundary_particles.saturating_mul(2)),
             Setup::Sedov(s) => s.particles_per_side.saturating_pow(dim as u32),
             Setup::Spheres(s) => {
                 let dx = s.spacing_m(dim);
@@ -234,10 +270,8 @@ impl Setup {
                     .iter()
                     .map(|b| {
                         let r = b.radius_m / dx;
-                        if !(r.is_finite() && r < 1e4) {
-                            return usize::MAX;
-                        }
-                        Spheres::lattice(dim, r).len()
+                        let inner = b.inner_radius_m.map_or(0.0, |ri| ri / dx);
+                        Spheres::lattice_count(dim, r, inner)
                     })
                     .fold(0usize, |a, b| a.saturating_add(b))
             }
