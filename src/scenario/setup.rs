@@ -105,48 +105,26 @@ impl Spheres {
         if !(volume.is_finite() && volume <= 2.0 * MAX_PARTICLES as f64) {
             return usize::MAX;
         }
-        let n = radius_dx.ceil() as i64 + 1;
-        let range = |d: usize| if d < dim { -n..=n } else { 0..=0 };
-        let mut count = 0usize;
-        for i in range(0) {
-            for j in range(1) {
-                for k in range(2) {
-                    let p = [
-                        i as f64 + 0.5,
-                        if dim > 1 { j as f64 + 0.5 } else { 0.0 },
-                        if dim > 2 { k as f64 + 0.5 } else { 0.0 },
-                    ];
-                    let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-                    if r <= radius_dx && r >= inner_dx {
-                        count += 1;
-                    }
-                }
-            }
-        }
-        count
+        Self::lattice(dim, radius_dx)
+            .filter(|p| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() >= inner_dx)
+            .count()
     }
 
-    /// Lattice offsets (in spacings) inside a sphere of `radius / dx` spacings.
-    fn lattice(dim: usize, radius_dx: f64) -> Vec<[f64; 3]> {
+    /// Lattice offsets (in spacings) inside a sphere of `radius / dx`
+    /// spacings, on a cell-centred lattice (offsets of half a spacing).
+    fn lattice(dim: usize, radius_dx: f64) -> impl Iterator<Item = [f64; 3]> {
         let n = radius_dx.ceil() as i64 + 1;
-        let mut out = Vec::new();
-        let range = |d: usize| if d < dim { -n..=n } else { 0..=0 };
-        for i in range(0) {
-            for j in range(1) {
-                for k in range(2) {
-                    // Cell-centred lattice: offsets of half a spacing.
-                    let p = [
-                        i as f64 + 0.5,
-                        if dim > 1 { j as f64 + 0.5 } else { 0.0 },
-                        if dim > 2 { k as f64 + 0.5 } else { 0.0 },
-                    ];
-                    if (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() <= radius_dx {
-                        out.push(p);
-                    }
-                }
-            }
-        }
-        out
+        let range = move |d: usize| if d < dim { -n..=n } else { 0..=0 };
+        range(0)
+            .flat_map(move |i| range(1).flat_map(move |j| range(2).map(move |k| (i, j, k))))
+            .map(move |(i, j, k)| {
+                [
+                    i as f64 + 0.5,
+                    if dim > 1 { j as f64 + 0.5 } else { 0.0 },
+                    if dim > 2 { k as f64 + 0.5 } else { 0.0 },
+                ]
+            })
+            .filter(move |p| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() <= radius_dx)
     }
 }
 
