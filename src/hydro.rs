@@ -65,6 +65,72 @@ pub fn monaghan_viscosity(
     ((-alpha * c_mean * mu + beta * mu * mu) / rho_mean, mu)
 }
 
+/// What every SPH pair term needs: separation `x_i - x_j`, its square and
+/// length, the kernel gradient `grad_i W_ij`, the relative velocity
+/// `v_i - v_j` and `v_ij . grad_i W_ij`. Shared by the hydro and solid loops.
+#[derive(Clone, Copy, Debug)]
+pub struct Pair<const D: usize> {
+    pub dx: Vector<D>,
+    pub r2: f64,
+    pub r: f64,
+    pub grad: Vector<D>,
+    pub dv: Vector<D>,
+    pub vgrad: f64,
+}
+
+impl<const D: usize> Pair<D> {
+    #[inline]
+    pub fn new<F: crate::particles::Fields>(
+        ctx: &SphContext<'_, D>,
+        s: &Particles<D, F>,
+        i: usize,
+        j: usize,
+    ) -> Self {
+        let dx = s.pos[i] - s.pos[j];
+        let r2 = dx.norm_squared();
+        let r = r2.sqrt();
+        let grad = dx * ctx.kernel.dw_dr_over_r(r);
+        let dv = s.vel[i] - s.vel[j];
+        Self {
+            dx,
+            r2,
+            r,
+            grad,
+            dv,
+            vgrad: dv.dot(&grad),
+        }
+    }
+
+    /// The pair's artificial viscosity `(Pi_ij, mu_ij)` with pair means of
+    /// sound speed, density and the materials' coefficients, scaled by the
+    /// Balsara factors when given.
+    #[inline]
+    pub fn viscosity<F: crate::particles::Fields>(
+        &self,
+        ctx: &SphContext<'_, D>,
+        s: &Particles<D, F>,
+        (i, j): (usize, usize),
+        (c_i, c_j): (f64, f64),
+        balsara: Option<&[f64]>,
+    ) -> (f64, f64) {
+        let mat_i = &ctx.materials[s.material[i] as usize].viscosity;
+        let mat_j = &ctx.materials[s.material[j] as usize].viscosity;
+        let (mut pi_ij, mu) = monaghan_viscosity(
+            self.dv.dot(&self.dx),
+            self.r2,
+            ctx.h_smooth_m(),
+            0.5 * (c_i + c_j),
+            0.5 * (s.rho[i] + s.rho[j]),
+            0.5 * (mat_i.alpha + mat_j.alpha),
+            0.5 * (mat_i.beta + mat_j.beta),
+        );
+        if let Some(b) = balsara {
+            pi_ij *= 0.5 * (b[i] + b[j]);
+        }
+        (pi_ij, mu)
+    }
+}
+
 /// Pressure and sound speed of every particle for the strengthless model.
 pub fn eos_pass<const D: usize, F: crate::particles::Fields>(
     ctx: &SphContext<'_, D>,
@@ -143,7 +209,7 @@ impl<const D: usize> Model<D> for Hydro {
         "hydro"
     }
 
-    fn init_fields(&self, _: &Particles<D>, _: &[crate::material::Material], _: f64) {}
+    fn init_fields(&self, _: &Particles<D>, _: &[crate::material::Material]) {}
 
     fn rates(
         &self,
@@ -154,7 +220,6 @@ impl<const D: usize> Model<D> for Hydro {
     ) {
         eos_pass(ctx, s, &mut out.p, &mut out.cs);
         let balsara = ctx.balsara.then(|| balsara_factors(ctx, s, nl, &out.cs));
-        let hs = ctx.h_smooth_m();
         let (p, cs) = (&out.p, &out.cs);
         (
             out.acc.par_iter_mut(),
@@ -165,35 +230,19 @@ impl<const D: usize> Model<D> for Hydro {
             .into_par_iter()
             .enumerate()
             .for_each(|(i, (acc, drho, du, vsig))| {
-                let (xi, vi, rhoi) = (s.pos[i], s.vel[i], s.rho[i]);
+                let rhoi = s.rho[i];
                 let pi_rho2 = p[i] / (rhoi * rhoi);
                 let mat_i = &ctx.materials[s.material[i] as usize].viscosity;
-                let fi = balsara.as_ref().map_or(1.0, |b| b[i]);
                 let mut a = Vector::<D>::zeros();
                 let (mut dr, mut de_p, mut de_av, mut mu_max) = (0.0, 0.0, 0.0, 0.0f64);
                 for &j in nl.of(i) {
                     let j = j as usize;
-                    let dx = xi - s.pos[j];
-                    let r2 = dx.norm_squared();
-                    let r = r2.sqrt();
-                    let grad = dx * ctx.kernel.dw_dr_over_r(r);
-                    let dv = vi - s.vel[j];
-                    let vgrad = dv.dot(&grad);
+                    let pair = Pair::new(ctx, s, i, j);
+                    let (grad, vgrad) = (pair.grad, pair.vgrad);
                     let mj = s.mass[j];
                     dr += mj / s.rho[j] * vgrad;
-                    let mat_j = &ctx.materials[s.material[j] as usize].viscosity;
-                    let (mut pi_ij, mu) = monaghan_viscosity(
-                        dv.dot(&dx),
-                        r2,
-                        hs,
-                        0.5 * (cs[i] + cs[j]),
-                        0.5 * (rhoi + s.rho[j]),
-                        0.5 * (mat_i.alpha + mat_j.alpha),
-                        0.5 * (mat_i.beta + mat_j.beta),
-                    );
-                    if let Some(b) = &balsara {
-                        pi_ij *= 0.5 * (fi + b[j]);
-                    }
+                    let (pi_ij, mu) =
+                        pair.viscosity(ctx, s, (i, j), (cs[i], cs[j]), balsara.as_deref());
                     mu_max = mu_max.max(-mu);
                     let rhoj = s.rho[j];
                     a -= grad * (mj * (p[i] / (rhoi * rhoi) + p[j] / (rhoj * rhoj) + pi_ij));

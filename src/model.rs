@@ -40,7 +40,7 @@ pub trait Model<const D: usize>: Send + Sync {
     fn name(&self) -> &'static str;
     /// The model's fields for particles as set up (zero stress, no damage,
     /// seeded flaws for the solid model).
-    fn init_fields(&self, s: &Particles<D>, materials: &[Material], h_m: f64) -> Self::Fields;
+    fn init_fields(&self, s: &Particles<D>, materials: &[Material]) -> Self::Fields;
     /// Fills `out` with the time derivatives of `s` (all entries overwritten).
     fn rates(
         &self,

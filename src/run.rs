@@ -527,7 +527,7 @@ pub fn simulation_with<'m, const D: usize, M: Model<D>>(
             origin: origin.to_string(),
             source,
         })?;
-    let fields = model.init_fields(&particles, materials, h_m);
+    let fields = model.init_fields(&particles, materials);
     let particles = particles.with_fields(fields);
     Ok(Simulation::new(
         model,

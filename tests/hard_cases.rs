@@ -170,7 +170,7 @@ fn ball(extra: &[Vector<3>]) -> (Particles<3>, Vec<Material>) {
 
 fn sim_of<'m, M: Model<3>>(model: M, p: Particles<3>, m: &'m [Material]) -> Simulation<'m, 3, M> {
     let h = 2000.0;
-    let fields = model.init_fields(&p, m, h);
+    let fields = model.init_fields(&p, m);
     let ts = shatter::integrate::TimeStepParams {
         dt_min_s: 1e-9,
         ..Default::default()

@@ -50,7 +50,7 @@
 pub mod flaws;
 pub mod tensor;
 
-use crate::hydro::{balsara_factors, monaghan_viscosity};
+use crate::hydro::{Pair, balsara_factors};
 use crate::material::{ArtificialStress, Material};
 use crate::math::{Tensor, Vector};
 use crate::model::{Model, SphContext};
@@ -444,7 +444,7 @@ impl<const D: usize> Model<D> for Solid {
 
     /// Zero stress; with damage, flaws seeded per part (one material of one
     /// body, kinematic particles excluded) from the part's volume.
-    fn init_fields(&self, s: &Particles<D>, materials: &[Material], _h_m: f64) -> SolidFields<D> {
+    fn init_fields(&self, s: &Particles<D>, materials: &[Material]) -> SolidFields<D> {
         let n = s.len();
         let stress = vec![Tensor::<D>::zeros(); n];
         if !self.options.damage {
@@ -503,18 +503,16 @@ impl<const D: usize> Model<D> for Solid {
         let balsara = ctx.balsara.then(|| balsara_factors(ctx, s, nl, &out.cs));
         let any_art = mats.iter().any(|m| m.artificial.is_some());
         let w_dp = ctx.kernel.w(self.spacing_m);
-        let hs = ctx.h_smooth_m();
         let f = &s.fields;
         let damage_on = !f.damage_root.is_empty();
         let sums: Vec<PairSums<D>> = (0..s.len())
             .into_par_iter()
             .map(|i| {
-                let (xi, vi, rhoi) = (s.pos[i], s.vel[i], s.rho[i]);
+                let rhoi = s.rho[i];
                 let li = &local[i];
                 let mi = s.material[i] as usize;
                 let visc_i = &ctx.materials[mi].viscosity;
                 let n_i = mats[mi].artificial.map_or(0.0, |a| a.exponent);
-                let fi = balsara.as_ref().map_or(1.0, |b| b[i]);
                 let p_rho2_i = li.p_pa / (rhoi * rhoi);
                 let mut acc = Vector::<D>::zeros();
                 let mut grad_v = Tensor::<D>::zeros();
@@ -523,30 +521,17 @@ impl<const D: usize> Model<D> for Solid {
                 for &j in nl.of(i) {
                     let j = j as usize;
                     let lj = &local[j];
-                    let dx = xi - s.pos[j];
-                    let r2 = dx.norm_squared();
-                    let r = r2.sqrt();
-                    let grad = dx * ctx.kernel.dw_dr_over_r(r);
-                    let dv = vi - s.vel[j];
-                    let vgrad = dv.dot(&grad);
+                    let pair = Pair::new(ctx, s, i, j);
+                    let Pair {
+                        r, grad, dv, vgrad, ..
+                    } = pair;
                     let (mj, rhoj) = (s.mass[j], s.rho[j]);
                     let vol_j = mj / rhoj;
                     dr += vol_j * vgrad;
                     grad_v -= (dv * vol_j) * grad.transpose();
                     let mj_mat = s.material[j] as usize;
-                    let visc_j = &ctx.materials[mj_mat].viscosity;
-                    let (mut pi_ij, mu) = monaghan_viscosity(
-                        dv.dot(&dx),
-                        r2,
-                        hs,
-                        0.5 * (li.c_mps + lj.c_mps),
-                        0.5 * (rhoi + rhoj),
-                        0.5 * (visc_i.alpha + visc_j.alpha),
-                        0.5 * (visc_i.beta + visc_j.beta),
-                    );
-                    if let Some(b) = &balsara {
-                        pi_ij *= 0.5 * (fi + b[j]);
-                    }
+                    let (pi_ij, mu) =
+                        pair.viscosity(ctx, s, (i, j), (li.c_mps, lj.c_mps), balsara.as_deref());
                     mu_max = mu_max.max(-mu);
                     // Pressure and viscosity: the hydro model's pair.
                     let iso = p_rho2_i + lj.p_pa / (rhoj * rhoj) + pi_ij;
