@@ -24,10 +24,12 @@ pub mod outcome;
 pub mod output;
 pub mod particles;
 pub mod plot;
+pub mod record;
 pub mod run;
 pub mod scenario;
 pub mod sim;
 pub mod solid;
+pub mod stream;
 pub mod validation;
 
 /// Scenarios shipped inside the binary, by name.

@@ -3,7 +3,7 @@
 use anyhow::Context as _;
 use clap::{Parser, Subcommand};
 use shatter::material::{Material, MaterialError};
-use shatter::run::{RunError, RunOptions, run, smoothing_length_m};
+use shatter::run::{Recording, RunError, RunOptions, run, smoothing_length_m};
 use shatter::scenario::{ScenarioError, load_scenario, parse_scenario};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -47,6 +47,8 @@ enum Command {
         /// Write a snapshot at every output time.
         #[arg(long)]
         snapshots: bool,
+        #[command(flatten)]
+        record: RecordArgs,
         /// No progress bar.
         #[arg(long, short)]
         quiet: bool,
@@ -99,6 +101,35 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+}
+
+/// Rerun recording flags.
+#[derive(clap::Args)]
+struct RecordArgs {
+    /// Record to this rerun file (default: DIR/run.rrd for 3D scenes).
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["no_rrd", "rerun_connect"])]
+    rrd: Option<PathBuf>,
+    /// Write no rerun recording.
+    #[arg(long)]
+    no_rrd: bool,
+    /// Stream live to a running rerun viewer instead of a file.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1,
+          default_missing_value = "rerun+http://127.0.0.1:9876/proxy", conflicts_with = "no_rrd")]
+    rerun_connect: Option<String>,
+    /// Particles in the recording every N outputs (default: at most 200 particle frames).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    rrd_every: Option<u64>,
+}
+
+impl RecordArgs {
+    fn recording(&self) -> Recording {
+        match (&self.rrd, &self.rerun_connect, self.no_rrd) {
+            (_, _, true) => Recording::Off,
+            (Some(p), _, _) => Recording::File(p.clone()),
+            (_, Some(a), _) => Recording::Connect(a.clone()),
+            _ => Recording::Default,
+        }
+    }
 }
 
 /// A scenario file, or an embedded scene by name when no such file exists.
@@ -242,6 +273,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
             threads,
             particles,
             snapshots,
+            record,
             quiet,
         } => {
             if let Some(t) = t_end_s {
@@ -260,6 +292,9 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
                 snapshots,
                 progress: !quiet,
                 scenario_origin: origin,
+                record: record.recording(),
+                record_every: record.rrd_every.map(|k| k as usize),
+                ..RunOptions::default()
             };
             let report = run(&scn, &materials, &opts)?;
             println!(
@@ -281,9 +316,8 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
             let opts = RunOptions {
                 out_dir: dir.clone(),
                 threads,
-                snapshots: false,
                 progress: !quiet,
-                scenario_origin: String::new(),
+                ..RunOptions::default()
             };
             let report = shatter::run::resume(&opts)?;
             println!(

@@ -2,10 +2,8 @@
 //! snapshots and `run.json`, each file written whole to a temporary name and
 //! renamed, so a killed run leaves only complete files.
 
-use crate::material::Material;
-use crate::math::Vector;
-use crate::particles::{Fields, Particles};
 use crate::sim::Budget;
+use crate::stream::{Cadence, Frame, ParticleFrame, Sink, SinkError};
 use std::fmt::Write as _;
 use std::fs::{File, OpenOptions};
 use std::io::{self, BufWriter, Write};
@@ -97,47 +95,40 @@ impl SummaryWriter {
 
 pub const SNAPSHOT_HEADER: &str = "id,x,y,z,vx,vy,vz,mass,rho,p,u,material";
 
-fn xyz<const D: usize>(v: &Vector<D>) -> [f64; 3] {
-    let mut o = [0.0; 3];
-    for d in 0..D.min(3) {
-        o[d] = v[d];
-    }
-    o
-}
-
 /// A particle snapshot as CSV text (floats in shortest round-trip form, so
-/// equal text means equal bits). `p` is the pressure of each particle; with
-/// `fragment`, the columns `body,fragment` follow; then the model's own
-/// columns (the solid model's `damage,sxx,syy,szz,sxy,sxz,syz`).
-pub fn snapshot_csv<const D: usize, F: Fields>(
-    s: &Particles<D, F>,
-    p: &[f64],
-    materials: &[Material],
-    fragment: Option<&[u32]>,
-) -> String {
-    let mut out = String::with_capacity(s.len() * 170);
+/// equal text means equal bits). With fragments, the columns `body,fragment`
+/// follow; then the model's own columns (the solid model's
+/// `damage,sxx,syy,szz,sxy,sxz,syz`).
+pub fn snapshot_csv(f: &ParticleFrame, material_names: &[String]) -> String {
+    let mut out = String::with_capacity(f.len() * 170);
     out.push_str(SNAPSHOT_HEADER);
-    if fragment.is_some() {
+    if f.fragment.is_some() {
         out.push_str(",body,fragment");
     }
-    let extra = s.fields.snapshot_header();
-    if !extra.is_empty() {
+    for (name, _) in &f.columns {
         out.push(',');
-        out.push_str(extra);
+        out.push_str(name);
     }
     out.push('\n');
-    for i in 0..s.len() {
-        let [x, y, z] = xyz(&s.pos[i]);
-        let [vx, vy, vz] = xyz(&s.vel[i]);
+    for i in 0..f.len() {
+        let [x, y, z] = f.pos_m[i];
+        let [vx, vy, vz] = f.vel_mps[i];
         let _ = write!(
             out,
             "{},{x},{y},{z},{vx},{vy},{vz},{},{},{},{},{}",
-            s.id[i], s.mass[i], s.rho[i], p[i], s.u[i], materials[s.material[i] as usize].name
+            f.id[i],
+            f.mass_kg[i],
+            f.rho_kgm3[i],
+            f.p_pa[i],
+            f.u_jkg[i],
+            material_names[f.material[i] as usize]
         );
-        if let Some(f) = fragment {
-            let _ = write!(out, ",{},{}", s.body[i], f[i]);
+        if let Some(frag) = &f.fragment {
+            let _ = write!(out, ",{},{}", f.body[i], frag[i]);
         }
-        s.fields.snapshot_values(i, &mut out);
+        for (_, v) in &f.columns {
+            let _ = write!(out, ",{}", v[i]);
+        }
         out.push('\n');
     }
     out
@@ -146,4 +137,106 @@ pub fn snapshot_csv<const D: usize, F: Fields>(
 /// The snapshot folder and its file names `NNNNNN.csv`.
 pub fn snapshot_path(dir: &Path, index: usize) -> PathBuf {
     dir.join("snapshots").join(format!("{index:06}.csv"))
+}
+
+/// Writes `summary.csv` from the stream.
+pub struct SummarySink {
+    writer: SummaryWriter,
+}
+
+impl SummarySink {
+    /// A new summary; the outcome and damage columns are there when the run
+    /// has them.
+    pub fn create(path: &Path, fragments: bool, damage: bool) -> io::Result<Self> {
+        let extra = format!(
+            "{}{}",
+            if fragments {
+                ",n_frag,m1_frac,m2_frac,m3_frac,water3_frac"
+            } else {
+                ""
+            },
+            if damage { ",mean_damage" } else { "" }
+        );
+        Ok(Self {
+            writer: SummaryWriter::create_with(path, &extra)?,
+        })
+    }
+
+    /// Continues a summary after its first `rows` data rows.
+    pub fn resume(path: &Path, rows: usize) -> io::Result<Self> {
+        Ok(Self {
+            writer: SummaryWriter::resume(path, rows)?,
+        })
+    }
+}
+
+impl Sink for SummarySink {
+    fn name(&self) -> &str {
+        "summary.csv"
+    }
+
+    fn particle_cadence(&self) -> Cadence {
+        Cadence::default()
+    }
+
+    fn frame(&mut self, f: &Frame) -> Result<(), SinkError> {
+        let r = &f.summary;
+        let mut extra = String::new();
+        if let Some(fr) = &r.fragments {
+            let _ = write!(
+                extra,
+                ",{},{},{},{},{}",
+                fr.n_frag, fr.m_frac[0], fr.m_frac[1], fr.m_frac[2], fr.water3_frac
+            );
+        }
+        if let Some(d) = r.mean_damage {
+            let _ = write!(extra, ",{d}");
+        }
+        self.writer
+            .row_with(r.t_s, r.dt_s, r.steps, r.n_particles, &r.budget, &extra)
+            .map_err(|e| SinkError::new(self.name(), e))
+    }
+}
+
+/// Writes particle snapshots `snapshots/NNNNNN.csv` from the stream: every
+/// output with `every_output`, else the final one.
+pub struct SnapshotSink {
+    dir: PathBuf,
+    material_names: Vec<String>,
+    every_output: bool,
+}
+
+impl SnapshotSink {
+    pub fn new(dir: &Path, material_names: Vec<String>, every_output: bool) -> Self {
+        Self {
+            dir: dir.to_path_buf(),
+            material_names,
+            every_output,
+        }
+    }
+}
+
+impl Sink for SnapshotSink {
+    fn name(&self) -> &str {
+        "snapshots"
+    }
+
+    fn particle_cadence(&self) -> Cadence {
+        Cadence {
+            every: self.every_output.then_some(1),
+            last: true,
+        }
+    }
+
+    fn frame(&mut self, f: &Frame) -> Result<(), SinkError> {
+        let Some(p) = &f.particles else {
+            return Ok(());
+        };
+        if !self.particle_cadence().wants(f.index, f.is_final) {
+            return Ok(());
+        }
+        let path = snapshot_path(&self.dir, f.index);
+        write_atomic(&path, snapshot_csv(p, &self.material_names).as_bytes())
+            .map_err(|e| SinkError::new(&path.display().to_string(), e))
+    }
 }

@@ -29,12 +29,11 @@ pub trait Fields: Clone + Send + Sync {
     fn write_rate_f64s(rates: &Self::Rates, out: &mut Vec<f64>);
     /// Reads back what [`Fields::write_rate_f64s`] wrote.
     fn read_rate_f64s(rates: &mut Self::Rates, src: &mut std::slice::Iter<'_, f64>) -> Option<()>;
-    /// Extra snapshot columns (header text after a comma); none by default.
-    fn snapshot_header(&self) -> &'static str {
-        ""
+    /// The model's own output columns (name, one value per particle); the
+    /// snapshot files, recordings and viewers show them. None by default.
+    fn output_columns(&self) -> Vec<(&'static str, Vec<f64>)> {
+        Vec::new()
     }
-    /// Particle `i`'s values of the extra columns, each preceded by a comma.
-    fn snapshot_values(&self, _i: usize, _out: &mut String) {}
     /// Mass-weighted mean damage (Fig. 2 of the paper), where damage is modelled.
     fn mean_damage(&self, _mass: &[f64]) -> Option<f64> {
         None

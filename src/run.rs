@@ -8,14 +8,18 @@ use crate::model::Model;
 use crate::outcome::{
     ImpactRecord, MIN_FRAGMENT_PARTICLES, classify, detect_impact, escape_speed_mps, fragment_stats,
 };
-use crate::output::{SummaryWriter, snapshot_csv, snapshot_path, write_atomic};
+use crate::output::{SnapshotSink, SummarySink, snapshot_csv, snapshot_path, write_atomic};
 use crate::particles::Fields;
 use crate::particles::Particles;
+use crate::record::{RecordOptions, Target, default_particles_every};
 use crate::scenario::setup::Setup;
 use crate::scenario::setup::{self, SetupError};
 use crate::scenario::{ModelKind, Scenario};
 use crate::sim::{SimError, Simulation};
 use crate::solid::Solid;
+use crate::stream::{
+    FragmentRow, Frame, Latest, ParticleFrame, RunInfo, SinkError, Stream, SummaryRow,
+};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 use std::path::{Path, PathBuf};
@@ -31,6 +35,83 @@ pub struct RunOptions {
     pub progress: bool,
     /// Where the scenario came from (recorded in run.json).
     pub scenario_origin: String,
+    /// Record to rerun (`.rrd` file or a live viewer).
+    pub record: Recording,
+    /// Particles in the recording every this many outputs (default: at most
+    /// [`crate::record::DEFAULT_PARTICLE_FRAMES`] particle frames per run).
+    pub record_every: Option<usize>,
+    /// The recording id (a resumed run keeps its run's).
+    pub recording_id: Option<String>,
+    /// A lossy slot that always holds the newest frame, with particles (a viewer).
+    pub latest: Option<Latest>,
+}
+
+/// What to record to rerun.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub enum Recording {
+    /// `DIR/run.rrd` for 3D scenes where the build has rerun, else nothing.
+    #[default]
+    Default,
+    Off,
+    File(PathBuf),
+    /// Stream to a running viewer (`rerun+http://HOST:PORT/proxy`).
+    Connect(String),
+}
+
+/// The recording a run makes, from its options and output count.
+fn recording_for(s: &Scenario, opts: &RunOptions, n_out: usize) -> Option<RecordOptions> {
+    let target = match &opts.record {
+        Recording::Off => return None,
+        Recording::Default if s.run.dimension == 3 && cfg!(feature = "rerun") => {
+            Target::File(opts.out_dir.join("run.rrd"))
+        }
+        Recording::Default => return None,
+        Recording::File(p) => Target::File(p.clone()),
+        Recording::Connect(url) => Target::Connect(url.clone()),
+    };
+    let recording_id = opts.recording_id.clone().unwrap_or_else(|| {
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos());
+        format!("{}-{nanos:x}", s.run.name)
+    });
+    Some(RecordOptions {
+        target,
+        particles_every: opts
+            .record_every
+            .unwrap_or_else(|| default_particles_every(n_out)),
+        recording_id,
+    })
+}
+
+/// Adds the rerun recorder to the stream.
+#[cfg(feature = "rerun")]
+fn add_recorder(
+    stream: &mut Stream,
+    info: &RunInfo,
+    r: &RecordOptions,
+    resumed_at: Option<usize>,
+) -> Result<(), RunError> {
+    let rec = crate::record::Recorder::open(info, r, resumed_at)
+        .map_err(|source| RunError::Sink { source })?;
+    stream.add_sink(rec);
+    Ok(())
+}
+
+/// Without the `rerun` feature a recording request is an error, not silence.
+#[cfg(not(feature = "rerun"))]
+fn add_recorder(
+    _: &mut Stream,
+    _: &RunInfo,
+    _: &RecordOptions,
+    _: Option<usize>,
+) -> Result<(), RunError> {
+    Err(RunError::Sink {
+        source: SinkError::new(
+            "recording",
+            "this build of shatter has no rerun support (build with the `rerun` feature)",
+        ),
+    })
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -46,6 +127,8 @@ pub enum RunError {
     Sim { source: SimError, snapshot: PathBuf },
     #[error("cannot resume the run in {dir}: {message}")]
     Resume { dir: PathBuf, message: String },
+    #[error("output stream")]
+    Sink { source: SinkError },
     #[error("cannot start {threads} worker threads: {message}")]
     Threads { threads: usize, message: String },
 }
@@ -143,6 +226,19 @@ pub fn resume(opts: &RunOptions) -> Result<RunReport, RunError> {
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let mut o = opts.clone();
     o.scenario_origin = run["scenario_origin"].as_str().unwrap_or("").to_string();
+    o.snapshots |= run["snapshots"].as_bool().unwrap_or(false);
+    // The continuation records to its own file under the same recording id
+    // (the viewer merges the two); a live stream is not resumed.
+    let rec = &run["recording"];
+    o.record = match rec["rrd"].as_str() {
+        Some(p) if o.record == Recording::Default => Recording::File(PathBuf::from(p)),
+        _ if o.record == Recording::Default => Recording::Off,
+        _ => o.record.clone(),
+    };
+    o.record_every = o
+        .record_every
+        .or(rec["particles_every"].as_u64().map(|k| k as usize));
+    o.recording_id = rec["recording_id"].as_str().map(str::to_string);
     run_in_pool(&s, &materials, &o, threads, Some(&bytes))
 }
 
@@ -189,13 +285,21 @@ fn run_dim<const D: usize, M: Model<D>>(
         source,
     };
     let mut sim = simulation_with::<D, M>(s, materials, model, &opts.scenario_origin)?;
+    let n_out = (s.time.t_end_s / s.time.output_interval_s).ceil() as usize;
+    let recording = recording_for(s, opts, n_out);
+    let rec_json = json!({ "snapshots": snapshots, "recording": recording.as_ref().map(|r| json!({
+        "rrd": match &r.target { Target::File(p) => Some(p.clone()), Target::Connect(_) => None },
+        "particles_every": r.particles_every, "recording_id": r.recording_id })) });
+    let run_json = |status: &str, extra: serde_json::Value| {
+        let mut v = rec_json.clone();
+        if let (Some(o), serde_json::Value::Object(e)) = (v.as_object_mut(), extra) {
+            o.extend(e);
+        }
+        run_json(s, materials, opts, threads, status, v)
+    };
     let h_m = sim.h_m;
     let n = sim.state.len();
-    write_atomic(
-        &out.join("run.json"),
-        &run_json(s, materials, opts, threads, "running", json!({})),
-    )
-    .map_err(io_err)?;
+    write_atomic(&out.join("run.json"), &run_json("running", json!({}))).map_err(io_err)?;
     let analysis = CollisionAnalysis::new(s, materials, &sim.state);
     let mut impact: Option<ImpactRecord> = None;
     let mut resumed_at = None;
@@ -211,76 +315,113 @@ fn run_dim<const D: usize, M: Model<D>>(
         resumed_at = Some(progress.output_index as usize);
     }
     let has_damage = sim.state.fields.mean_damage(&sim.state.mass).is_some();
-    let extra_header = format!(
-        "{}{}",
-        if analysis.is_some() {
-            ",n_frag,m1_frac,m2_frac,m3_frac,water3_frac"
-        } else {
-            ""
-        },
-        if has_damage { ",mean_damage" } else { "" }
-    );
+    let names: Vec<String> = materials.iter().map(|m| m.name.clone()).collect();
     let summary_path = out.join("summary.csv");
-    let mut summary = match resumed_at {
-        Some(k) => SummaryWriter::resume(&summary_path, k + 1).map_err(io_err)?,
-        None => SummaryWriter::create_with(&summary_path, &extra_header).map_err(io_err)?,
+    let summary = match resumed_at {
+        Some(k) => SummarySink::resume(&summary_path, k + 1),
+        None => SummarySink::create(&summary_path, analysis.is_some(), has_damage),
+    }
+    .map_err(io_err)?;
+    let mut stream = Stream::new();
+    stream.add_sink(summary);
+    stream.add_sink(SnapshotSink::new(out, names.clone(), snapshots));
+    let info = RunInfo {
+        model: sim.model.name(),
+        dimension: D,
+        material_names: names.clone(),
+        smoothing_length_m: h_m,
+        t_end_s: s.time.t_end_s,
     };
+    if let Some(r) = &recording {
+        add_recorder(&mut stream, &info, r, resumed_at)?;
+    }
+    if let Some(slot) = &opts.latest {
+        stream.add_latest(slot.clone(), true);
+    }
     let fragments = |sim: &Simulation<'_, D, M>| {
         analysis
             .as_ref()
             .map(|a| find_fragments(&sim.state, sim.neighbours(), a.n_materials, 2))
     };
-    // Fragments are found once per output and shared by the snapshot, the
-    // summary row and (at the end) outcome.json.
+    // Fragments are found once per output and shared by the frame and (at
+    // the end) outcome.json.
     type Found = Option<(Vec<u32>, Vec<Fragment>)>;
-    let write_snapshot =
-        |sim: &Simulation<'_, D, M>, index: usize, frag: &Found| -> Result<PathBuf, RunError> {
-            let p = sim.model.output_pressure(materials, &sim.state);
-            let path = snapshot_path(out, index);
-            let ids = frag.as_ref().map(|f| f.0.as_slice());
-            write_atomic(
-                &path,
-                snapshot_csv(&sim.state, &p, materials, ids).as_bytes(),
-            )
-            .map_err(io_err)?;
-            Ok(path)
-        };
-    let extra_row = |sim: &Simulation<'_, D, M>, frag: &Found| -> String {
-        let mut row = match (&analysis, frag) {
-            (Some(a), Some((_, f))) => {
-                let st = fragment_stats(f, a.water);
-                format!(
-                    ",{},{},{},{},{}",
-                    st.n_frag, st.m_frac[0], st.m_frac[1], st.m_frac[2], st.water3_frac
-                )
-            }
-            _ => String::new(),
-        };
-        if let Some(d) = sim.state.fields.mean_damage(&sim.state.mass) {
-            row.push_str(&format!(",{d}"));
-        }
-        row
+    let particles_of = |sim: &Simulation<'_, D, M>, frag: &Found| {
+        let p = sim.model.output_pressure(materials, &sim.state);
+        let ids = frag.as_ref().map(|f| f.0.as_slice());
+        ParticleFrame::of(&sim.state, &p, ids, has_damage)
     };
+    let frame = |sim: &Simulation<'_, D, M>,
+                 index: usize,
+                 is_final: bool,
+                 frag: &Found,
+                 stream: &Stream| Frame {
+        index,
+        is_final,
+        summary: SummaryRow {
+            t_s: sim.t_s,
+            dt_s: if index == 0 {
+                0.0
+            } else {
+                sim.step_limit().dt_s
+            },
+            steps: sim.steps,
+            n_particles: n,
+            budget: sim.budget(),
+            fragments: match (&analysis, frag) {
+                (Some(a), Some((_, f))) => {
+                    let st = fragment_stats(f, a.water);
+                    Some(FragmentRow {
+                        n_frag: st.n_frag,
+                        m_frac: st.m_frac,
+                        water3_frac: st.water3_frac,
+                    })
+                }
+                _ => None,
+            },
+            mean_damage: sim.state.fields.mean_damage(&sim.state.mass),
+        },
+        particles: stream
+            .wants_particles(index, is_final)
+            .then(|| particles_of(sim, frag)),
+    };
+    // A failed run (or a resumed one that had already finished) writes the
+    // state it has as a snapshot, outside the stream.
+    let write_snapshot = |sim: &Simulation<'_, D, M>, index: usize| -> Result<PathBuf, RunError> {
+        let path = snapshot_path(out, index);
+        let f = particles_of(sim, &fragments(sim));
+        write_atomic(&path, snapshot_csv(&f, &names).as_bytes()).map_err(io_err)?;
+        Ok(path)
+    };
+    let sink_err = |source| RunError::Sink { source };
     let t_end = s.time.t_end_s;
     let every = s.time.output_interval_s;
-    let n_out = (t_end / every).ceil() as usize;
-    let save_checkpoint = |sim: &Simulation<'_, D, M>, k: usize, impact: &Option<ImpactRecord>| {
-        let progress = sim.progress(k as u64, impact.map_or([f64::NAN; 6], |i| i.to_array()));
-        let bytes = crate::checkpoint::encode(&sim.state, &sim.rates, &progress);
-        write_atomic(&out.join("checkpoint.bin"), &bytes).map_err(io_err)
-    };
-    let mut last_snapshot = None;
+    let encode_checkpoint =
+        |sim: &Simulation<'_, D, M>, k: usize, impact: &Option<ImpactRecord>| {
+            let progress = sim.progress(k as u64, impact.map_or([f64::NAN; 6], |i| i.to_array()));
+            (
+                k,
+                crate::checkpoint::encode(&sim.state, &sim.rates, &progress),
+            )
+        };
+    // The checkpoint of output k is written once every sink has made frame
+    // k durable; meanwhile the solver goes on towards output k + 1.
+    let commit =
+        |stream: &Stream, pending: &mut Option<(usize, Vec<u8>)>| -> Result<(), RunError> {
+            if let Some((k, bytes)) = pending.take() {
+                stream.wait_done(k).map_err(sink_err)?;
+                write_atomic(&out.join("checkpoint.bin"), &bytes).map_err(io_err)?;
+            }
+            Ok(())
+        };
+    let mut pending = None;
     let k_start = match resumed_at {
         Some(k) => k + 1,
         None => {
             let frag0 = fragments(&sim);
-            summary
-                .row_with(0.0, 0.0, 0, n, &sim.budget(), &extra_row(&sim, &frag0))
-                .map_err(io_err)?;
-            if snapshots {
-                last_snapshot = Some(write_snapshot(&sim, 0, &frag0)?);
-            }
-            save_checkpoint(&sim, 0, &impact)?;
+            let f = frame(&sim, 0, n_out == 0, &frag0, &stream);
+            stream.publish(f).map_err(sink_err)?;
+            pending = Some(encode_checkpoint(&sim, 0, &impact));
             1
         }
     };
@@ -310,14 +451,13 @@ fn run_dim<const D: usize, M: Model<D>>(
                 }
                 Err(source) => {
                     bar.abandon();
-                    let snapshot = write_snapshot(&sim, k, &fragments(&sim))?;
+                    commit(&stream, &mut pending)?;
+                    stream.close().map_err(sink_err)?;
+                    let snapshot = write_snapshot(&sim, k)?;
                     let extra = json!({ "error": source.to_string(), "steps": sim.steps,
                         "t_s": sim.t_s, "wall_time_s": start.elapsed().as_secs_f64() });
-                    write_atomic(
-                        &out.join("run.json"),
-                        &run_json(s, materials, opts, threads, "failed", extra),
-                    )
-                    .map_err(io_err)?;
+                    write_atomic(&out.join("run.json"), &run_json("failed", extra))
+                        .map_err(io_err)?;
                     return Err(RunError::Sim { source, snapshot });
                 }
             }
@@ -331,27 +471,25 @@ fn run_dim<const D: usize, M: Model<D>>(
             ));
         }
         let frag = fragments(&sim);
-        summary
-            .row_with(
-                sim.t_s,
-                sim.step_limit().dt_s,
-                sim.steps,
-                n,
-                &sim.budget(),
-                &extra_row(&sim, &frag),
-            )
-            .map_err(io_err)?;
-        if snapshots || k == n_out {
-            last_snapshot = Some(write_snapshot(&sim, k, &frag)?);
-        }
-        save_checkpoint(&sim, k, &impact)?;
+        let f = frame(&sim, k, k == n_out, &frag, &stream);
+        stream.publish(f).map_err(sink_err)?;
+        commit(&stream, &mut pending)?;
+        pending = Some(encode_checkpoint(&sim, k, &impact));
         final_frag = Some(frag);
     }
+    commit(&stream, &mut pending)?;
+    stream.close().map_err(sink_err)?;
     // A resumed run that had already finished writes its final state again.
-    let final_frag = final_frag.unwrap_or_else(|| fragments(&sim));
-    if last_snapshot.is_none() {
-        last_snapshot = Some(write_snapshot(&sim, n_out, &final_frag)?);
-    }
+    let final_frag = match final_frag {
+        Some(f) => f,
+        None => {
+            if k_start > n_out {
+                write_snapshot(&sim, n_out)?;
+            }
+            fragments(&sim)
+        }
+    };
+    let last_snapshot = snapshot_path(out, n_out);
     bar.finish_and_clear();
     if let (Some(a), Some((_, frags))) = (&analysis, &final_frag) {
         write_atomic(
@@ -363,11 +501,7 @@ fn run_dim<const D: usize, M: Model<D>>(
     let wall = start.elapsed().as_secs_f64();
     let extra = json!({ "steps": sim.steps, "derivative_evaluations": sim.evaluations,
         "rejected_steps": sim.rejected_steps, "wall_time_s": wall, "t_s": sim.t_s, "n_particles": n });
-    write_atomic(
-        &out.join("run.json"),
-        &run_json(s, materials, opts, threads, "finished", extra),
-    )
-    .map_err(io_err)?;
+    write_atomic(&out.join("run.json"), &run_json("finished", extra)).map_err(io_err)?;
     tracing::info!(steps = sim.steps, wall_s = wall, "run finished");
     Ok(RunReport {
         steps: sim.steps,
@@ -375,7 +509,7 @@ fn run_dim<const D: usize, M: Model<D>>(
         wall_time_s: wall,
         smoothing_length_m: h_m,
         n_particles: n,
-        final_snapshot: last_snapshot.expect("final snapshot written"),
+        final_snapshot: last_snapshot,
     })
 }
 

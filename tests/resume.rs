@@ -78,6 +78,24 @@ fn kill_and_resume(model: &[&str]) {
             .all(|r| r.iter().all(|v| v.parse::<f64>().is_ok()))
     );
 
+    // The recording cut by the kill decodes up to its last frame, and holds
+    // every output the checkpoint claims.
+    #[cfg(feature = "rerun")]
+    let name = if model.is_empty() { "hydro" } else { "solid" };
+    #[cfg(feature = "rerun")]
+    let checkpointed = checkpoint_index(&b).unwrap() as usize;
+    #[cfg(feature = "rerun")]
+    let cut_times = {
+        let (c, _) = common::rrd::read(&b.join("run.rrd"));
+        let t = c.times["/{m}/particles".replace("{m}", name).as_str()].clone();
+        assert!(
+            t.len() > checkpointed,
+            "{} frames, checkpoint {checkpointed}",
+            t.len()
+        );
+        t
+    };
+
     let out = shatter(&["resume", b.to_str().unwrap(), "-q"]);
     assert!(
         out.status.success(),
@@ -94,6 +112,19 @@ fn kill_and_resume(model: &[&str]) {
     let run: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(b.join("run.json")).unwrap()).unwrap();
     assert_eq!(run["status"], "finished");
+    // The continuation records to its own file under the same recording id;
+    // together the two hold every output of the uninterrupted run.
+    #[cfg(feature = "rerun")]
+    {
+        let key = "/{m}/particles".replace("{m}", name);
+        let (whole, _) = common::rrd::read(&a.join("run.rrd"));
+        let cont = b.join(format!("run.resume-{:06}.rrd", checkpointed + 1));
+        let (rest, complete) = common::rrd::read(&cont);
+        assert!(complete);
+        let mut both = cut_times;
+        both.extend(rest.times[&key].iter().copied());
+        assert_eq!(both, whole.times[&key]);
+    }
 }
 
 #[test]

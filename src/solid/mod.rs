@@ -297,16 +297,20 @@ impl<const D: usize> Fields for SolidFields<D> {
         Some(())
     }
 
-    fn snapshot_header(&self) -> &'static str {
-        "damage,sxx,syy,szz,sxy,sxz,syz"
-    }
-
-    fn snapshot_values(&self, i: usize, out: &mut String) {
-        use std::fmt::Write;
-        let _ = write!(out, ",{}", self.damage(i));
-        for c in deviator_components(&self.stress[i]) {
-            let _ = write!(out, ",{c}");
+    fn output_columns(&self) -> Vec<(&'static str, Vec<f64>)> {
+        let n = self.stress.len();
+        let mut cols: Vec<(&'static str, Vec<f64>)> =
+            ["damage", "sxx", "syy", "szz", "sxy", "sxz", "syz"]
+                .into_iter()
+                .map(|name| (name, Vec::with_capacity(n)))
+                .collect();
+        for i in 0..n {
+            cols[0].1.push(self.damage(i));
+            for (c, v) in deviator_components(&self.stress[i]).into_iter().enumerate() {
+                cols[c + 1].1.push(v);
+            }
         }
+        cols
     }
 
     fn mean_damage(&self, mass: &[f64]) -> Option<f64> {

@@ -1,6 +1,9 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
+#[cfg(feature = "rerun")]
+pub mod rrd;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 

@@ -1,0 +1,117 @@
+//! Rerun recordings: what a run writes can be read back, entity by entity
+//! and time point by time point, also when the run was killed.
+#![cfg(feature = "rerun")]
+
+mod common;
+use common::rrd::read;
+use common::*;
+use std::path::Path;
+
+/// Output times [ns, as the `sim_time` timeline stores them] of summary.csv.
+fn summary_times_ns(dir: &Path) -> Vec<i64> {
+    let (_, rows) = csv(&dir.join("summary.csv"));
+    rows.iter()
+        .map(|r| (r[0].parse::<f64>().unwrap() * 1e9).round() as i64)
+        .collect()
+}
+
+fn run_ok(args: &[&str]) {
+    let out = shatter(args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+const SCENE: &[&str] = &["--particles", "400", "--t-end-s", "1500", "-q"];
+
+#[test]
+fn a_solid_run_records_particles_damage_and_series() {
+    let root = tempfile::tempdir().unwrap();
+    let dir = root.path().join("solid");
+    let mut args = vec!["run", "demo", "--out", dir.to_str().unwrap()];
+    args.extend_from_slice(SCENE);
+    args.extend_from_slice(&["--set", "run.model=solid"]);
+    run_ok(&args);
+    let (c, complete) = read(&dir.join("run.rrd"));
+    assert!(complete, "the finished recording decodes to its end");
+    let outputs = summary_times_ns(&dir);
+    assert_eq!(outputs.len(), 6);
+    let n: u64 = csv(&dir.join("snapshots/000005.csv")).1.len() as u64;
+    // Particles: every output (6 outputs is under the default 200 frames).
+    for entity in ["/solid/particles", "/solid/damage"] {
+        let t: Vec<i64> = c.times[entity].iter().copied().collect();
+        assert_eq!(t, outputs, "{entity}");
+    }
+    for comp in [
+        "Points3D:positions",
+        "Points3D:radii",
+        "Points3D:class_ids",
+        "damage",
+        "body",
+        "fragment",
+    ] {
+        assert_eq!(
+            c.instances[&("/solid/particles".into(), comp.into())],
+            n,
+            "{comp}"
+        );
+    }
+    assert_eq!(
+        c.instances[&("/solid/damage".into(), "Points3D:colors".into())],
+        n
+    );
+    // The scalar series: one point per output.
+    for series in [
+        "n_frag",
+        "m1_frac",
+        "m2_frac",
+        "m3_frac",
+        "water3_frac",
+        "mean_damage",
+        "energy/kin_j",
+        "energy/int_j",
+        "energy/grav_j",
+        "energy/tot_j",
+    ] {
+        let t: Vec<i64> = c.times[&format!("/solid/{series}")]
+            .iter()
+            .copied()
+            .collect();
+        assert_eq!(t, outputs, "{series}");
+    }
+}
+
+#[test]
+fn the_particle_cadence_thins_frames_but_keeps_the_last() {
+    let root = tempfile::tempdir().unwrap();
+    let dir = root.path().join("hydro");
+    let rrd = root.path().join("elsewhere.rrd");
+    let mut args = vec!["run", "demo", "--out", dir.to_str().unwrap()];
+    args.extend_from_slice(SCENE);
+    args.extend_from_slice(&["--rrd", rrd.to_str().unwrap(), "--rrd-every", "2"]);
+    run_ok(&args);
+    assert!(!dir.join("run.rrd").exists());
+    let (c, _) = read(&rrd);
+    let outputs = summary_times_ns(&dir);
+    let want: Vec<i64> = [0, 2, 4, 5].iter().map(|&k| outputs[k]).collect();
+    let got: Vec<i64> = c.times["/hydro/particles"].iter().copied().collect();
+    assert_eq!(got, want);
+    assert!(!c.times.contains_key("/hydro/damage"));
+    assert!(!c.times.contains_key("/hydro/mean_damage"));
+    assert_eq!(c.times["/hydro/n_frag"].len(), 6);
+}
+
+#[test]
+fn no_rrd_and_one_dimensional_scenes_record_nothing() {
+    let root = tempfile::tempdir().unwrap();
+    let a = root.path().join("a");
+    let mut args = vec!["run", "demo", "--out", a.to_str().unwrap(), "--no-rrd"];
+    args.extend_from_slice(SCENE);
+    run_ok(&args);
+    assert!(!a.join("run.rrd").exists());
+    let b = root.path().join("b");
+    run_ok(&["run", "sod", "--out", b.to_str().unwrap(), "-q"]);
+    assert!(!b.join("run.rrd").exists());
+}
