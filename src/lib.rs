@@ -11,6 +11,7 @@ pub mod analytic;
 pub mod bodies;
 pub mod checkpoint;
 pub mod eos;
+pub mod figures;
 pub mod fragments;
 pub mod gravity;
 pub mod hydro;

@@ -74,11 +74,14 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Draw xy projections of a run's snapshots (as the paper's Figs. 7-10) to an SVG.
+    /// Draw the paper's figure types as PNG (fragments, masses, damage, water
+    /// against time; xy projections); several runs are drawn side by side.
     Plot {
-        /// The run's output folder (with snapshots/).
-        dir: PathBuf,
-        /// Where the picture goes (default DIR/xy.svg).
+        /// Run output folders (e.g. the hydro and the solid run of one scene).
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Figure folder (default DIR/figures of the first run); a path
+        /// ending in .svg draws one run's xy projections as SVG instead.
         #[arg(long, short)]
         out: Option<PathBuf>,
         /// Snapshot indices to show side by side (default: first, thirds, last).
@@ -345,11 +348,29 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Command::Plot {
-            dir,
+            dirs,
             out,
             frames,
             color,
-        } => plot(&dir, out, frames, color),
+        } => match out {
+            Some(svg) if svg.extension().is_some_and(|e| e == "svg") => {
+                let [dir] = dirs.as_slice() else {
+                    return Err(InputError("an SVG picture shows one run".into()).into());
+                };
+                plot(dir, svg, frames, color)
+            }
+            out => {
+                let runs = dirs
+                    .iter()
+                    .map(|d| shatter::figures::RunData::load(d))
+                    .collect::<Result<Vec<_>, _>>()?;
+                let out = out.unwrap_or_else(|| dirs[0].join("figures"));
+                for f in shatter::figures::all_figures(&runs, &out, &frames)? {
+                    println!("{}", f.display());
+                }
+                Ok(())
+            }
+        },
         Command::Eos {
             material,
             rho,
@@ -400,7 +421,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
 /// `shatter plot`: snapshot panels side by side, titled by their time.
 fn plot(
     dir: &std::path::Path,
-    out: Option<PathBuf>,
+    out: PathBuf,
     frames: Vec<usize>,
     color: shatter::plot::ColorBy,
 ) -> anyhow::Result<()> {
@@ -455,7 +476,6 @@ fn plot(
         &panels,
         &format!("{name}: xy projection, colour by {color:?}"),
     );
-    let out = out.unwrap_or_else(|| dir.join("xy.svg"));
     shatter::output::write_atomic(&out, svg.as_bytes())
         .with_context(|| format!("writing {}", out.display()))?;
     println!("{}", out.display());

@@ -1,5 +1,6 @@
-//! `shatter plot` draws a run's snapshots side by side; a folder without
-//! snapshots is a clear input error.
+//! `shatter plot` draws the paper's figure types (PNG) and xy projections
+//! (SVG) of runs side by side; a folder without a run or snapshots is a
+//! clear input error.
 
 mod common;
 use common::*;
@@ -52,10 +53,94 @@ fn plot_draws_the_chosen_snapshots() {
         // 500 particles per panel, one dot each.
         assert_eq!(text.matches("h0").count(), 1000);
     }
+    // A folder that holds no run is an input error naming what is missing.
     let err = shatter(&["plot", dir.path().to_str().unwrap()]);
     assert_eq!(err.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&err.stderr).contains("summary.csv"));
+    let svg_of_nothing = dir.path().join("nothing.svg");
+    let err = shatter(&[
+        "plot",
+        dir.path().to_str().unwrap(),
+        "--out",
+        svg_of_nothing.to_str().unwrap(),
+    ]);
+    assert_eq!(err.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&err.stderr).contains("no snapshots"));
-    let err = shatter(&["plot", run.to_str().unwrap(), "--frames", "99"]);
+    let err = shatter(&[
+        "plot",
+        run.to_str().unwrap(),
+        "--frames",
+        "99",
+        "--out",
+        svg.to_str().unwrap(),
+    ]);
     assert_eq!(err.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&err.stderr).contains("no snapshot 000099.csv"));
+}
+
+/// Width and height from a PNG's IHDR chunk.
+fn png_size(path: &std::path::Path) -> (u32, u32) {
+    let b = std::fs::read(path).unwrap();
+    assert_eq!(&b[..8], b"\x89PNG\r\n\x1a\n", "{} is a PNG", path.display());
+    let be = |i: usize| u32::from_be_bytes(b[i..i + 4].try_into().unwrap());
+    (be(16), be(20))
+}
+
+#[test]
+fn plot_draws_the_paper_figures_of_a_hydro_and_a_solid_run_side_by_side() {
+    let root = tempfile::tempdir().unwrap();
+    let (h, s) = (root.path().join("hydro"), root.path().join("solid"));
+    for (dir, model) in [(&h, "hydro"), (&s, "solid")] {
+        let out = shatter(&[
+            "run",
+            "demo",
+            "--out",
+            dir.to_str().unwrap(),
+            "-q",
+            "--particles",
+            "400",
+            "--t-end-s",
+            "1800",
+            "--no-rrd",
+            "--set",
+            &format!("run.model={model}"),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let figs = root.path().join("figs");
+    let out = shatter(&[
+        "plot",
+        h.to_str().unwrap(),
+        s.to_str().unwrap(),
+        "--out",
+        figs.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let listed = String::from_utf8_lossy(&out.stdout);
+    // Time series: one 640-pixel panel per run; damage only for the solid run.
+    for (file, panels) in [
+        ("fragments.png", 2),
+        ("masses.png", 2),
+        ("water.png", 2),
+        ("damage.png", 1),
+    ] {
+        assert!(listed.contains(file), "{listed}");
+        assert_eq!(png_size(&figs.join(file)), (640 * panels, 420), "{file}");
+    }
+    // xy projections: a row per run, four snapshots each; damage for solid.
+    assert_eq!(png_size(&figs.join("xy.png")), (4 * 360, 2 * 380));
+    assert_eq!(png_size(&figs.join("xy_damage.png")), (4 * 360, 380));
+    // One run alone goes to its own figures folder.
+    let out = shatter(&["plot", h.to_str().unwrap()]);
+    assert!(out.status.success());
+    assert_eq!(png_size(&h.join("figures/masses.png")), (640, 420));
+    assert!(!h.join("figures/damage.png").exists());
 }
