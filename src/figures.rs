@@ -99,6 +99,17 @@ fn draw_err(path: &Path, e: impl std::fmt::Display) -> PlotError {
     }
 }
 
+/// A labelled line of (t [min], value) points.
+type Line<'a> = (&'a str, Vec<(f64, f64)>);
+
+/// A time-series figure: file, title, y label, (column, legend) pairs.
+type SeriesSpec = (
+    &'static str,
+    &'static str,
+    &'static str,
+    &'static [(&'static str, &'static str)],
+);
+
 /// A time-series figure: one panel per run with the named columns against
 /// time [min]. Returns false (and writes nothing) when no run has them.
 pub fn series_figure(
@@ -109,7 +120,7 @@ pub fn series_figure(
     columns: &[(&str, &str)],
 ) -> Result<bool, PlotError> {
     register_font();
-    let data: Vec<Vec<(&str, Vec<(f64, f64)>)>> = runs
+    let data: Vec<Vec<Line<'_>>> = runs
         .iter()
         .map(|r| {
             let t = r.t_min();
@@ -260,7 +271,7 @@ pub fn all_figures(
 ) -> Result<Vec<PathBuf>, PlotError> {
     std::fs::create_dir_all(out_dir).map_err(|e| io(out_dir, e))?;
     let mut written = Vec::new();
-    let specs: [(&str, &str, &str, &[(&str, &str)]); 4] = [
+    let specs: [SeriesSpec; 4] = [
         (
             "fragments.png",
             "Fragments (Fig. 4)",
