@@ -31,6 +31,7 @@ pub mod scenario;
 pub mod sim;
 pub mod solid;
 pub mod stream;
+pub mod sweep;
 pub mod validation;
 
 /// Scenarios shipped inside the binary, by name.

@@ -90,6 +90,47 @@ enum Command {
         #[arg(long, value_enum, default_value = "material")]
         color: shatter::plot::ColorBy,
     },
+    /// Run every scenario of a grid (e.g. scenarios/maindl2015/grid.toml, the
+    /// paper's Table 3), each in DIR/runs/NAME, with an outcome catalog;
+    /// the same command continues an interrupted sweep.
+    Sweep {
+        /// Grid file.
+        grid: PathBuf,
+        /// Sweep folder.
+        #[arg(long, short, required_unless_present = "list")]
+        out: Option<PathBuf>,
+        /// Runs at a time (the cores are shared among them).
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+        jobs: u64,
+        /// Worker threads in all (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Override a key of every run, e.g. --set time.t_end_s=3600 (repeatable).
+        #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+        overrides: Vec<String>,
+        /// Total particle count of every run (same as --set setup.particles=N).
+        #[arg(long)]
+        particles: Option<usize>,
+        /// Print the self-contained `shatter run` command of each run and exit.
+        #[arg(long)]
+        list: bool,
+        /// Rerun the runs that failed before.
+        #[arg(long)]
+        retry_failed: bool,
+        /// Write a rerun recording (run.rrd) in every run folder.
+        #[arg(long)]
+        rrd: bool,
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Print a sweep's outcome catalog as a table, or export it as CSV.
+    Catalog {
+        /// Sweep folder.
+        dir: PathBuf,
+        /// Write every column as CSV to this file ("-" for standard output).
+        #[arg(long, value_name = "FILE")]
+        csv: Option<PathBuf>,
+    },
     /// Evaluate a material's equation of state.
     Eos {
         /// Built-in material (basalt, ice) or a material file.
@@ -225,6 +266,64 @@ fn validate(
     Ok(out)
 }
 
+/// The catalog's main columns as an aligned table (the CSV has them all).
+fn catalog_table(header: &[String], rows: &[Vec<String>]) -> String {
+    let skip = [
+        "grid_index",
+        "error",
+        "impact_t_s",
+        "impact_b_km",
+        "m1_kg",
+        "m2_kg",
+        "m3_kg",
+        "m1_water_kg",
+        "m2_water_kg",
+        "m3_water_kg",
+        "water_retained_largest_frac",
+        "shatter_version",
+        "dir",
+    ];
+    let cols: Vec<usize> = (0..header.len())
+        .filter(|&c| !skip.contains(&header[c].as_str()))
+        .collect();
+    let short = |s: &str| match s.parse::<f64>() {
+        Ok(v) if s.contains('.') || s.contains('e') => format!("{v:.4}"),
+        _ => s.to_string(),
+    };
+    let cells: Vec<Vec<String>> = rows
+        .iter()
+        .map(|r| cols.iter().map(|&c| short(&r[c])).collect())
+        .collect();
+    let width: Vec<usize> = cols
+        .iter()
+        .enumerate()
+        .map(|(k, &c)| {
+            cells
+                .iter()
+                .map(|r| r[k].len())
+                .chain([header[c].len()])
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
+    let line = |v: Vec<&str>| {
+        let mut s = v
+            .iter()
+            .zip(&width)
+            .map(|(x, w)| format!("{x:<w$}"))
+            .collect::<Vec<_>>()
+            .join("  ");
+        s.truncate(s.trim_end().len());
+        s.push('\n');
+        s
+    };
+    let mut out = line(cols.iter().map(|&c| header[c].as_str()).collect());
+    for r in &cells {
+        out.push_str(&line(r.iter().map(String::as_str).collect()));
+    }
+    out
+}
+
 /// Input errors (exit code 2) against failures during a run (exit code 1).
 fn exit_code(e: &anyhow::Error) -> u8 {
     for cause in e.chain() {
@@ -232,6 +331,8 @@ fn exit_code(e: &anyhow::Error) -> u8 {
             || cause.is::<MaterialError>()
             || cause.is::<InputError>()
             || cause.is::<shatter::plot::PlotError>()
+            || cause.is::<shatter::sweep::SweepError>()
+            || cause.is::<shatter::scenario::grid::GridError>()
         {
             return 2;
         }
@@ -371,6 +472,76 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
                 Ok(())
             }
         },
+        Command::Sweep {
+            grid,
+            out,
+            jobs,
+            threads,
+            mut overrides,
+            particles,
+            list,
+            retry_failed,
+            rrd,
+            quiet,
+        } => {
+            if let Some(n) = particles {
+                overrides.push(format!("setup.particles={n}"));
+            }
+            if list {
+                let g = shatter::scenario::grid::Grid::load(&grid)?;
+                let out = out.unwrap_or_else(|| PathBuf::from("sweep"));
+                let extra: Vec<String> = overrides;
+                for r in shatter::sweep::plan(&g, &out) {
+                    let mut c = shatter::sweep::command(&grid, &g, &r, &extra);
+                    if !rrd {
+                        c.push_str(" --no-rrd");
+                    }
+                    println!("{c}");
+                }
+                return Ok(());
+            }
+            let out = out.expect("clap requires --out without --list");
+            let opts = shatter::sweep::SweepOptions {
+                jobs: jobs as usize,
+                threads,
+                overrides,
+                retry_failed,
+                record: rrd,
+                progress: !quiet,
+            };
+            let r = shatter::sweep::run_sweep(&grid, &out, &opts)?;
+            println!(
+                "{} runs: {} done before, {} finished, {} resumed, {} failed; catalog {}",
+                r.runs,
+                r.skipped,
+                r.finished,
+                r.resumed,
+                r.failed.len(),
+                shatter::sweep::Catalog::path(&out).display()
+            );
+            for (name, e) in &r.failed {
+                println!("  failed: {name}: {e}");
+            }
+            Ok(())
+        }
+        Command::Catalog { dir, csv } => {
+            let (header, rows) = shatter::sweep::read_catalog(&dir)?;
+            match csv {
+                Some(p) if p.as_os_str() == "-" => {
+                    print!("{}", shatter::sweep::catalog_csv(&header, &rows));
+                }
+                Some(p) => {
+                    shatter::output::write_atomic(
+                        &p,
+                        shatter::sweep::catalog_csv(&header, &rows).as_bytes(),
+                    )
+                    .with_context(|| format!("writing {}", p.display()))?;
+                    println!("{} rows to {}", rows.len(), p.display());
+                }
+                None => print!("{}", catalog_table(&header, &rows)),
+            }
+            Ok(())
+        }
         Command::Eos {
             material,
             rho,

@@ -42,8 +42,9 @@ pub struct RunOptions {
     pub record_every: Option<usize>,
     /// The recording id (a resumed run keeps its run's).
     pub recording_id: Option<String>,
-    /// A lossy slot that always holds the newest frame, with particles (a viewer).
-    pub latest: Option<Latest>,
+    /// A lossy slot that always holds the newest frame (with particles when
+    /// the flag is set: a viewer; without: a progress display).
+    pub latest: Option<(Latest, bool)>,
 }
 
 /// What to record to rerun.
@@ -335,8 +336,8 @@ fn run_dim<const D: usize, M: Model<D>>(
     if let Some(r) = &recording {
         add_recorder(&mut stream, &info, r, resumed_at)?;
     }
-    if let Some(slot) = &opts.latest {
-        stream.add_latest(slot.clone(), true);
+    if let Some((slot, particles)) = &opts.latest {
+        stream.add_latest(slot.clone(), *particles);
     }
     let fragments = |sim: &Simulation<'_, D, M>| {
         analysis

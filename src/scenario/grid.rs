@@ -26,6 +26,9 @@ pub struct Axis {
 #[derive(Clone, Debug, PartialEq)]
 pub struct GridPoint {
     pub name: String,
+    pub model: String,
+    /// The axis values of this point, (dotted key, value).
+    pub values: Vec<(String, f64)>,
     pub overrides: Vec<String>,
 }
 
@@ -41,6 +44,14 @@ pub enum GridError {
 }
 
 impl Grid {
+    /// The base scenario's path (relative to the grid file's folder).
+    pub fn base_path(&self, grid_file: &Path) -> PathBuf {
+        grid_file
+            .parent()
+            .unwrap_or(Path::new("."))
+            .join(&self.base)
+    }
+
     pub fn load(path: &Path) -> Result<Self, GridError> {
         let text = std::fs::read_to_string(path).map_err(|source| GridError::Io {
             path: path.into(),
@@ -84,7 +95,12 @@ impl Grid {
                     name.push_str(&format!("_{}{}", k.rsplit('.').next().unwrap_or(k), v));
                     overrides.push(format!("{k}={v:?}"));
                 }
-                out.push(GridPoint { name, overrides });
+                out.push(GridPoint {
+                    name,
+                    model: model.clone(),
+                    values: c.clone(),
+                    overrides,
+                });
             }
         }
         out

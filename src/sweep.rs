@@ -1,0 +1,602 @@
+//! Sweeps: every point of a scenario grid (Table 3 of the paper: 7 v0 by
+//! 6 b0, both models) run in its own folder, resumable, with the outcomes
+//! gathered in an SQLite catalog.
+//!
+//! A sweep folder holds `runs/NAME/` (each an ordinary run folder) and
+//! `catalog.sqlite` (one row per run, keyed by name). Restarting a sweep
+//! with the same command skips finished and failed runs (failures are
+//! recorded; `retry_failed` reruns them), continues killed runs from their
+//! checkpoints and runs the rest. A catalog row is written in one SQLite
+//! transaction once its run folder is complete, and the catalog is brought
+//! up to date from the run folders at every start, so a kill at any moment
+//! loses nothing and duplicates nothing.
+
+use crate::scenario::grid::{Grid, GridError, GridPoint};
+use rusqlite::{Connection, params_from_iter, types::Value};
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    #[error(transparent)]
+    Grid(#[from] GridError),
+    #[error("catalog {path}: {source}")]
+    Catalog {
+        path: PathBuf,
+        source: rusqlite::Error,
+    },
+    #[error("{path}: {message}")]
+    Folder { path: PathBuf, message: String },
+}
+
+/// One run of a sweep.
+#[derive(Clone, Debug)]
+pub struct PlannedRun {
+    /// Position in the grid's order.
+    pub index: usize,
+    pub point: GridPoint,
+    pub dir: PathBuf,
+}
+
+/// What is known of a run folder.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum RunState {
+    NotStarted,
+    /// Killed or interrupted: has a checkpoint to resume from.
+    Interrupted,
+    Finished,
+    Failed(String),
+}
+
+/// The runs of `grid` under `out`, in grid order.
+pub fn plan(grid: &Grid, out: &Path) -> Vec<PlannedRun> {
+    grid.points()
+        .into_iter()
+        .enumerate()
+        .map(|(index, point)| PlannedRun {
+            index,
+            dir: out.join("runs").join(&point.name),
+            point,
+        })
+        .collect()
+}
+
+fn read_json(path: &Path) -> Option<serde_json::Value> {
+    serde_json::from_slice(&std::fs::read(path).ok()?).ok()
+}
+
+/// The state of a run folder, from its run.json and checkpoint.
+pub fn state(dir: &Path) -> RunState {
+    let Some(run) = read_json(&dir.join("run.json")) else {
+        return RunState::NotStarted;
+    };
+    match run["status"].as_str() {
+        Some("finished") => RunState::Finished,
+        Some("failed") => RunState::Failed(run["error"].as_str().unwrap_or("failed").to_string()),
+        _ if dir.join("checkpoint.bin").is_file() => RunState::Interrupted,
+        _ => RunState::NotStarted,
+    }
+}
+
+/// The `shatter run` command that makes one run by itself (what a cluster
+/// array job runs; `extra` are the sweep's own overrides).
+pub fn command(grid_file: &Path, grid: &Grid, run: &PlannedRun, extra: &[String]) -> String {
+    let quote = |s: &str| {
+        if s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || "._-/=+:,".contains(c))
+        {
+            s.to_string()
+        } else {
+            format!("'{}'", s.replace('\'', r"'\''"))
+        }
+    };
+    let mut c = format!(
+        "shatter run {} --out {} -q",
+        quote(&grid.base_path(grid_file).display().to_string()),
+        quote(&run.dir.display().to_string())
+    );
+    for o in run.point.overrides.iter().chain(extra) {
+        c.push_str(" --set ");
+        c.push_str(&quote(o));
+    }
+    c
+}
+
+/// A catalog column name for a dotted scenario key (`impact.v0_mps` ->
+/// `impact_v0_mps`).
+pub fn column_name(key: &str) -> String {
+    key.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_lowercase()
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// The outcome columns of the catalog, after the grid's own axis columns.
+const OUTCOME_COLUMNS: &[(&str, &str)] = &[
+    ("particles", "INTEGER"),
+    ("status", "TEXT NOT NULL"),
+    ("error", "TEXT"),
+    ("impact_t_s", "REAL"),
+    ("impact_speed_mps", "REAL"),
+    ("impact_speed_vesc", "REAL"),
+    ("impact_angle_deg", "REAL"),
+    ("impact_b_km", "REAL"),
+    ("n_fragments", "INTEGER"),
+    ("m1_frac", "REAL"),
+    ("m2_frac", "REAL"),
+    ("m3_frac", "REAL"),
+    ("m1_kg", "REAL"),
+    ("m2_kg", "REAL"),
+    ("m3_kg", "REAL"),
+    ("m1_water_kg", "REAL"),
+    ("m2_water_kg", "REAL"),
+    ("m3_water_kg", "REAL"),
+    ("water_retained_largest_frac", "REAL"),
+    ("water_retained_three_largest_frac", "REAL"),
+    ("classification", "TEXT"),
+    ("wall_time_s", "REAL"),
+    ("shatter_version", "TEXT"),
+    ("dir", "TEXT NOT NULL"),
+];
+
+/// The outcome catalog of a sweep.
+pub struct Catalog {
+    conn: Connection,
+    path: PathBuf,
+    axes: Vec<String>,
+}
+
+impl Catalog {
+    pub fn path(sweep_dir: &Path) -> PathBuf {
+        sweep_dir.join("catalog.sqlite")
+    }
+
+    /// Opens (or creates) the catalog for a grid with these axis keys.
+    pub fn open(sweep_dir: &Path, axis_keys: &[String]) -> Result<Self, SweepError> {
+        let path = Self::path(sweep_dir);
+        let e = |source| SweepError::Catalog {
+            path: path.clone(),
+            source,
+        };
+        let conn = Connection::open(&path).map_err(e)?;
+        let axes: Vec<String> = axis_keys.iter().map(|k| column_name(k)).collect();
+        let mut cols = vec![
+            "grid_index INTEGER NOT NULL".to_string(),
+            "name TEXT PRIMARY KEY".to_string(),
+            "model TEXT NOT NULL".to_string(),
+        ];
+        cols.extend(axes.iter().map(|a| format!("{a} REAL")));
+        cols.extend(OUTCOME_COLUMNS.iter().map(|(n, t)| format!("{n} {t}")));
+        conn.execute_batch(&format!(
+            "PRAGMA busy_timeout = 10000; CREATE TABLE IF NOT EXISTS runs ({});",
+            cols.join(", ")
+        ))
+        .map_err(e)?;
+        // A catalog made for another grid is refused rather than mixed.
+        let have: Vec<String> = {
+            let mut st = conn
+                .prepare("SELECT name FROM pragma_table_info('runs')")
+                .map_err(e)?;
+            st.query_map([], |r| r.get(0))
+                .map_err(e)?
+                .collect::<Result<_, _>>()
+                .map_err(e)?
+        };
+        if let Some(missing) = axes.iter().find(|a| !have.contains(a)) {
+            return Err(SweepError::Folder {
+                path: path.clone(),
+                message: format!(
+                    "this catalog has no column `{missing}`: it belongs to another grid; use another --out"
+                ),
+            });
+        }
+        Ok(Self { conn, path, axes })
+    }
+
+    /// Writes (or replaces) the row of one run from its folder, in one transaction.
+    pub fn record(&mut self, run: &PlannedRun) -> Result<(), SweepError> {
+        let row = row_of(run, &self.axes);
+        let names: Vec<&str> = row.iter().map(|(n, _)| n.as_str()).collect();
+        let sql = format!(
+            "INSERT OR REPLACE INTO runs ({}) VALUES ({})",
+            names.join(", "),
+            vec!["?"; names.len()].join(", ")
+        );
+        let e = |source| SweepError::Catalog {
+            path: self.path.clone(),
+            source,
+        };
+        let tx = self.conn.transaction().map_err(e)?;
+        tx.execute(&sql, params_from_iter(row.into_iter().map(|(_, v)| v)))
+            .map_err(e)?;
+        tx.commit().map_err(e)
+    }
+
+    /// Names of the runs in the catalog.
+    pub fn names(&self) -> Result<Vec<String>, SweepError> {
+        let e = |source| SweepError::Catalog {
+            path: self.path.clone(),
+            source,
+        };
+        let mut st = self
+            .conn
+            .prepare("SELECT name FROM runs ORDER BY grid_index")
+            .map_err(e)?;
+        st.query_map([], |r| r.get(0))
+            .map_err(e)?
+            .collect::<Result<_, _>>()
+            .map_err(e)
+    }
+}
+
+/// The catalog of a sweep folder as a header and rows of text (grid order).
+pub fn read_catalog(sweep_dir: &Path) -> Result<(Vec<String>, Vec<Vec<String>>), SweepError> {
+    let path = Catalog::path(sweep_dir);
+    if !path.is_file() {
+        return Err(SweepError::Folder {
+            path,
+            message: "no catalog here (is this the --out folder of a sweep?)".into(),
+        });
+    }
+    let e = |source| SweepError::Catalog {
+        path: path.clone(),
+        source,
+    };
+    let conn = Connection::open_with_flags(&path, rusqlite::OpenFlags::SQLITE_OPEN_READ_ONLY)
+        .map_err(e)?;
+    let mut st = conn
+        .prepare("SELECT * FROM runs ORDER BY grid_index")
+        .map_err(e)?;
+    let header: Vec<String> = st.column_names().iter().map(|s| s.to_string()).collect();
+    let n = header.len();
+    let rows = st
+        .query_map([], |r| {
+            (0..n)
+                .map(|i| {
+                    Ok(match r.get::<_, Value>(i)? {
+                        Value::Null => String::new(),
+                        Value::Integer(v) => v.to_string(),
+                        Value::Real(v) => v.to_string(),
+                        Value::Text(t) => t,
+                        Value::Blob(_) => "<blob>".into(),
+                    })
+                })
+                .collect::<Result<Vec<String>, _>>()
+        })
+        .map_err(e)?
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(e)?;
+    Ok((header, rows))
+}
+
+/// CSV text of a catalog (fields with commas or quotes quoted).
+pub fn catalog_csv(header: &[String], rows: &[Vec<String>]) -> String {
+    let field = |s: &String| {
+        if s.contains([',', '"', '\n']) {
+            format!("\"{}\"", s.replace('"', "\"\""))
+        } else {
+            s.clone()
+        }
+    };
+    let mut out = header.iter().map(field).collect::<Vec<_>>().join(",");
+    out.push('\n');
+    for r in rows {
+        out.push_str(&r.iter().map(field).collect::<Vec<_>>().join(","));
+        out.push('\n');
+    }
+    out
+}
+
+/// The catalog row of a run from its folder: (column, value).
+fn row_of(run: &PlannedRun, axes: &[String]) -> Vec<(String, Value)> {
+    let real = |v: &serde_json::Value| v.as_f64().map_or(Value::Null, Value::Real);
+    let text = |v: &serde_json::Value| v.as_str().map_or(Value::Null, |s| Value::Text(s.into()));
+    let mut row = vec![
+        ("grid_index".to_string(), Value::Integer(run.index as i64)),
+        ("name".into(), Value::Text(run.point.name.clone())),
+        ("model".into(), Value::Text(run.point.model.clone())),
+    ];
+    for (key, v) in &run.point.values {
+        let c = column_name(key);
+        if axes.contains(&c) {
+            row.push((c, Value::Real(*v)));
+        }
+    }
+    let rj = read_json(&run.dir.join("run.json")).unwrap_or_default();
+    let (status, error) = match state(&run.dir) {
+        RunState::Finished => ("finished", None),
+        RunState::Failed(e) => ("failed", Some(e)),
+        RunState::Interrupted => ("interrupted", None),
+        RunState::NotStarted => ("not started", None),
+    };
+    let particles = rj["n_particles"]
+        .as_i64()
+        .or_else(|| rj["scenario"]["setup"]["particles"].as_i64());
+    row.push((
+        "particles".into(),
+        particles.map_or(Value::Null, Value::Integer),
+    ));
+    row.push(("status".into(), Value::Text(status.into())));
+    row.push(("error".into(), error.map_or(Value::Null, Value::Text)));
+    let o = read_json(&run.dir.join("outcome.json")).unwrap_or_default();
+    for k in ["t_s", "speed_mps", "speed_vesc", "angle_deg", "b_km"] {
+        row.push((format!("impact_{k}"), real(&o["impact"][k])));
+    }
+    row.push((
+        "n_fragments".into(),
+        o["n_fragments"]
+            .as_i64()
+            .map_or(Value::Null, Value::Integer),
+    ));
+    let frags = o["fragments"].as_array().cloned().unwrap_or_default();
+    let finished = status == "finished";
+    let frag = |k: usize, f: &dyn Fn(&serde_json::Value) -> Option<f64>| {
+        match frags.get(k).and_then(f) {
+            Some(v) => Value::Real(v),
+            // Fewer than k + 1 fragments of at least 20 particles: none there.
+            None if finished && !frags.is_empty() => Value::Real(0.0),
+            None => Value::Null,
+        }
+    };
+    for k in 0..3 {
+        row.push((
+            format!("m{}_frac", k + 1),
+            frag(k, &|f| f["mass_frac"].as_f64()),
+        ));
+    }
+    for k in 0..3 {
+        row.push((
+            format!("m{}_kg", k + 1),
+            frag(k, &|f| f["mass_kg"].as_f64()),
+        ));
+    }
+    for k in 0..3 {
+        row.push((
+            format!("m{}_water_kg", k + 1),
+            frag(k, &|f| {
+                Some(f["water_from_projectile_kg"].as_f64()? + f["water_from_target_kg"].as_f64()?)
+            }),
+        ));
+    }
+    row.push((
+        "water_retained_largest_frac".into(),
+        real(&o["water_retained_largest_frac"]),
+    ));
+    row.push((
+        "water_retained_three_largest_frac".into(),
+        real(&o["water_retained_three_largest_frac"]),
+    ));
+    row.push(("classification".into(), text(&o["classification"])));
+    row.push(("wall_time_s".into(), real(&rj["wall_time_s"])));
+    row.push(("shatter_version".into(), text(&rj["shatter_version"])));
+    row.push(("dir".into(), Value::Text(run.dir.display().to_string())));
+    row
+}
+
+/// How a sweep runs.
+#[derive(Clone, Debug)]
+pub struct SweepOptions {
+    /// Runs at a time.
+    pub jobs: usize,
+    /// Worker threads in all (default: all cores), shared by the jobs.
+    pub threads: Option<usize>,
+    /// Overrides applied to every run after the grid point's own.
+    pub overrides: Vec<String>,
+    /// Rerun runs that failed before.
+    pub retry_failed: bool,
+    /// Write DIR/runs/NAME/run.rrd for each run.
+    pub record: bool,
+    pub progress: bool,
+}
+
+/// What a sweep did.
+#[derive(Clone, Debug, Default)]
+pub struct SweepReport {
+    pub runs: usize,
+    /// Finished before this invocation.
+    pub skipped: usize,
+    pub finished: usize,
+    pub resumed: usize,
+    /// (name, error) of the runs that failed.
+    pub failed: Vec<(String, String)>,
+}
+
+/// Runs (or continues) the sweep of `grid_file` in `out`.
+pub fn run_sweep(
+    grid_file: &Path,
+    out: &Path,
+    opts: &SweepOptions,
+) -> Result<SweepReport, SweepError> {
+    use crate::run::{Recording, RunOptions};
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let grid = Grid::load(grid_file)?;
+    let runs = plan(&grid, out);
+    let folder_err = |path: &Path, e: std::io::Error| SweepError::Folder {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    std::fs::create_dir_all(out.join("runs")).map_err(|e| folder_err(out, e))?;
+    let keys: Vec<String> = grid.axes.iter().map(|a| a.key.clone()).collect();
+    let mut catalog = Catalog::open(out, &keys)?;
+    let mut report = SweepReport {
+        runs: runs.len(),
+        ..SweepReport::default()
+    };
+    // The catalog catches up with folders completed before a kill.
+    let mut todo = Vec::new();
+    for r in &runs {
+        match state(&r.dir) {
+            RunState::Finished => {
+                catalog.record(r)?;
+                report.skipped += 1;
+            }
+            RunState::Failed(e) if !opts.retry_failed => {
+                catalog.record(r)?;
+                report.failed.push((r.point.name.clone(), e));
+                report.skipped += 1;
+            }
+            _ => todo.push(r),
+        }
+    }
+    let cores = opts
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let jobs = opts.jobs.clamp(1, todo.len().max(1));
+    let threads = (cores / jobs).max(1);
+    let base = grid.base_path(grid_file);
+    let bar = if opts.progress {
+        indicatif::ProgressBar::new(runs.len() as u64)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{bar:30.cyan/blue} {pos}/{len} runs {msg} | ETA {eta}",
+        )
+        .expect("static template"),
+    );
+    bar.set_position(report.skipped as u64);
+    bar.reset_eta();
+    let slots: Vec<crate::stream::Latest> = (0..jobs)
+        .map(|_| crate::stream::Latest::default())
+        .collect();
+    let current: Vec<std::sync::Mutex<Option<(String, f64)>>> =
+        (0..jobs).map(|_| std::sync::Mutex::new(None)).collect();
+    let next = AtomicUsize::new(0);
+    let (tx, rx) = std::sync::mpsc::channel::<(usize, bool, Result<(), String>)>();
+    std::thread::scope(|scope| -> Result<(), SweepError> {
+        for w in 0..jobs {
+            let (tx, todo, next, slots, current, base) =
+                (tx.clone(), &todo, &next, &slots, &current, &base);
+            scope.spawn(move || {
+                loop {
+                    let i = next.fetch_add(1, Ordering::SeqCst);
+                    let Some(r) = todo.get(i) else { break };
+                    let resumed = state(&r.dir) == RunState::Interrupted;
+                    let opts_run = RunOptions {
+                        out_dir: r.dir.clone(),
+                        threads: Some(threads),
+                        progress: false,
+                        record: if opts.record {
+                            Recording::Default
+                        } else {
+                            Recording::Off
+                        },
+                        latest: Some((slots[w].clone(), false)),
+                        ..RunOptions::default()
+                    };
+                    if let Ok(mut c) = current[w].lock() {
+                        *c = Some((r.point.name.clone(), f64::NAN));
+                    }
+                    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        execute(base, r, &opts.overrides, &opts_run, resumed)
+                    }))
+                    .unwrap_or_else(|_| Err("the run panicked".into()));
+                    if let Ok(mut c) = current[w].lock() {
+                        *c = None;
+                    }
+                    if tx.send((i, resumed, result)).is_err() {
+                        break;
+                    }
+                }
+            });
+        }
+        drop(tx);
+        let mut done = 0;
+        while done < todo.len() {
+            match rx.recv_timeout(std::time::Duration::from_millis(300)) {
+                Ok((i, resumed, result)) => {
+                    done += 1;
+                    let r = todo[i];
+                    catalog.record(r)?;
+                    match result {
+                        Ok(()) if resumed => report.resumed += 1,
+                        Ok(()) => report.finished += 1,
+                        Err(e) => {
+                            bar.println(format!("{}: failed: {e}", r.point.name));
+                            report.failed.push((r.point.name.clone(), e));
+                        }
+                    }
+                    bar.inc(1);
+                }
+                Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {}
+                Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => break,
+            }
+            // The running runs' simulated times, from their latest frames.
+            let msg: Vec<String> = current
+                .iter()
+                .zip(&slots)
+                .filter_map(|(c, s)| {
+                    let name = c.lock().ok()?.as_ref()?.0.clone();
+                    let t = s.get().map_or(0.0, |(_, f)| f.summary.t_s);
+                    Some(format!("{name} t = {:.0} min", t / 60.0))
+                })
+                .collect();
+            bar.set_message(msg.join(", "));
+        }
+        Ok(())
+    })?;
+    bar.finish_and_clear();
+    Ok(report)
+}
+
+/// Makes one run: continues it from its checkpoint, or starts it afresh
+/// (clearing what a failed attempt left).
+fn execute(
+    base: &Path,
+    r: &PlannedRun,
+    extra: &[String],
+    opts: &crate::run::RunOptions,
+    resume: bool,
+) -> Result<(), String> {
+    if resume {
+        return crate::run::resume(opts)
+            .map(|_| ())
+            .map_err(|e| error_chain(&e));
+    }
+    if r.dir.exists() {
+        std::fs::remove_dir_all(&r.dir)
+            .map_err(|e| format!("clearing {}: {e}", r.dir.display()))?;
+    }
+    let overrides: Vec<String> = r.point.overrides.iter().chain(extra).cloned().collect();
+    let (s, materials) =
+        crate::scenario::load_scenario(base, &overrides).map_err(|e| error_chain(&e))?;
+    let mut o = opts.clone();
+    o.scenario_origin = format!("{} ({})", base.display(), r.point.name);
+    crate::run::run(&s, &materials, &o)
+        .map(|_| ())
+        .map_err(|e| error_chain(&e))
+}
+
+fn error_chain(e: &dyn std::error::Error) -> String {
+    let mut s = e.to_string();
+    let mut src = e.source();
+    while let Some(c) = src {
+        s.push_str(": ");
+        s.push_str(&c.to_string());
+        src = c.source();
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn column_names_are_sql_identifiers() {
+        assert_eq!(column_name("impact.v0_mps"), "impact_v0_mps");
+        assert_eq!(column_name("setup.Particles"), "setup_particles");
+    }
+
+    #[test]
+    fn csv_quotes_what_needs_it() {
+        let h = vec!["a".to_string(), "b".to_string()];
+        let rows = vec![vec!["1,2".to_string(), "say \"x\"".to_string()]];
+        assert_eq!(catalog_csv(&h, &rows), "a,b\n\"1,2\",\"say \"\"x\"\"\"\n");
+    }
+}

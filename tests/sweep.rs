@@ -1,0 +1,202 @@
+//! Sweeps: a grid killed half-way and restarted completes with every run in
+//! the catalog once; `--list` gives self-contained commands that reproduce
+//! a run of the sweep.
+
+mod common;
+use common::*;
+use std::path::Path;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+/// A 2 x 2 grid in both models on the paper's bodies, short and coarse.
+fn small_grid(dir: &Path) -> std::path::PathBuf {
+    let grid = dir.join("grid.toml");
+    let base = repo("scenarios/maindl2015/base.toml");
+    std::fs::write(
+        &grid,
+        format!(
+            "base = {:?}\nmodels = [\"hydro\", \"solid\"]\n\n[[axes]]\nkey = \"impact.v0_mps\"\nvalues = [1000.0, 3000.0]\n\n[[axes]]\nkey = \"impact.b0_km\"\nvalues = [0.0, 946.0]\n",
+            base.display().to_string()
+        ),
+    )
+    .unwrap();
+    grid
+}
+
+const RUN_ARGS: &[&str] = &[
+    "--particles",
+    "800",
+    "--set",
+    "time.t_end_s=4800",
+    "--set",
+    "time.output_interval_s=240",
+    "--threads",
+    "2",
+];
+
+fn catalog_rows(out: &Path) -> usize {
+    let o = shatter(&["catalog", out.to_str().unwrap(), "--csv", "-"]);
+    if !o.status.success() {
+        return 0;
+    }
+    String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .count()
+        .saturating_sub(1)
+}
+
+#[test]
+fn a_killed_sweep_restarted_completes_with_every_run_once() {
+    let root = tempfile::tempdir().unwrap();
+    let grid = small_grid(root.path());
+    let out = root.path().join("sweep");
+    let mut args = vec![
+        "sweep",
+        grid.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+    ];
+    args.extend_from_slice(RUN_ARGS);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_shatter"))
+        .args(&args)
+        .spawn()
+        .unwrap();
+    // Kill once two runs are in the catalog and a third is half-way, with
+    // a checkpoint to continue from.
+    let half_way = || {
+        std::fs::read_dir(out.join("runs"))
+            .into_iter()
+            .flatten()
+            .flatten()
+            .any(|e| {
+                let run = std::fs::read_to_string(e.path().join("run.json")).unwrap_or_default();
+                run.contains("\"running\"")
+                    && e.path().join("snapshots").exists()
+                    && std::fs::read_to_string(e.path().join("summary.csv"))
+                        .is_ok_and(|s| s.lines().count() > 6)
+            })
+    };
+    let start = Instant::now();
+    while catalog_rows(&out) < 2 || !half_way() {
+        assert!(
+            start.elapsed() < Duration::from_secs(300),
+            "the sweep makes no progress"
+        );
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the sweep ended before the kill"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let before = catalog_rows(&out);
+    assert!((2..8).contains(&before), "{before} rows at the kill");
+
+    let o = shatter(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        said.contains(&format!("8 runs: {before} done before")),
+        "{said}"
+    );
+
+    let (header, rows) = {
+        let o = shatter(&["catalog", out.to_str().unwrap(), "--csv", "-"]);
+        let text = String::from_utf8_lossy(&o.stdout).to_string();
+        let mut lines = text.lines();
+        let h: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+        let r: Vec<Vec<String>> = lines
+            .map(|l| l.split(',').map(String::from).collect())
+            .collect();
+        (h, r)
+    };
+    let col = |n: &str| header.iter().position(|h| h == n).unwrap();
+    assert_eq!(rows.len(), 8);
+    let mut names: Vec<&str> = rows.iter().map(|r| r[col("name")].as_str()).collect();
+    names.sort();
+    names.dedup();
+    assert_eq!(names.len(), 8, "every run once");
+    for r in &rows {
+        assert_eq!(r[col("status")], "finished", "{r:?}");
+        assert!(r[col("particles")].parse::<usize>().unwrap() > 700);
+        let m: Vec<f64> = ["m1_frac", "m2_frac", "m3_frac"]
+            .iter()
+            .map(|c| r[col(c)].parse().unwrap())
+            .collect();
+        assert!(
+            m[0] > 0.0 && m[0] <= 1.0 && m[0] >= m[1] && m[1] >= m[2],
+            "{r:?}"
+        );
+        assert!(!r[col("classification")].is_empty());
+    }
+    // The grid's axes are columns of their own.
+    let v0: Vec<f64> = rows
+        .iter()
+        .map(|r| r[col("impact_v0_mps")].parse().unwrap())
+        .collect();
+    assert_eq!(
+        v0,
+        [
+            1000.0, 1000.0, 3000.0, 3000.0, 1000.0, 1000.0, 3000.0, 3000.0
+        ]
+    );
+
+    // A third invocation has nothing left to do.
+    let o = shatter(&args);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("8 runs: 8 done before, 0 finished"));
+
+    // The table view.
+    let o = shatter(&["catalog", out.to_str().unwrap()]);
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(table.lines().count(), 9);
+    assert!(table.starts_with("name"), "{table}");
+}
+
+#[test]
+fn list_prints_one_self_contained_command_per_run() {
+    let root = tempfile::tempdir().unwrap();
+    let grid = small_grid(root.path());
+    let out = root.path().join("sweep");
+    let mut args = vec![
+        "sweep",
+        grid.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--list",
+    ];
+    args.extend_from_slice(&RUN_ARGS[..6]);
+    let o = shatter(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 8);
+    assert!(
+        lines[0].starts_with("shatter run ") && lines[0].contains("run.model=\"hydro\""),
+        "{}",
+        lines[0]
+    );
+    assert!(
+        lines[7].contains("solid_v0_mps3000_b0_km946"),
+        "{}",
+        lines[7]
+    );
+    assert!(!out.exists(), "--list runs nothing");
+}
+
+#[test]
+fn a_missing_grid_or_catalog_is_a_clear_error() {
+    let root = tempfile::tempdir().unwrap();
+    let o = shatter(&[
+        "sweep",
+        "no-such-grid.toml",
+        "--out",
+        root.path().to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no-such-grid.toml"));
+    let o = shatter(&["catalog", root.path().to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no catalog"));
+}
