@@ -14,6 +14,8 @@ pub mod eos;
 pub mod figures;
 pub mod fragments;
 pub mod gravity;
+#[cfg(feature = "gui")]
+pub mod gui;
 pub mod hydro;
 pub mod integrate;
 pub mod kernel;
@@ -41,6 +43,7 @@ pub const EMBEDDED_SCENARIOS: &[(&str, &str)] = &[
         "maindl2015",
         include_str!("../scenarios/maindl2015/base.toml"),
     ),
+    ("live", include_str!("../scenarios/maindl2015/live.toml")),
     ("sod", include_str!("../scenarios/validation/sod.toml")),
     ("sedov", include_str!("../scenarios/validation/sedov.toml")),
 ];

@@ -18,8 +18,9 @@ const DEFAULT_SCENE: &str = "demo";
     about = "SPH workbench for collisions of planetesimals"
 )]
 struct Cli {
+    /// Without a command: the workbench (`shatter gui`).
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Subcommand)]
@@ -130,6 +131,36 @@ enum Command {
         /// Write every column as CSV to this file ("-" for standard output).
         #[arg(long, value_name = "FILE")]
         csv: Option<PathBuf>,
+    },
+    /// The desktop workbench: hydro and solid runs of one scene side by side.
+    Gui {
+        /// Render off-screen after --frames frames and save as PNG instead of opening a window.
+        #[arg(long, value_name = "FILE.png")]
+        screenshot: Option<PathBuf>,
+        /// UI frames before the screenshot (each waits for one solver frame).
+        #[arg(long, default_value_t = 200)]
+        frames: usize,
+        /// Teaching preset (free-collision, merging, hit-and-run, erosion,
+        /// disruption, fly-by, rubber-rings, shock-tube).
+        #[arg(long, default_value = "free-collision")]
+        preset: String,
+        /// Impact angle at contact [deg] (collision presets).
+        #[arg(long)]
+        angle_deg: Option<f64>,
+        /// Impact speed at contact in units of the mutual escape speed.
+        #[arg(long)]
+        speed_vesc: Option<f64>,
+        /// Particles of the collision scene.
+        #[arg(long)]
+        particles: Option<usize>,
+        /// Start paused.
+        #[arg(long)]
+        paused: bool,
+        /// Screenshot size in points.
+        #[arg(long, default_value_t = 1600.0)]
+        width: f32,
+        #[arg(long, default_value_t = 1000.0)]
+        height: f32,
     },
     /// Evaluate a material's equation of state.
     Eos {
@@ -266,6 +297,65 @@ fn validate(
     Ok(out)
 }
 
+/// Opens the workbench, or renders it off-screen to a PNG.
+#[allow(clippy::too_many_arguments)]
+fn gui(
+    screenshot: Option<PathBuf>,
+    frames: usize,
+    preset: &str,
+    angle_deg: Option<f64>,
+    speed_vesc: Option<f64>,
+    particles: Option<usize>,
+    paused: bool,
+    size: [f32; 2],
+) -> anyhow::Result<()> {
+    #[cfg(feature = "gui")]
+    {
+        let mut settings = shatter::gui::settings_for(shatter::gui::preset_index(preset)?);
+        if let Some(a) = angle_deg {
+            if !(0.0..=90.0).contains(&a) {
+                return Err(InputError(format!("--angle-deg must be in 0..=90, got {a}")).into());
+            }
+            settings.angle_deg = a;
+            settings.grid_form = false;
+        }
+        if let Some(v) = speed_vesc {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(InputError(format!("--speed-vesc must be positive, got {v}")).into());
+            }
+            settings.speed_vesc = v;
+            settings.grid_form = false;
+        }
+        if let Some(n) = particles {
+            settings.particles = n;
+        }
+        let options = shatter::gui::AppOptions {
+            playing: !paused,
+            lockstep: false,
+            threads: 0,
+            settings,
+        };
+        match screenshot {
+            Some(path) => {
+                shatter::gui::screenshot(&path, options, frames, size)?;
+                println!("{}", path.display());
+            }
+            None => shatter::gui::run_app(options)?,
+        }
+        Ok(())
+    }
+    #[cfg(not(feature = "gui"))]
+    {
+        let _ = (
+            screenshot, frames, preset, angle_deg, speed_vesc, particles, paused, size,
+        );
+        Err(InputError(
+            "this build of shatter has no workbench (build with the `gui` feature); headless: shatter run, shatter plot".into(),
+        )
+        .into())
+    }
+}
+
 /// The catalog's main columns as an aligned table (the CSV has them all).
 fn catalog_table(header: &[String], rows: &[Vec<String>]) -> String {
     let skip = [
@@ -332,6 +422,7 @@ fn exit_code(e: &anyhow::Error) -> u8 {
             || cause.is::<InputError>()
             || cause.is::<shatter::plot::PlotError>()
             || cause.is::<shatter::sweep::SweepError>()
+            || gui_input_error(cause)
             || cause.is::<shatter::scenario::grid::GridError>()
         {
             return 2;
@@ -349,6 +440,19 @@ fn exit_code(e: &anyhow::Error) -> u8 {
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]
 struct InputError(String);
+
+#[cfg(feature = "gui")]
+fn gui_input_error(e: &(dyn std::error::Error + 'static)) -> bool {
+    matches!(
+        e.downcast_ref::<shatter::gui::GuiError>(),
+        Some(shatter::gui::GuiError::Preset(..))
+    )
+}
+
+#[cfg(not(feature = "gui"))]
+fn gui_input_error(_: &(dyn std::error::Error + 'static)) -> bool {
+    false
+}
 
 fn main() -> ExitCode {
     tracing_subscriber::fmt()
@@ -368,7 +472,19 @@ fn main() -> ExitCode {
 }
 
 fn dispatch(cli: Cli) -> anyhow::Result<()> {
-    match cli.command {
+    let Some(command) = cli.command else {
+        return gui(
+            None,
+            0,
+            "free-collision",
+            None,
+            None,
+            None,
+            false,
+            [1600.0, 1000.0],
+        );
+    };
+    match command {
         Command::Run {
             scenario,
             out,
@@ -542,6 +658,26 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
             }
             Ok(())
         }
+        Command::Gui {
+            screenshot,
+            frames,
+            preset,
+            angle_deg,
+            speed_vesc,
+            particles,
+            paused,
+            width,
+            height,
+        } => gui(
+            screenshot,
+            frames,
+            &preset,
+            angle_deg,
+            speed_vesc,
+            particles,
+            paused,
+            [width, height],
+        ),
         Command::Eos {
             material,
             rho,

@@ -339,52 +339,25 @@ fn run_dim<const D: usize, M: Model<D>>(
     if let Some((slot, particles)) = &opts.latest {
         stream.add_latest(slot.clone(), *particles);
     }
-    let fragments = |sim: &Simulation<'_, D, M>| {
-        analysis
-            .as_ref()
-            .map(|a| find_fragments(&sim.state, sim.neighbours(), a.n_materials, 2))
-    };
-    // Fragments are found once per output and shared by the frame and (at
-    // the end) outcome.json.
-    type Found = Option<(Vec<u32>, Vec<Fragment>)>;
-    let particles_of = |sim: &Simulation<'_, D, M>, frag: &Found| {
-        let p = sim.model.output_pressure(materials, &sim.state);
-        let ids = frag.as_ref().map(|f| f.0.as_slice());
-        ParticleFrame::of(&sim.state, &p, ids, has_damage)
-    };
+    let fragments = |sim: &Simulation<'_, D, M>| fragments_of(sim, analysis.as_ref());
+    let particles_of =
+        |sim: &Simulation<'_, D, M>, frag: &Found| particle_frame(sim, materials, frag, has_damage);
     let frame = |sim: &Simulation<'_, D, M>,
                  index: usize,
                  is_final: bool,
                  frag: &Found,
-                 stream: &Stream| Frame {
-        index,
-        is_final,
-        summary: SummaryRow {
-            t_s: sim.t_s,
-            dt_s: if index == 0 {
-                0.0
-            } else {
-                sim.step_limit().dt_s
-            },
-            steps: sim.steps,
-            n_particles: n,
-            budget: sim.budget(),
-            fragments: match (&analysis, frag) {
-                (Some(a), Some((_, f))) => {
-                    let st = fragment_stats(f, a.water);
-                    Some(FragmentRow {
-                        n_frag: st.n_frag,
-                        m_frac: st.m_frac,
-                        water3_frac: st.water3_frac,
-                    })
-                }
-                _ => None,
-            },
-            mean_damage: sim.state.fields.mean_damage(&sim.state.mass),
-        },
-        particles: stream
-            .wants_particles(index, is_final)
-            .then(|| particles_of(sim, frag)),
+                 stream: &Stream| {
+        let particles = stream.wants_particles(index, is_final);
+        frame_of(
+            sim,
+            materials,
+            analysis.as_ref(),
+            index,
+            is_final,
+            frag,
+            particles,
+            has_damage,
+        )
     };
     // A failed run (or a resumed one that had already finished) writes the
     // state it has as a snapshot, outside the stream.
@@ -514,9 +487,75 @@ fn run_dim<const D: usize, M: Model<D>>(
     })
 }
 
+/// Fragments of a collision scene: each particle's fragment and the list.
+pub(crate) type Found = Option<(Vec<u32>, Vec<Fragment>)>;
+
+/// Fragments of the current state (found once per output and shared by the
+/// frame and, at the end, outcome.json).
+pub(crate) fn fragments_of<const D: usize, M: Model<D>>(
+    sim: &Simulation<'_, D, M>,
+    analysis: Option<&CollisionAnalysis>,
+) -> Found {
+    analysis.map(|a| find_fragments(&sim.state, sim.neighbours(), a.n_materials, 2))
+}
+
+/// The particle state of a frame.
+pub(crate) fn particle_frame<const D: usize, M: Model<D>>(
+    sim: &Simulation<'_, D, M>,
+    materials: &[Material],
+    frag: &Found,
+    has_damage: bool,
+) -> ParticleFrame {
+    let p = sim.model.output_pressure(materials, &sim.state);
+    let ids = frag.as_ref().map(|f| f.0.as_slice());
+    ParticleFrame::of(&sim.state, &p, ids, has_damage)
+}
+
+/// The frame of output `index` (with particles when asked).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn frame_of<const D: usize, M: Model<D>>(
+    sim: &Simulation<'_, D, M>,
+    materials: &[Material],
+    analysis: Option<&CollisionAnalysis>,
+    index: usize,
+    is_final: bool,
+    frag: &Found,
+    particles: bool,
+    has_damage: bool,
+) -> Frame {
+    Frame {
+        index,
+        is_final,
+        summary: SummaryRow {
+            t_s: sim.t_s,
+            dt_s: if index == 0 {
+                0.0
+            } else {
+                sim.step_limit().dt_s
+            },
+            steps: sim.steps,
+            n_particles: sim.state.len(),
+            budget: sim.budget(),
+            fragments: match (analysis, frag) {
+                (Some(a), Some((_, f))) => {
+                    let st = fragment_stats(f, a.water);
+                    Some(FragmentRow {
+                        n_frag: st.n_frag,
+                        m_frac: st.m_frac,
+                        water3_frac: st.water3_frac,
+                    })
+                }
+                _ => None,
+            },
+            mean_damage: sim.state.fields.mean_damage(&sim.state.mass),
+        },
+        particles: particles.then(|| particle_frame(sim, materials, frag, has_damage)),
+    }
+}
+
 /// What the runner tracks in a collision scene.
-struct CollisionAnalysis {
-    v_esc_mps: f64,
+pub(crate) struct CollisionAnalysis {
+    pub(crate) v_esc_mps: f64,
     /// Material index of the water (the target's shell).
     water: Option<usize>,
     n_materials: usize,
@@ -525,7 +564,7 @@ struct CollisionAnalysis {
 }
 
 impl CollisionAnalysis {
-    fn new<const D: usize, F: Fields>(
+    pub(crate) fn new<const D: usize, F: Fields>(
         s: &Scenario,
         materials: &[Material],
         p: &Particles<D, F>,

@@ -54,6 +54,8 @@ pub struct SummaryRow {
 /// components are zero).
 #[derive(Clone, Debug, Default)]
 pub struct ParticleFrame {
+    /// Spatial dimension of the run (the particle size is (m / rho)^(1/D)).
+    pub dimension: usize,
     pub id: Vec<u32>,
     pub pos_m: Vec<[f64; 3]>,
     pub vel_mps: Vec<[f64; 3]>,
@@ -98,6 +100,7 @@ impl ParticleFrame {
             })
             .flatten();
         Self {
+            dimension: D,
             id: s.id.clone(),
             pos_m: s.pos.iter().map(xyz).collect(),
             vel_mps: s.vel.iter().map(xyz).collect(),
@@ -214,7 +217,8 @@ impl Latest {
         g.1.clone().map(|f| (g.0, f))
     }
 
-    fn put(&self, f: Arc<Frame>) {
+    /// Replaces the frame (the previous one is dropped unseen if nobody took it).
+    pub fn put(&self, f: Arc<Frame>) {
         let mut g = self.slot.lock().unwrap_or_else(|e| e.into_inner());
         g.0 += 1;
         g.1 = Some(f);

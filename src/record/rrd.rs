@@ -65,6 +65,17 @@ impl Recorder {
                 url.clone(),
             ),
         };
+        Self::with_stream(rec, name, info, opts.particles_every)
+    }
+
+    /// A recorder on an open stream (several runs may share one stream, as
+    /// the workbench's Record button does: each logs under its model's name).
+    pub fn with_stream(
+        rec: RecordingStream,
+        name: String,
+        info: &RunInfo,
+        particles_every: usize,
+    ) -> Result<Self, SinkError> {
         let classes: Vec<(u16, &str, Rgba32)> = info
             .material_names
             .iter()
@@ -79,7 +90,7 @@ impl Recorder {
             rec,
             model: info.model,
             dimension: info.dimension,
-            every: opts.particles_every.max(1),
+            every: particles_every.max(1),
             name,
         })
     }

@@ -1,0 +1,273 @@
+//! A simulation on a background thread for the workbench: it steps while
+//! playing, publishes a frame (with particles) every `frame_dt_s` of
+//! simulated time to a lossy [`Latest`] slot for the viewports, and hands
+//! every frame to a recorder when one is attached (lossless: the solver
+//! waits for it). The UI never waits for the solver.
+
+use crate::material::Material;
+use crate::model::Model;
+use crate::outcome::{ImpactRecord, detect_impact};
+use crate::particles::Fields as _;
+use crate::run::{CollisionAnalysis, fragments_of, frame_of, simulation_with};
+use crate::scenario::{ModelKind, Scenario};
+use crate::solid::Solid;
+use crate::stream::{Frame, Latest, Sink};
+use std::sync::mpsc::{Receiver, Sender, channel};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::Instant;
+
+/// Commands from the UI.
+pub enum Command {
+    Play(bool),
+    /// Advance by one frame while paused.
+    Step,
+    /// Simulated seconds per wall second (None: as fast as possible).
+    Speed(Option<f64>),
+    /// Start (Some) or stop (None) recording every frame.
+    Record(Option<Box<dyn Sink>>),
+    Stop,
+}
+
+/// What the UI shows of a run besides its frames.
+#[derive(Clone, Debug, Default)]
+pub struct Status {
+    pub t_s: f64,
+    pub steps: u64,
+    pub steps_per_s: f64,
+    pub impact: Option<ImpactRecord>,
+    pub error: Option<String>,
+    pub finished: bool,
+    pub recording: bool,
+}
+
+pub struct LiveRun {
+    pub model: ModelKind,
+    pub latest: Latest,
+    pub status: Arc<Mutex<Status>>,
+    commands: Sender<Command>,
+    handle: Option<JoinHandle<()>>,
+}
+
+impl LiveRun {
+    /// Starts `s` (already validated) in `model` on its own thread, paused
+    /// unless `playing`.
+    pub fn start(
+        s: Scenario,
+        materials: Vec<Material>,
+        model: ModelKind,
+        frame_dt_s: f64,
+        playing: bool,
+        threads: usize,
+    ) -> Self {
+        let latest = Latest::default();
+        let status = Arc::new(Mutex::new(Status::default()));
+        let (tx, rx) = channel();
+        let (l2, st2) = (latest.clone(), Arc::clone(&status));
+        let handle = std::thread::Builder::new()
+            .name(format!("solver {model:?}"))
+            .spawn(move || {
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build();
+                let result = match pool {
+                    Ok(pool) => pool.install(|| {
+                        // The receiver is not Sync: the solver thread owns it.
+                        let rx = std::sync::Mutex::new(rx);
+                        let rx = &*rx.lock().unwrap_or_else(|e| e.into_inner());
+                        let (s, m, dt) = (&s, &materials, frame_dt_s);
+                        let hydro = crate::hydro::Hydro;
+                        match (s.run.dimension, model) {
+                            (1, ModelKind::Hydro) => {
+                                drive::<1, _>(s, m, hydro, dt, playing, rx, &l2, &st2)
+                            }
+                            (2, ModelKind::Hydro) => {
+                                drive::<2, _>(s, m, hydro, dt, playing, rx, &l2, &st2)
+                            }
+                            (3, ModelKind::Hydro) => {
+                                drive::<3, _>(s, m, hydro, dt, playing, rx, &l2, &st2)
+                            }
+                            (1, ModelKind::Solid) => drive::<1, _>(
+                                s,
+                                m,
+                                Solid::for_scenario(s, m),
+                                dt,
+                                playing,
+                                rx,
+                                &l2,
+                                &st2,
+                            ),
+                            (2, ModelKind::Solid) => drive::<2, _>(
+                                s,
+                                m,
+                                Solid::for_scenario(s, m),
+                                dt,
+                                playing,
+                                rx,
+                                &l2,
+                                &st2,
+                            ),
+                            (3, ModelKind::Solid) => drive::<3, _>(
+                                s,
+                                m,
+                                Solid::for_scenario(s, m),
+                                dt,
+                                playing,
+                                rx,
+                                &l2,
+                                &st2,
+                            ),
+                            (d, _) => Err(format!("dimension {d}")),
+                        }
+                    }),
+                    Err(e) => Err(e.to_string()),
+                };
+                if let (Err(e), Ok(mut st)) = (result, st2.lock()) {
+                    st.error = Some(e);
+                }
+            })
+            .ok();
+        Self {
+            model,
+            latest,
+            status,
+            commands: tx,
+            handle,
+        }
+    }
+
+    pub fn send(&self, c: Command) {
+        let _ = self.commands.send(c);
+    }
+
+    pub fn status(&self) -> Status {
+        self.status.lock().map(|s| s.clone()).unwrap_or_default()
+    }
+}
+
+impl Drop for LiveRun {
+    fn drop(&mut self) {
+        let _ = self.commands.send(Command::Stop);
+        if let Some(h) = self.handle.take() {
+            let _ = h.join();
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn drive<const D: usize, M: Model<D>>(
+    s: &Scenario,
+    materials: &[Material],
+    model: M,
+    frame_dt_s: f64,
+    mut playing: bool,
+    rx: &Receiver<Command>,
+    latest: &Latest,
+    status: &Mutex<Status>,
+) -> Result<(), String> {
+    let mut sim =
+        simulation_with::<D, M>(s, materials, model, &s.run.name).map_err(|e| e.to_string())?;
+    let analysis = CollisionAnalysis::new(s, materials, &sim.state);
+    let has_damage = sim.state.fields.mean_damage(&sim.state.mass).is_some();
+    let mut impact = None;
+    let mut recorder: Option<Box<dyn Sink>> = None;
+    let mut speed: Option<f64> = None;
+    let mut index = 0;
+    let publish = |sim: &crate::sim::Simulation<'_, D, M>,
+                   index: usize,
+                   recorder: &mut Option<Box<dyn Sink>>|
+     -> Result<Arc<Frame>, String> {
+        let frag = fragments_of(sim, analysis.as_ref());
+        let f = Arc::new(frame_of(
+            sim,
+            materials,
+            analysis.as_ref(),
+            index,
+            false,
+            &frag,
+            true,
+            has_damage,
+        ));
+        if let Some(r) = recorder {
+            r.frame(&f).map_err(|e| e.to_string())?;
+        }
+        latest.put(Arc::clone(&f));
+        Ok(f)
+    };
+    publish(&sim, 0, &mut recorder)?;
+    let start = Instant::now();
+    let mut wall_anchor = (Instant::now(), 0.0_f64);
+    loop {
+        // Commands: wait for one while paused, drain them while playing.
+        let mut step_once = false;
+        let next = if playing {
+            rx.try_recv().ok()
+        } else {
+            rx.recv().ok().or(Some(Command::Stop))
+        };
+        let mut pending = next;
+        while let Some(c) = pending.take() {
+            match c {
+                Command::Play(p) => {
+                    playing = p;
+                    wall_anchor = (Instant::now(), sim.t_s);
+                }
+                Command::Step => step_once = true,
+                Command::Speed(v) => {
+                    speed = v;
+                    wall_anchor = (Instant::now(), sim.t_s);
+                }
+                Command::Record(r) => {
+                    if let Some(mut old) = recorder.take() {
+                        old.finish().map_err(|e| e.to_string())?;
+                    }
+                    recorder = r;
+                    if let Ok(mut st) = status.lock() {
+                        st.recording = recorder.is_some();
+                    }
+                }
+                Command::Stop => {
+                    if let Some(mut r) = recorder.take() {
+                        r.finish().map_err(|e| e.to_string())?;
+                    }
+                    return Ok(());
+                }
+            }
+            pending = rx.try_recv().ok();
+        }
+        if !(playing || step_once) {
+            continue;
+        }
+        if sim.t_s >= s.time.t_end_s {
+            if let Ok(mut st) = status.lock() {
+                st.finished = true;
+            }
+            playing = false;
+            continue;
+        }
+        // Throttle to the chosen simulation speed.
+        if let (Some(v), true) = (speed, playing) {
+            let ahead_s = (sim.t_s - wall_anchor.1) / v - wall_anchor.0.elapsed().as_secs_f64();
+            if ahead_s > 0.0 {
+                std::thread::sleep(std::time::Duration::from_secs_f64(ahead_s.min(0.05)));
+                continue;
+            }
+        }
+        let t_next = ((index + 1) as f64 * frame_dt_s).min(s.time.t_end_s);
+        while sim.t_s < t_next {
+            sim.step(t_next - sim.t_s).map_err(|e| e.to_string())?;
+            if let (Some(a), None) = (&analysis, &impact) {
+                impact = detect_impact(&sim.state, sim.neighbours(), sim.t_s, a.v_esc_mps);
+            }
+            if t_next - sim.t_s < 1e-12 * t_next {
+                sim.t_s = t_next;
+            }
+        }
+        index += 1;
+        publish(&sim, index, &mut recorder)?;
+        if let Ok(mut st) = status.lock() {
+            st.t_s = sim.t_s;
+            st.steps = sim.steps;
+            st.steps_per_s = sim.steps as f64 / start.elapsed().as_secs_f64().max(1e-9);
+            st.impact = impact;
+        }
+    }
+}

@@ -1,0 +1,187 @@
+//! The workbench driven through its UI (egui_kittest, rendered with wgpu on
+//! whatever adapter there is: Mesa's lavapipe in CI).
+#![cfg(feature = "gui")]
+
+use eframe::egui;
+use egui::accesskit::Role;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use shatter::gui::{AppOptions, ColorMode, Settings, Workbench};
+
+fn harness(playing: bool) -> Harness<'static, Workbench> {
+    let settings = Settings {
+        particles: 400,
+        ..Settings::default()
+    };
+    Harness::builder()
+        .with_size([1400.0, 900.0])
+        .wgpu()
+        .build_eframe(move |cc| {
+            Workbench::new(
+                cc,
+                AppOptions {
+                    playing,
+                    lockstep: true,
+                    threads: 1,
+                    settings,
+                },
+            )
+        })
+}
+
+#[test]
+fn moving_the_angle_slider_and_applying_restarts_both_runs_with_the_new_angle() {
+    let mut h = harness(false);
+    h.step();
+    assert_eq!(h.state().restarts, 1);
+    assert_eq!(h.state().started_angles_deg(), [Some(45.0), Some(45.0)]);
+    h.get_by_role_and_label(Role::Slider, "Impact angle [deg]")
+        .set_value_accesskit(30.0);
+    h.step();
+    assert_eq!(h.state().settings.angle_deg, 30.0);
+    // Nothing restarts before Apply.
+    assert_eq!(h.state().restarts, 1);
+    assert_eq!(h.state().started_angles_deg(), [Some(45.0), Some(45.0)]);
+    h.get_by_label("Apply (restart both)").click();
+    h.step();
+    h.step();
+    assert_eq!(h.state().restarts, 2);
+    assert_eq!(h.state().started_angles_deg(), [Some(30.0), Some(30.0)]);
+    assert!(
+        h.state()
+            .statuses()
+            .iter()
+            .all(|s| s.as_ref().is_some_and(|s| s.error.is_none()))
+    );
+}
+
+#[test]
+fn play_advances_simulated_time_in_both_models() {
+    let mut h = harness(false);
+    h.step();
+    h.step();
+    assert_eq!(h.state().times_s(), [Some(0.0), Some(0.0)]);
+    h.get_by_label("Play").click();
+    for _ in 0..6 {
+        h.step();
+    }
+    let [a, b] = h.state().times_s();
+    let (a, b) = (a.unwrap(), b.unwrap());
+    // Lock-step: each UI frame waits for one 120 s frame of each model.
+    assert!(a >= 480.0 && b >= 480.0, "hydro {a} s, solid {b} s");
+    assert!(h.state().playing);
+    h.get_by_label("Pause").click();
+    h.step();
+    assert!(!h.state().playing);
+}
+
+/// Pixels that differ between two renders in the viewports' region (right
+/// of the controls, between the top bar with its live rates and the plots).
+fn changed_pixels(a: &image::RgbaImage, b: &image::RgbaImage) -> usize {
+    let (w, h) = a.dimensions();
+    let mut n = 0;
+    for y in 60..h.saturating_sub(280) {
+        for x in 320..w {
+            if a.get_pixel(x, y) != b.get_pixel(x, y) {
+                n += 1;
+            }
+        }
+    }
+    n
+}
+
+#[test]
+fn switching_the_colour_mode_changes_the_rendered_image() {
+    let mut h = harness(false);
+    // A few frames for the panels' layout to settle.
+    for _ in 0..6 {
+        h.step();
+    }
+    let material = h.render().expect("render");
+    // The top bar shows live frame rates: masked out of the snapshot.
+    h.mask(egui::Rect::from_min_max(
+        egui::pos2(0.0, 0.0),
+        egui::pos2(1400.0, 40.0),
+    ));
+    h.snapshot("workbench_material");
+    h.state_mut().color = ColorMode::Body;
+    h.step();
+    h.step();
+    let body = h.render().expect("render");
+    assert_eq!(material.dimensions(), body.dimensions());
+    // The projectile is basalt and the target mostly ice, so material and
+    // body colours differ on nearly every particle pixel of both views.
+    let changed = changed_pixels(&material, &body);
+    assert!(changed > 20_000, "{changed} pixels changed");
+    // Back to material: the same picture again.
+    h.state_mut().color = ColorMode::Material;
+    h.step();
+    h.step();
+    let again = h.render().expect("render");
+    if std::env::var_os("SHATTER_GUI_DEBUG").is_some() {
+        material.save("/tmp/g_material.png").unwrap();
+        body.save("/tmp/g_body.png").unwrap();
+        again.save("/tmp/g_again.png").unwrap();
+    }
+    assert_eq!(changed_pixels(&material, &again), 0);
+}
+
+#[test]
+fn gui_screenshot_renders_the_workbench_off_screen() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("w.png");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_shatter"))
+        .args([
+            "gui",
+            "--screenshot",
+            png.to_str().unwrap(),
+            "--frames",
+            "4",
+            "--particles",
+            "300",
+        ])
+        .args(["--width", "1200", "--height", "800"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let img = image::open(&png).unwrap().to_rgba8();
+    assert_eq!(img.dimensions(), (1200, 800));
+    // Both viewports hold particles: red basalt and blue ice pixels left and right.
+    let (w, h) = img.dimensions();
+    let count = |x0: u32, x1: u32, red: bool| {
+        (x0..x1)
+            .flat_map(|x| (60..h - 280).map(move |y| (x, y)))
+            .filter(|&(x, y)| {
+                let p = img.get_pixel(x, y).0;
+                if red {
+                    p[0] > 100 && p[2] < 60
+                } else {
+                    p[2] > 100 && p[0] < 60
+                }
+            })
+            .count()
+    };
+    let mid = 300 + (w - 300) / 2;
+    for (x0, x1) in [(300, mid), (mid, w)] {
+        assert!(
+            count(x0, x1, true) > 500 && count(x0, x1, false) > 500,
+            "{x0}..{x1}"
+        );
+    }
+    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_shatter"))
+        .args([
+            "gui",
+            "--screenshot",
+            png.to_str().unwrap(),
+            "--preset",
+            "nonsense",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("hit-and-run"));
+}
