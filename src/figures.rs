@@ -261,6 +261,36 @@ pub fn snapshot_files(dir: &Path) -> Result<Vec<(usize, PathBuf)>, PlotError> {
     Ok(files)
 }
 
+/// The snapshots to draw: `frames` by index, or by default the first, the
+/// thirds and the last.
+pub fn choose_snapshots(dir: &Path, frames: &[usize]) -> Result<Vec<(usize, PathBuf)>, PlotError> {
+    let snaps = dir.join("snapshots");
+    let err = |message: String| PlotError::Format {
+        path: snaps.display().to_string(),
+        message,
+    };
+    let files = snapshot_files(dir).map_err(|e| err(format!("no snapshots ({e})")))?;
+    if files.is_empty() {
+        return Err(err("no snapshots".into()));
+    }
+    if frames.is_empty() {
+        let n = files.len() - 1;
+        let mut k = vec![0, n / 3, 2 * n / 3, n];
+        k.dedup();
+        return Ok(k.into_iter().map(|k| files[k].clone()).collect());
+    }
+    frames
+        .iter()
+        .map(|f| {
+            files
+                .iter()
+                .find(|(k, _)| k == f)
+                .cloned()
+                .ok_or_else(|| err(format!("no snapshot {f:06}.csv")))
+        })
+        .collect()
+}
+
 /// Every figure the runs' outputs allow, into `out_dir`; returns the files
 /// written. `frames` picks snapshot indices for the xy figure (default:
 /// first, thirds and last of the first run).
@@ -307,29 +337,10 @@ pub fn all_figures(
     let mut rows = Vec::new();
     let mut damage_rows = Vec::new();
     for run in runs {
-        let files = snapshot_files(&run.dir)?;
-        if files.is_empty() {
+        if snapshot_files(&run.dir).map_or(true, |f| f.is_empty()) {
             continue;
         }
-        let chosen: Vec<&(usize, PathBuf)> = if frames.is_empty() {
-            let n = files.len() - 1;
-            let mut k = vec![0, n / 3, 2 * n / 3, n];
-            k.dedup();
-            k.into_iter().map(|k| &files[k]).collect()
-        } else {
-            frames
-                .iter()
-                .map(|f| {
-                    files
-                        .iter()
-                        .find(|(k, _)| k == f)
-                        .ok_or_else(|| PlotError::Format {
-                            path: run.dir.join("snapshots").display().to_string(),
-                            message: format!("no snapshot {f:06}.csv"),
-                        })
-                })
-                .collect::<Result<_, _>>()?
-        };
+        let chosen = choose_snapshots(&run.dir, frames)?;
         let t = times(run);
         let minutes = t.last().is_some_and(|t| *t >= 600.0);
         let title = |k: usize| match t.get(k) {

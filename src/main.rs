@@ -732,37 +732,7 @@ fn plot(
     frames: Vec<usize>,
     color: shatter::plot::ColorBy,
 ) -> anyhow::Result<()> {
-    let snaps = dir.join("snapshots");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&snaps)
-        .map_err(|e| InputError(format!("no snapshots in {}: {e}", snaps.display())))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "csv"))
-        .collect();
-    files.sort();
-    if files.is_empty() {
-        return Err(InputError(format!("no snapshots in {}", snaps.display())).into());
-    }
-    let index = |p: &PathBuf| -> usize {
-        p.file_stem()
-            .and_then(|s| s.to_str())
-            .and_then(|s| s.parse().ok())
-            .unwrap_or(0)
-    };
-    let chosen: Vec<&PathBuf> = if frames.is_empty() {
-        let n = files.len() - 1;
-        let mut k = vec![0, n / 3, 2 * n / 3, n];
-        k.dedup();
-        k.into_iter().map(|k| &files[k]).collect()
-    } else {
-        frames
-            .iter()
-            .map(|&f| {
-                files.iter().find(|p| index(p) == f).ok_or_else(|| {
-                    InputError(format!("no snapshot {f:06}.csv in {}", snaps.display()))
-                })
-            })
-            .collect::<Result<_, _>>()?
-    };
+    let chosen = shatter::figures::choose_snapshots(dir, &frames)?;
     // Times from summary.csv: row k belongs to snapshot k.
     let times: Vec<f64> = std::fs::read_to_string(dir.join("summary.csv"))
         .unwrap_or_default()
@@ -771,8 +741,8 @@ fn plot(
         .filter_map(|l| l.split(',').next()?.parse().ok())
         .collect();
     let mut panels = Vec::new();
-    for p in chosen {
-        let k = index(p);
+    for (k, p) in &chosen {
+        let k = *k;
         let title = times
             .get(k)
             .map_or(format!("snapshot {k}"), |t| format!("t = {t:.4e} s"));

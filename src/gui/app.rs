@@ -160,7 +160,9 @@ pub struct Workbench {
     gpu_note: Option<String>,
     materials: Vec<String>,
     v_esc_mps: f64,
-    fitted: bool,
+    /// The camera follows the particles until the user moves it
+    /// (double-click follows again).
+    follow: bool,
     ui_frames: std::collections::VecDeque<Instant>,
     recording: Option<std::path::PathBuf>,
     message: Option<String>,
@@ -188,7 +190,7 @@ impl Workbench {
             gpu_note,
             materials: Vec::new(),
             v_esc_mps: f64::NAN,
-            fitted: false,
+            follow: true,
             ui_frames: Default::default(),
             recording: None,
             message: None,
@@ -282,7 +284,7 @@ impl Workbench {
             side.note = None;
         }
         self.recording = None;
-        self.fitted = false;
+        self.follow = true;
         for k in 0..2 {
             let model = self.sides[k].model;
             match self.scenario(model) {
@@ -604,6 +606,7 @@ impl Workbench {
         let (rect, response) = ui.allocate_exact_size(size, egui::Sense::click_and_drag());
         // Camera: drag rotates (3D) or pans (xy), scroll zooms, double-click fits.
         if response.dragged() {
+            self.follow = false;
             let d = response.drag_delta();
             if self.camera.xy {
                 let per_px = self.camera.distance_km / rect.height();
@@ -617,6 +620,7 @@ impl Workbench {
         if response.hovered() {
             let scroll = ui.input(|i| i.smooth_scroll_delta.y);
             if scroll != 0.0 {
+                self.follow = false;
                 self.camera.distance_km *= (-0.002 * scroll).exp();
             }
         }
@@ -631,9 +635,8 @@ impl Workbench {
             .iter()
             .map(|x| x.map(|c| (c / 1e3) as f32))
             .collect();
-        if response.double_clicked() || !self.fitted {
-            self.camera.fit(&centers);
-            self.fitted = true;
+        if response.double_clicked() {
+            self.follow = true;
         }
         let instances: Vec<Instance> = (0..p.len())
             .map(|i| Instance {
@@ -986,6 +989,16 @@ impl eframe::App for Workbench {
 
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         let range = ColorRange::over(&[self.sides[0].frame.clone(), self.sides[1].frame.clone()]);
+        if self.follow {
+            // One camera for both views, fitted to the particles of both.
+            let all: Vec<[f32; 3]> = self
+                .sides
+                .iter()
+                .filter_map(|s| s.frame.as_ref()?.particles.as_ref())
+                .flat_map(|p| p.pos_m.iter().map(|x| x.map(|c| (c / 1e3) as f32)))
+                .collect();
+            self.camera.fit(&all);
+        }
         egui::Panel::top("top").show(ui, |ui| {
             ui.horizontal(|ui| {
                 ui.heading("shatter workbench");

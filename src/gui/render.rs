@@ -130,26 +130,33 @@ impl Camera {
         (gl_to_wgpu * proj * view, right, cam_up)
     }
 
-    /// Frames the given points (double-click).
+    /// Frames the bulk of the given points: the 2nd to 98th percentile on
+    /// each axis, so a few far ejecta do not shrink the bodies to dots.
     pub fn fit(&mut self, points_km: &[[f32; 3]]) {
         if points_km.is_empty() {
             return;
         }
-        let mut lo = [f32::MAX; 3];
-        let mut hi = [f32::MIN; 3];
-        for p in points_km {
-            for d in 0..3 {
-                lo[d] = lo[d].min(p[d]);
-                hi[d] = hi[d].max(p[d]);
+        let mut lo = [0.0_f32; 3];
+        let mut hi = [0.0_f32; 3];
+        let mut axis: Vec<f32> = Vec::with_capacity(points_km.len());
+        for d in 0..3 {
+            axis.clear();
+            axis.extend(points_km.iter().map(|p| p[d]).filter(|v| v.is_finite()));
+            if axis.is_empty() {
+                return;
             }
+            axis.sort_by(f32::total_cmp);
+            let at = |q: f32| axis[((axis.len() - 1) as f32 * q).round() as usize];
+            lo[d] = at(0.02);
+            hi[d] = at(0.98);
         }
         self.target_km = [
             0.5 * (lo[0] + hi[0]),
             0.5 * (lo[1] + hi[1]),
             0.5 * (lo[2] + hi[2]),
         ];
-        let span = (0..3).map(|d| hi[d] - lo[d]).fold(1.0_f32, f32::max);
-        self.distance_km = 1.2 * span;
+        let span = (0..3).map(|d| hi[d] - lo[d]).fold(1e-6_f32, f32::max);
+        self.distance_km = 1.4 * span;
     }
 }
 
