@@ -333,6 +333,7 @@ fn gui(
             playing: !paused,
             lockstep: false,
             threads: 0,
+            record_dir: None,
             settings,
         };
         match screenshot {

@@ -9,10 +9,21 @@ use egui_kittest::kittest::Queryable;
 use shatter::gui::{AppOptions, ColorMode, Settings, Workbench};
 
 fn harness(playing: bool) -> Harness<'static, Workbench> {
-    let settings = Settings {
-        particles: 400,
-        ..Settings::default()
-    };
+    harness_with(
+        playing,
+        Settings {
+            particles: 400,
+            ..Settings::default()
+        },
+        None,
+    )
+}
+
+fn harness_with(
+    playing: bool,
+    settings: Settings,
+    record_dir: Option<std::path::PathBuf>,
+) -> Harness<'static, Workbench> {
     Harness::builder()
         .with_size([1400.0, 900.0])
         .wgpu()
@@ -23,6 +34,7 @@ fn harness(playing: bool) -> Harness<'static, Workbench> {
                     playing,
                     lockstep: true,
                     threads: 1,
+                    record_dir,
                     settings,
                 },
             )
@@ -184,4 +196,77 @@ fn gui_screenshot_renders_the_workbench_off_screen() {
         .unwrap();
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("hit-and-run"));
+}
+
+/// Every preset starts in the models it has and advances; the shock tube
+/// says why it has no solid run.
+#[test]
+fn every_preset_runs() {
+    for (k, p) in shatter::gui::presets::PRESETS.iter().enumerate() {
+        let mut settings = shatter::gui::settings_for(k);
+        settings.particles = 300;
+        let mut h = harness_with(true, settings, None);
+        // Frame 0, then one lock-step frame.
+        h.step();
+        h.step();
+        let w = h.state();
+        for (side, t) in w.times_s().iter().enumerate() {
+            match (t, &w.statuses()[side]) {
+                (Some(t), Some(st)) => {
+                    assert!(st.error.is_none(), "{}: {:?}", p.name, st.error);
+                    assert!(*t > 0.0, "{}: side {side} did not advance", p.name);
+                }
+                _ => assert!(
+                    p.name == "Shock tube" && side == 1,
+                    "{}: side {side} has no run",
+                    p.name
+                ),
+            }
+        }
+    }
+}
+
+/// Record writes both runs into one recording, under hydro/ and solid/.
+#[cfg(feature = "rerun")]
+#[test]
+fn record_writes_both_runs_to_one_rrd() {
+    let dir = tempfile::tempdir().unwrap();
+    let settings = Settings {
+        particles: 300,
+        ..Settings::default()
+    };
+    let mut h = harness_with(false, settings, Some(dir.path().to_path_buf()));
+    h.step();
+    h.get_by_label("Record (.rrd)").click();
+    h.step();
+    h.get_by_label("Play").click();
+    for _ in 0..3 {
+        h.step();
+    }
+    h.get_by_label("Stop recording").click();
+    h.step();
+    h.get_by_label("Pause").click();
+    h.step();
+    drop(h);
+    let files: Vec<_> = std::fs::read_dir(dir.path()).unwrap().flatten().collect();
+    assert_eq!(files.len(), 1, "one recording");
+    let file = std::fs::File::open(files[0].path()).unwrap();
+    let mut entities = std::collections::BTreeSet::new();
+    use rerun::external::re_log_encoding::DecoderApp;
+    for msg in DecoderApp::decode_lazy(std::io::BufReader::new(file)) {
+        let Ok(rerun::log::LogMsg::ArrowMsg(_, a)) = msg else {
+            continue;
+        };
+        let chunk = rerun::log::Chunk::from_arrow_msg(&a).unwrap();
+        entities.insert(chunk.entity_path().to_string());
+    }
+    for e in [
+        "/hydro/particles",
+        "/solid/particles",
+        "/solid/damage",
+        "/hydro/n_frag",
+        "/solid/mean_damage",
+    ] {
+        assert!(entities.contains(e), "{e} missing: {entities:?}");
+    }
 }

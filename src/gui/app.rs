@@ -94,6 +94,8 @@ pub struct AppOptions {
     pub lockstep: bool,
     /// Worker threads per model.
     pub threads: usize,
+    /// Where Record writes its `.rrd` (default: the working directory).
+    pub record_dir: Option<std::path::PathBuf>,
     pub settings: Settings,
 }
 
@@ -163,6 +165,8 @@ pub struct Workbench {
     /// The camera follows the particles until the user moves it
     /// (double-click follows again).
     follow: bool,
+    /// The frame generations the camera was last fitted to.
+    fitted_at: (u64, u64),
     ui_frames: std::collections::VecDeque<Instant>,
     recording: Option<std::path::PathBuf>,
     message: Option<String>,
@@ -191,6 +195,7 @@ impl Workbench {
             materials: Vec::new(),
             v_esc_mps: f64::NAN,
             follow: true,
+            fitted_at: (u64::MAX, u64::MAX),
             ui_frames: Default::default(),
             recording: None,
             message: None,
@@ -285,6 +290,7 @@ impl Workbench {
         }
         self.recording = None;
         self.follow = true;
+        self.fitted_at = (u64::MAX, u64::MAX);
         for k in 0..2 {
             let model = self.sides[k].model;
             match self.scenario(model) {
@@ -370,12 +376,16 @@ impl Workbench {
     fn start_recording(&mut self) {
         #[cfg(feature = "rerun")]
         {
-            let path = std::path::PathBuf::from(format!(
+            let name = format!(
                 "shatter-{}.rrd",
                 std::time::SystemTime::now()
                     .duration_since(std::time::UNIX_EPOCH)
                     .map_or(0, |d| d.as_secs())
-            ));
+            );
+            let path = match &self.options.record_dir {
+                Some(d) => d.join(name),
+                None => std::path::PathBuf::from(name),
+            };
             let rec = match rerun::RecordingStreamBuilder::new("shatter").save(&path) {
                 Ok(r) => r,
                 Err(e) => {
@@ -637,6 +647,7 @@ impl Workbench {
             .collect();
         if response.double_clicked() {
             self.follow = true;
+            self.fitted_at = (u64::MAX, u64::MAX);
         }
         let instances: Vec<Instance> = (0..p.len())
             .map(|i| Instance {
@@ -989,7 +1000,9 @@ impl eframe::App for Workbench {
 
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         let range = ColorRange::over(&[self.sides[0].frame.clone(), self.sides[1].frame.clone()]);
-        if self.follow {
+        let generations = (self.sides[0].generation, self.sides[1].generation);
+        if self.follow && generations != self.fitted_at {
+            self.fitted_at = generations;
             // One camera for both views, fitted to the particles of both.
             let all: Vec<[f32; 3]> = self
                 .sides
