@@ -12,6 +12,7 @@ use crate::run::{CollisionAnalysis, fragments_of, frame_of, simulation_with};
 use crate::scenario::{ModelKind, Scenario};
 use crate::solid::Solid;
 use crate::stream::{Frame, Latest, Sink};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, Sender, channel};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
@@ -46,6 +47,9 @@ pub struct LiveRun {
     pub latest: Latest,
     pub status: Arc<Mutex<Status>>,
     commands: Sender<Command>,
+    /// Set when the run is dropped: the solver stops within one step, so a
+    /// restart waits at most one step of the old run.
+    stop: Arc<AtomicBool>,
     handle: Option<JoinHandle<()>>,
 }
 
@@ -63,7 +67,8 @@ impl LiveRun {
         let latest = Latest::default();
         let status = Arc::new(Mutex::new(Status::default()));
         let (tx, rx) = channel();
-        let (l2, st2) = (latest.clone(), Arc::clone(&status));
+        let stop = Arc::new(AtomicBool::new(false));
+        let (l2, st2, stop2) = (latest.clone(), Arc::clone(&status), Arc::clone(&stop));
         let handle = std::thread::Builder::new()
             .name(format!("solver {model:?}"))
             .spawn(move || {
@@ -73,48 +78,28 @@ impl LiveRun {
                         // The receiver is not Sync: the solver thread owns it.
                         let rx = std::sync::Mutex::new(rx);
                         let rx = &*rx.lock().unwrap_or_else(|e| e.into_inner());
-                        let (s, m, dt) = (&s, &materials, frame_dt_s);
-                        let hydro = crate::hydro::Hydro;
+                        let link = Link {
+                            frame_dt_s,
+                            playing,
+                            commands: rx,
+                            latest: &l2,
+                            status: &st2,
+                            stop: &stop2,
+                        };
+                        let (s, m, hydro) = (&s, &materials, crate::hydro::Hydro);
                         match (s.run.dimension, model) {
-                            (1, ModelKind::Hydro) => {
-                                drive::<1, _>(s, m, hydro, dt, playing, rx, &l2, &st2)
+                            (1, ModelKind::Hydro) => drive::<1, _>(s, m, hydro, &link),
+                            (2, ModelKind::Hydro) => drive::<2, _>(s, m, hydro, &link),
+                            (3, ModelKind::Hydro) => drive::<3, _>(s, m, hydro, &link),
+                            (1, ModelKind::Solid) => {
+                                drive::<1, _>(s, m, Solid::for_scenario(s, m), &link)
                             }
-                            (2, ModelKind::Hydro) => {
-                                drive::<2, _>(s, m, hydro, dt, playing, rx, &l2, &st2)
+                            (2, ModelKind::Solid) => {
+                                drive::<2, _>(s, m, Solid::for_scenario(s, m), &link)
                             }
-                            (3, ModelKind::Hydro) => {
-                                drive::<3, _>(s, m, hydro, dt, playing, rx, &l2, &st2)
+                            (3, ModelKind::Solid) => {
+                                drive::<3, _>(s, m, Solid::for_scenario(s, m), &link)
                             }
-                            (1, ModelKind::Solid) => drive::<1, _>(
-                                s,
-                                m,
-                                Solid::for_scenario(s, m),
-                                dt,
-                                playing,
-                                rx,
-                                &l2,
-                                &st2,
-                            ),
-                            (2, ModelKind::Solid) => drive::<2, _>(
-                                s,
-                                m,
-                                Solid::for_scenario(s, m),
-                                dt,
-                                playing,
-                                rx,
-                                &l2,
-                                &st2,
-                            ),
-                            (3, ModelKind::Solid) => drive::<3, _>(
-                                s,
-                                m,
-                                Solid::for_scenario(s, m),
-                                dt,
-                                playing,
-                                rx,
-                                &l2,
-                                &st2,
-                            ),
                             (d, _) => Err(format!("dimension {d}")),
                         }
                     }),
@@ -130,6 +115,7 @@ impl LiveRun {
             latest,
             status,
             commands: tx,
+            stop,
             handle,
         }
     }
@@ -145,6 +131,7 @@ impl LiveRun {
 
 impl Drop for LiveRun {
     fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
         let _ = self.commands.send(Command::Stop);
         if let Some(h) = self.handle.take() {
             let _ = h.join();
@@ -152,17 +139,30 @@ impl Drop for LiveRun {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
+/// What connects a solver thread to the UI.
+struct Link<'a> {
+    frame_dt_s: f64,
+    playing: bool,
+    commands: &'a Receiver<Command>,
+    latest: &'a Latest,
+    status: &'a Mutex<Status>,
+    stop: &'a AtomicBool,
+}
+
 fn drive<const D: usize, M: Model<D>>(
     s: &Scenario,
     materials: &[Material],
     model: M,
-    frame_dt_s: f64,
-    mut playing: bool,
-    rx: &Receiver<Command>,
-    latest: &Latest,
-    status: &Mutex<Status>,
+    link: &Link<'_>,
 ) -> Result<(), String> {
+    let &Link {
+        frame_dt_s,
+        mut playing,
+        commands: rx,
+        latest,
+        status,
+        stop,
+    } = link;
     let mut sim =
         simulation_with::<D, M>(s, materials, model, &s.run.name).map_err(|e| e.to_string())?;
     let analysis = CollisionAnalysis::new(s, materials, &sim.state);
@@ -253,6 +253,12 @@ fn drive<const D: usize, M: Model<D>>(
         }
         let t_next = ((index + 1) as f64 * frame_dt_s).min(s.time.t_end_s);
         while sim.t_s < t_next {
+            if stop.load(Ordering::Relaxed) {
+                if let Some(mut r) = recorder.take() {
+                    r.finish().map_err(|e| e.to_string())?;
+                }
+                return Ok(());
+            }
             sim.step(t_next - sim.t_s).map_err(|e| e.to_string())?;
             if let (Some(a), None) = (&analysis, &impact) {
                 impact = detect_impact(&sim.state, sim.neighbours(), sim.t_s, a.v_esc_mps);
