@@ -40,18 +40,24 @@ const PALETTE: [[u8; 3]; 6] = [
     [211, 84, 0],
 ];
 
-fn material_colour(name: &str, others: &mut Vec<String>) -> [u8; 3] {
+/// The colour of a material as in the paper's figures: red basalt, blue
+/// ice (or water); any other material from a fixed palette by `index`.
+/// Shared by the SVG and PNG views, the rerun recorder and the workbench.
+pub fn material_rgb(name: &str, index: usize) -> [u8; 3] {
     match name {
-        "basalt" => [192, 57, 43],
-        "ice" => [46, 134, 222],
-        _ => {
-            let k = others.iter().position(|o| o == name).unwrap_or_else(|| {
-                others.push(name.to_string());
-                others.len() - 1
-            });
-            PALETTE[k % PALETTE.len()]
-        }
+        n if n.contains("basalt") => [192, 57, 43],
+        n if n.contains("ice") || n.contains("water") => [46, 134, 222],
+        _ => PALETTE[index % PALETTE.len()],
     }
+}
+
+/// A snapshot names its materials only: others are numbered as they appear.
+fn material_colour(name: &str, others: &mut Vec<String>) -> [u8; 3] {
+    let k = others.iter().position(|o| o == name).unwrap_or_else(|| {
+        others.push(name.to_string());
+        others.len() - 1
+    });
+    material_rgb(name, k)
 }
 
 fn damage_colour(d: f64) -> [u8; 3] {

@@ -733,7 +733,7 @@ impl Workbench {
             match self.color {
                 ColorMode::Material => {
                     for (k, m) in self.materials.iter().enumerate() {
-                        swatch(ui, material_rgb(m, k));
+                        swatch(ui, crate::plot::material_rgb(m, k));
                         ui.label(m.as_str());
                     }
                 }
@@ -908,15 +908,6 @@ impl ColorRange {
     }
 }
 
-/// The paper's colours: red basalt, blue ice; others from a palette.
-fn material_rgb(name: &str, k: usize) -> [u8; 3] {
-    match name {
-        n if n.contains("basalt") => [192, 57, 43],
-        n if n.contains("ice") || n.contains("water") => [46, 134, 222],
-        _ => categorical(k as u32 + 2),
-    }
-}
-
 fn categorical(k: u32) -> [u8; 3] {
     const P: [[u8; 3]; 8] = [
         [230, 126, 34],
@@ -959,7 +950,7 @@ fn colour_of(
     match mode {
         ColorMode::Material => {
             let m = p.material[i] as usize;
-            material_rgb(materials.get(m).map_or("", String::as_str), m)
+            crate::plot::material_rgb(materials.get(m).map_or("", String::as_str), m)
         }
         ColorMode::Damage => {
             let d = p.damage.as_ref().map_or(0.0, |d| d[i]);

@@ -16,22 +16,8 @@ pub struct Recorder {
     name: String,
 }
 
-/// Colours of the materials by name (the paper's red basalt, blue ice),
-/// others from a fixed palette.
 fn material_colour(name: &str, index: usize) -> Rgba32 {
-    const PALETTE: [(u8, u8, u8); 6] = [
-        (214, 39, 40),
-        (31, 119, 180),
-        (44, 160, 44),
-        (255, 127, 14),
-        (148, 103, 189),
-        (140, 86, 75),
-    ];
-    let (r, g, b) = match name {
-        n if n.contains("basalt") => PALETTE[0],
-        n if n.contains("ice") || n.contains("water") => PALETTE[1],
-        _ => PALETTE[(index + 2) % PALETTE.len()],
-    };
+    let [r, g, b] = crate::plot::material_rgb(name, index);
     Rgba32::from_rgb(r, g, b)
 }
 
