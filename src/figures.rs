@@ -14,7 +14,7 @@ use std::sync::Once;
 /// system fonts (assets/fonts, Bitstream Vera licence).
 static FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
 
-fn register_font() {
+pub(crate) fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // The embedded font is valid; a failure would show as missing labels.

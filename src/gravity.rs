@@ -50,6 +50,18 @@ pub struct GravityParams {
     /// The gravitational constant [m^3 kg^-1 s^-2].
     #[serde(default = "default_g")]
     pub constant_si: f64,
+    /// SPH steps per gravity evaluation (leapfrog only). 1 evaluates the tree
+    /// at every step; `n > 1` splits the forces as r-RESPA (Tuckerman, Berne
+    /// & Martyna 1992): gravity kicks half an interval at both ends of an
+    /// interval of about `n` SPH steps, inside which the leapfrog integrates
+    /// the SPH forces alone. It stays second order and symplectic in the
+    /// gravity; its cost and error against `n` are in docs/speed-vs-error.md.
+    #[serde(default = "default_substeps")]
+    pub substeps: u32,
+}
+
+fn default_substeps() -> u32 {
+    1
 }
 
 fn default_theta() -> f64 {

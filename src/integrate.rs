@@ -72,10 +72,12 @@ pub enum Limiter {
     MaxStep,
     ErrorControl,
     OutputTime,
+    /// The end of a gravity interval (sub-stepped gravity).
+    GravityInterval,
 }
 
 impl Limiter {
-    const ALL: [Limiter; 7] = [
+    const ALL: [Limiter; 8] = [
         Limiter::Courant,
         Limiter::Acceleration,
         Limiter::Density,
@@ -83,6 +85,7 @@ impl Limiter {
         Limiter::MaxStep,
         Limiter::ErrorControl,
         Limiter::OutputTime,
+        Limiter::GravityInterval,
     ];
 
     /// A stable code for checkpoints.
@@ -103,6 +106,7 @@ impl Limiter {
             Limiter::MaxStep => "dt_max_s",
             Limiter::ErrorControl => "rk2-error-control",
             Limiter::OutputTime => "output-time",
+            Limiter::GravityInterval => "gravity-interval",
         }
     }
 }

@@ -8,6 +8,7 @@
 //! [`analytic`] (exact solutions used for validation).
 
 pub mod analytic;
+pub mod bench;
 pub mod bodies;
 pub mod checkpoint;
 pub mod eos;

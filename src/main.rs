@@ -124,6 +124,36 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Measure speed: whole solver steps of the paper's scene (throughput), or
+    /// error against wall time for each accuracy knob (accuracy); tables as
+    /// CSV and markdown, trade-off plots as PNG.
+    Bench {
+        #[arg(value_enum, default_value_t = BenchWhat::Throughput)]
+        what: BenchWhat,
+        /// Output folder for the tables and plots.
+        #[arg(long, short, default_value = "bench")]
+        out: PathBuf,
+        /// Particle counts of the throughput runs.
+        #[arg(long, value_delimiter = ',', default_values_t = [5000, 20000, 100000])]
+        particles: Vec<usize>,
+        /// Models of the throughput runs.
+        #[arg(long, value_delimiter = ',', default_values_t = ["hydro".to_string(), "solid".to_string()])]
+        models: Vec<String>,
+        /// Thread counts (throughput), or the one thread count (accuracy: the largest).
+        #[arg(long, value_delimiter = ',', default_values_t = [1, 2])]
+        threads: Vec<usize>,
+        /// Timed steps per throughput run (after --warmup untimed ones).
+        #[arg(long, default_value_t = 20)]
+        steps: u64,
+        #[arg(long, default_value_t = 3)]
+        warmup: u64,
+        /// Accuracy: the seconds-long sweep (small problems, few settings).
+        #[arg(long)]
+        quick: bool,
+        /// Override a key of the throughput scene, e.g. --set gravity.substeps=1 (repeatable).
+        #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+        overrides: Vec<String>,
+    },
     /// Print a sweep's outcome catalog as a table, or export it as CSV.
     Catalog {
         /// Sweep folder.
@@ -235,66 +265,91 @@ fn validate(
     materials: &[Material],
     threads: Option<usize>,
 ) -> anyhow::Result<serde_json::Value> {
-    use shatter::analytic::sedov::SedovSolution;
-    use shatter::eos::Eos;
-    use shatter::scenario::setup::Setup;
-    use shatter::validation::{riemann_for, sedov_report, shock_tube_report};
     let threads =
         threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()?;
-    let gamma = match materials.first().map(|m| &m.eos) {
-        Some(Eos::IdealGas { gamma }) => *gamma,
-        _ => return Err(InputError("validation scenes use one ideal-gas material".into()).into()),
-    };
-    let mut out = match (&s.setup, s.run.dimension) {
-        (Setup::ShockTube(t), 1) => {
-            let e = pool.install(|| shatter::run::evolve::<1>(s, materials))?;
-            let exact = riemann_for(
-                gamma,
-                (t.left.rho_kgm3, t.left.v_mps, t.left.p_pa),
-                (t.right.rho_kgm3, t.right.v_mps, t.right.p_pa),
-            )
-            .ok_or_else(|| InputError("the shock-tube states generate vacuum".into()))?;
-            let window = [
-                t.x_min_m + 0.1 * (t.x_max_m - t.x_min_m),
-                t.x_max_m - 0.1 * (t.x_max_m - t.x_min_m),
-            ];
-            let r = shock_tube_report(&e.state, &exact, t.x_diaphragm_m, e.t_s, window);
-            let mut v = serde_json::to_value(r)?;
-            v["steps"] = e.steps.into();
-            v["derivative_evaluations"] = e.evaluations.into();
-            v["wall_time_s"] = e.wall_time_s.into();
-            v["energy_drift_rel"] = ((e.final_budget.e_tot_j() - e.initial_budget.e_tot_j())
-                / e.initial_budget.e_tot_j())
-            .into();
-            v
-        }
-        (Setup::Sedov(b), 3) => {
-            let e = pool.install(|| shatter::run::evolve::<3>(s, materials))?;
-            let sol = SedovSolution::new(gamma, 20000);
-            let dx = b.box_size_m / b.particles_per_side as f64;
-            let r = sedov_report(&e.state, &sol, b.energy_j, b.rho_kgm3, e.t_s, 0.5 * dx);
-            let mut v = serde_json::to_value(r)?;
-            v["xi0"] = sol.xi0.into();
-            v["steps"] = e.steps.into();
-            v["wall_time_s"] = e.wall_time_s.into();
-            v["energy_drift_rel"] = ((e.final_budget.e_tot_j() - e.initial_budget.e_tot_j())
-                / e.initial_budget.e_tot_j())
-            .into();
-            v
-        }
-        _ => {
-            return Err(InputError(
-                "`validate` knows the 1D shock_tube and the 3D sedov set-ups".into(),
-            )
-            .into());
-        }
-    };
+    let mut out = pool.install(|| shatter::validation::validate_scene(s, materials))?;
     out["threads"] = threads.into();
     out["particles"] = s.setup.particle_count(s.run.dimension).into();
     Ok(out)
+}
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum BenchWhat {
+    Throughput,
+    Accuracy,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn bench(
+    what: BenchWhat,
+    out: &std::path::Path,
+    particles: &[usize],
+    models: &[String],
+    threads: &[usize],
+    steps: u64,
+    warmup: u64,
+    quick: bool,
+    overrides: &[String],
+) -> anyhow::Result<()> {
+    use shatter::bench;
+    if threads.contains(&0) || particles.contains(&0) {
+        return Err(InputError("--threads and --particles must be positive".into()).into());
+    }
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let write = |name: &str, text: &str| -> anyhow::Result<()> {
+        let path = out.join(name);
+        std::fs::write(&path, text).with_context(|| format!("cannot write {}", path.display()))?;
+        println!("wrote {}", path.display());
+        Ok(())
+    };
+    match what {
+        BenchWhat::Throughput => {
+            let mut rows = Vec::new();
+            for &n in particles {
+                for m in models {
+                    for &t in threads {
+                        let r = bench::throughput(m, n, t, warmup, steps, overrides)?;
+                        println!(
+                            "{:>5} {:>7} particles {} thread(s): {:8.2} ms/step {:10.3e} particle-steps/s, dt {:.3} s, 2000 min ~ {:.0} min",
+                            r.model,
+                            r.particles,
+                            r.threads,
+                            r.ms_per_step,
+                            r.particle_steps_per_s,
+                            r.mean_dt_s,
+                            r.est_2000_min_wall_min
+                        );
+                        rows.push(r);
+                    }
+                }
+            }
+            write("throughput.csv", &bench::throughput_csv(&rows))?;
+            write("throughput.md", &bench::throughput_markdown(&rows))?;
+        }
+        BenchWhat::Accuracy => {
+            let plan = if quick {
+                bench::AccuracyPlan::quick()
+            } else {
+                bench::AccuracyPlan::full()
+            };
+            let t = threads.iter().copied().max().unwrap_or(1);
+            let rows = bench::accuracy(&plan, t, &mut |r| {
+                println!(
+                    "{:>7} {:>17} = {:<14} {} = {:.3e} in {:.3} s",
+                    r.problem, r.knob, r.value, r.error_name, r.error, r.wall_s
+                );
+            })?;
+            write("accuracy.csv", &bench::accuracy_csv(&rows))?;
+            write("accuracy.md", &bench::accuracy_markdown(&rows))?;
+            for p in bench::accuracy_figures(out, &rows)? {
+                println!("wrote {}", p.display());
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Opens the workbench, or renders it off-screen to a PNG.
@@ -589,6 +644,19 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
                 Ok(())
             }
         },
+        Command::Bench {
+            what,
+            out,
+            particles,
+            models,
+            threads,
+            steps,
+            warmup,
+            quick,
+            overrides,
+        } => bench(
+            what, &out, &particles, &models, &threads, steps, warmup, quick, &overrides,
+        ),
         Command::Sweep {
             grid,
             out,

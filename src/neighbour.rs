@@ -170,6 +170,102 @@ impl<const D: usize> CellGrid<D> {
     }
 }
 
+/// Neighbour lists with a Verlet skin: candidate lists of radius
+/// `radius (1 + skin)` are kept while no particle has moved more than half
+/// the skin since they were built, and each evaluation only filters them to
+/// the exact radius. The result is the exact fixed-radius list with every
+/// list in ascending index order, so it does not depend on when the
+/// candidates were last rebuilt (a resumed run gets the same lists as an
+/// uninterrupted one) nor on the thread count.
+///
+/// Cost: a rebuild searches `(1 + skin)^D` times the volume; between rebuilds
+/// each particle checks only its candidates instead of `3^D` grid cells. In a
+/// collision, where the bulk moves about 1 km per step and the support is
+/// 70 km, a skin of 0.2 rebuilds every 5 to 10 steps.
+#[derive(Clone, Debug, Default)]
+pub struct VerletLists<const D: usize> {
+    skin: f64,
+    radius_m: f64,
+    reference: Vec<Vector<D>>,
+    candidates: NeighbourList,
+    rebuilds: u64,
+}
+
+impl<const D: usize> VerletLists<D> {
+    /// `skin` is a fraction of the search radius; 0 rebuilds at every call.
+    pub fn new(skin: f64) -> Self {
+        assert!(skin >= 0.0 && skin.is_finite(), "skin must be >= 0");
+        Self {
+            skin,
+            ..Self::default()
+        }
+    }
+
+    /// How many times the candidate lists were built.
+    pub fn rebuilds(&self) -> u64 {
+        self.rebuilds
+    }
+
+    fn valid_for(&self, positions: &[Vector<D>], radius_m: f64) -> bool {
+        if self.reference.len() != positions.len() || self.radius_m != radius_m || self.skin == 0.0
+        {
+            return false;
+        }
+        // Two particles that each moved at most d changed their distance by
+        // at most 2 d: the candidates hold every pair while 2 d <= skin.
+        let half_skin2 = (0.5 * self.skin * radius_m).powi(2);
+        positions
+            .par_iter()
+            .zip(self.reference.par_iter())
+            .all(|(x, r)| (x - r).norm_squared() <= half_skin2)
+    }
+
+    /// All pairs closer than `radius_m`, each list in ascending index order.
+    pub fn neighbours(&mut self, positions: &[Vector<D>], radius_m: f64) -> NeighbourList {
+        if !self.valid_for(positions, radius_m) {
+            let outer = radius_m * (1.0 + self.skin);
+            let mut lists = CellGrid::build(positions, outer).neighbours(positions, outer);
+            for_each_list(&mut lists.indices, &lists.offsets, |_, l| l.sort_unstable());
+            self.candidates = lists;
+            self.reference = positions.to_vec();
+            self.radius_m = radius_m;
+            self.rebuilds += 1;
+        }
+        let r2 = radius_m * radius_m;
+        let c = &self.candidates;
+        let close = |i: usize, j: u32| (positions[j as usize] - positions[i]).norm_squared() < r2;
+        let counts: Vec<usize> = (0..positions.len())
+            .into_par_iter()
+            .map(|i| c.of(i).iter().filter(|&&j| close(i, j)).count())
+            .collect();
+        let mut offsets = Vec::with_capacity(counts.len() + 1);
+        offsets.push(0);
+        for n in &counts {
+            offsets.push(offsets.last().copied().unwrap_or(0) + n);
+        }
+        let mut indices = vec![0u32; offsets[counts.len()]];
+        for_each_list(&mut indices, &offsets, |i, out| {
+            let kept = c.of(i).iter().copied().filter(|&j| close(i, j));
+            for (o, j) in out.iter_mut().zip(kept) {
+                *o = j;
+            }
+        });
+        NeighbourList { offsets, indices }
+    }
+}
+
+/// Calls `f(i, list_i)` on every list of a CSR structure, in parallel.
+fn for_each_list(indices: &mut [u32], offsets: &[usize], f: impl Fn(usize, &mut [u32]) + Sync) {
+    let mut rest = indices;
+    let mut lists = Vec::with_capacity(offsets.len());
+    for w in offsets.windows(2) {
+        let (head, tail) = rest.split_at_mut(w[1] - w[0]);
+        lists.push(head);
+        rest = tail;
+    }
+    lists.into_par_iter().enumerate().for_each(|(i, l)| f(i, l));
+}
+
 /// Brute-force reference: all pairs closer than `radius_m`, `O(N^2)`.
 pub fn brute_force_neighbours<const D: usize>(
     positions: &[Vector<D>],

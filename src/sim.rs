@@ -7,7 +7,7 @@ use crate::kernel::{Kernel, KernelEval};
 use crate::material::Material;
 use crate::math::{Vector, deterministic_sum};
 use crate::model::{Model, SphContext};
-use crate::neighbour::{CellGrid, NeighbourList};
+use crate::neighbour::{NeighbourList, VerletLists};
 use crate::particles::{Fields, Particles, Rates};
 
 /// Why a run cannot go on.
@@ -90,7 +90,16 @@ pub struct Simulation<'m, const D: usize, M: Model<D>> {
     /// RK2's proposal for the next step from the error control.
     rk_dt_s: f64,
     neighbours: NeighbourList,
+    search: VerletLists<D>,
+    /// Sub-stepped gravity only: the field at the current positions (kept
+    /// between evaluations) and the open interval `(end_s, span_s)`.
+    gravity_acc: Vec<[f64; 3]>,
+    interval: Option<(f64, f64)>,
+    tree_evaluations: u64,
 }
+
+/// Default Verlet skin of the neighbour search, as a fraction of `h`.
+pub const DEFAULT_NEIGHBOUR_SKIN: f64 = 0.2;
 
 impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
     #[allow(clippy::too_many_arguments)]
@@ -134,6 +143,10 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
             e_grav_j: 0.0,
             rk_dt_s: f64::INFINITY,
             neighbours: NeighbourList::default(),
+            search: VerletLists::new(DEFAULT_NEIGHBOUR_SKIN),
+            gravity_acc: Vec::new(),
+            interval: None,
+            tree_evaluations: 0,
         };
         sim.refresh();
         sim
@@ -145,7 +158,79 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         let s = self.state.clone();
         self.evaluate(&s, &mut rates);
         self.rates = rates;
+        if self.split_gravity() {
+            self.gravity_acc = self.gravity_field(&s);
+        }
         self.next = stable_step(&self.state, &self.rates, 0.5 * self.h_m, &self.time_step);
+    }
+
+    /// Whether gravity is sub-stepped (r-RESPA) rather than part of every
+    /// evaluation.
+    fn split_gravity(&self) -> bool {
+        self.integrator == Integrator::Leapfrog
+            && self.gravity.as_ref().is_some_and(|(g, _)| g.substeps > 1)
+    }
+
+    /// Tree gravity at `s` (accelerations, 3-vectors); records the potential
+    /// energy.
+    fn gravity_field(&mut self, s: &Particles<D, M::Fields>) -> Vec<[f64; 3]> {
+        let Some((params, soft)) = &self.gravity else {
+            return Vec::new();
+        };
+        self.tree_evaluations += 1;
+        let pos: Vec<[f64; 3]> = s.pos.iter().map(to3).collect();
+        let tree = Tree::build(&pos, &s.mass);
+        let g = tree.accelerations(&pos, &s.mass, soft, params.theta, params.constant_si);
+        self.e_grav_j = 0.5 * deterministic_sum((0..s.len()).map(|i| s.mass[i] * g[i].1));
+        g.into_iter().map(|(a, _)| a).collect()
+    }
+
+    /// Velocities by the kept gravity field times `dt`.
+    fn gravity_kick(&mut self, dt: f64) {
+        let s = &mut self.state;
+        for (i, g) in self.gravity_acc.iter().enumerate() {
+            if !s.frozen[i] {
+                for d in 0..D.min(3) {
+                    s.vel[i][d] += g[d] * dt;
+                }
+            }
+        }
+    }
+
+    /// Opens a gravity interval of about `substeps` SPH steps (never past
+    /// `dt_cap_s` or `dt_max_s`, and short enough for the acceleration
+    /// criterion on the gravity alone) with its first half kick.
+    fn open_gravity_interval(&mut self, dt_cap_s: f64) {
+        let n = self.gravity.as_ref().map_or(1, |(g, _)| g.substeps);
+        let g_max = self
+            .gravity_acc
+            .iter()
+            .map(|g| (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt())
+            .fold(0.0, f64::max);
+        // A tenth of a step short of n steps, so that the interval still
+        // takes n equal steps when the limit shrinks a little inside it.
+        let mut span = (self.next.dt_s * (f64::from(n) - 0.1))
+            .min(dt_cap_s)
+            .min(self.time_step.dt_max_s);
+        if g_max > 0.0 {
+            span = span.min(self.time_step.acc_factor * (0.5 * self.h_m / g_max).sqrt());
+        }
+        self.gravity_kick(0.5 * span);
+        self.interval = Some((self.t_s + span, span));
+    }
+
+    /// Closes the open interval when the SPH steps have reached its end: the
+    /// field at the new positions and the second half kick.
+    fn close_gravity_interval(&mut self) {
+        if let Some((end_s, span_s)) = self.interval
+            && end_s - self.t_s <= 1e-9 * span_s
+        {
+            self.t_s = end_s;
+            let s = self.state.clone();
+            self.gravity_acc = self.gravity_field(&s);
+            self.gravity_kick(0.5 * span_s);
+            self.interval = None;
+        }
     }
 
     fn ctx(&self) -> SphContext<'m, D> {
@@ -163,22 +248,18 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         s: &Particles<D, M::Fields>,
         out: &mut Rates<D, <M::Fields as Fields>::Rates>,
     ) {
-        let grid = CellGrid::build(&s.pos, self.h_m);
-        self.neighbours = grid.neighbours(&s.pos, self.h_m);
+        self.neighbours = self.search.neighbours(&s.pos, self.h_m);
         let ctx = self.ctx();
         self.model.rates(&ctx, s, &self.neighbours, out);
-        if let Some((params, soft)) = &self.gravity {
-            let pos: Vec<[f64; 3]> = s.pos.iter().map(to3).collect();
-            let tree = Tree::build(&pos, &s.mass);
-            let g = tree.accelerations(&pos, &s.mass, soft, params.theta, params.constant_si);
+        if self.gravity.is_some() && !self.split_gravity() {
+            let g = self.gravity_field(s);
             for i in 0..s.len() {
                 if !s.frozen[i] {
                     for d in 0..D.min(3) {
-                        out.acc[i][d] += g[i].0[d];
+                        out.acc[i][d] += g[i][d];
                     }
                 }
             }
-            self.e_grav_j = 0.5 * deterministic_sum((0..s.len()).map(|i| s.mass[i] * g[i].1));
         }
         self.evaluations += 1;
     }
@@ -216,8 +297,40 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         };
         self.rk_dt_s = p.rk_dt_s;
         self.e_grav_j = p.e_grav_j;
-        let grid = CellGrid::build(&self.state.pos, self.h_m);
-        self.neighbours = grid.neighbours(&self.state.pos, self.h_m);
+        self.neighbours = self.search.neighbours(&self.state.pos, self.h_m);
+        // Checkpoints are taken between gravity intervals; the field is a
+        // pure function of the positions, so recomputing it continues the
+        // run bit for bit.
+        self.interval = None;
+        if self.split_gravity() {
+            let s = self.state.clone();
+            self.gravity_acc = self.gravity_field(&s);
+            self.e_grav_j = p.e_grav_j;
+        }
+    }
+
+    /// Sets the Verlet skin of the neighbour search (a fraction of `h`;
+    /// 0 searches afresh at every evaluation). The lists are exact either
+    /// way; the skin only trades rebuilds against candidates.
+    pub fn set_neighbour_skin(&mut self, skin: f64) {
+        self.search = VerletLists::new(skin);
+    }
+
+    /// False inside a gravity interval of sub-stepped gravity, where the
+    /// velocities hold half an interval's gravity impulse in advance and the
+    /// potential energy is that of the interval's start.
+    pub fn gravity_synchronised(&self) -> bool {
+        self.interval.is_none()
+    }
+
+    /// Self-gravity evaluations so far (tree builds and walks).
+    pub fn tree_evaluations(&self) -> u64 {
+        self.tree_evaluations
+    }
+
+    /// How often the neighbour candidates were rebuilt.
+    pub fn neighbour_rebuilds(&self) -> u64 {
+        self.search.rebuilds()
     }
 
     /// Neighbour lists of the last evaluation.
@@ -266,12 +379,29 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
                 particle: limit.particle,
             };
         }
+        let split = self.split_gravity();
+        if split && self.interval.is_none() {
+            self.open_gravity_interval(dt_cap_s);
+        }
         if dt_cap_s < limit.dt_s {
             limit = StepLimit {
                 dt_s: dt_cap_s,
                 limiter: Limiter::OutputTime,
                 particle: limit.particle,
             };
+        }
+        if let Some((end_s, _)) = self.interval {
+            // The rest of the interval in equal steps no longer than the
+            // limit, so no sliver step is left at its end.
+            let rest = end_s - self.t_s;
+            let dt = rest / (rest / limit.dt_s * (1.0 - 1e-9)).ceil().max(1.0);
+            if dt < limit.dt_s {
+                limit = StepLimit {
+                    dt_s: dt,
+                    limiter: Limiter::GravityInterval,
+                    particle: limit.particle,
+                };
+            }
         }
         self.check_step(&limit)?;
         let before = self.state.clone();
@@ -288,12 +418,18 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
                 t_s: self.t_s,
             });
         }
+        if split {
+            self.close_gravity_interval();
+        }
         self.steps += 1;
         Ok(info)
     }
 
     fn check_step(&self, limit: &StepLimit) -> Result<(), SimError> {
-        if limit.limiter == Limiter::OutputTime {
+        if matches!(
+            limit.limiter,
+            Limiter::OutputTime | Limiter::GravityInterval
+        ) {
             return Ok(());
         }
         if !(limit.dt_s > self.time_step.dt_min_s) || !limit.dt_s.is_finite() {
@@ -316,6 +452,23 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         self.state.drift(dt);
         let mut predicted = self.state.clone();
         predicted.kick(&old_rates, 0.5 * dt);
+        if let Some((end_s, span_s)) = self.interval {
+            // The state's velocities hold the gravity impulse of the whole
+            // first half interval; the viscosity and the continuity equation
+            // need the velocity the particles have at the end of this step,
+            // which has gained gravity only for the time elapsed since the
+            // interval began. Without this the velocity divergence is biased
+            // wherever gravity balances pressure (every body at rest) and
+            // bodies contract secularly.
+            let shift = self.t_s + dt - (end_s - span_s) - 0.5 * span_s;
+            for (i, g) in self.gravity_acc.iter().enumerate() {
+                if !predicted.frozen[i] {
+                    for d in 0..D.min(3) {
+                        predicted.vel[i][d] += g[d] * shift;
+                    }
+                }
+            }
+        }
         let mut new_rates = old_rates;
         self.evaluate(&predicted, &mut new_rates);
         self.state.kick(&new_rates, 0.5 * dt);

@@ -193,3 +193,75 @@ pub fn sedov_report<const D: usize, F: Fields>(
         peak_density_kgm3: peak,
     }
 }
+
+/// Why a scene cannot be validated.
+#[derive(Debug, thiserror::Error)]
+pub enum ValidationError {
+    #[error("{0}")]
+    Scene(String),
+    #[error(transparent)]
+    Run(#[from] crate::run::RunError),
+}
+
+/// Evolves a validation scene (the 1D shock tube or the 3D Sedov blast) on
+/// the current rayon pool and measures it against its exact solution: the
+/// report's fields plus steps, wall time and the energy drift, as JSON.
+pub fn validate_scene(
+    s: &crate::scenario::Scenario,
+    materials: &[crate::material::Material],
+) -> Result<serde_json::Value, ValidationError> {
+    use crate::eos::Eos;
+    use crate::scenario::setup::Setup;
+    let gamma = match materials.first().map(|m| &m.eos) {
+        Some(Eos::IdealGas { gamma }) => *gamma,
+        _ => {
+            return Err(ValidationError::Scene(
+                "validation scenes use one ideal-gas material".into(),
+            ));
+        }
+    };
+    let drift =
+        |i: &crate::sim::Budget, f: &crate::sim::Budget| (f.e_tot_j() - i.e_tot_j()) / i.e_tot_j();
+    let out = match (&s.setup, s.run.dimension) {
+        (Setup::ShockTube(t), 1) => {
+            let e = crate::run::evolve::<1>(s, materials)?;
+            let exact = riemann_for(
+                gamma,
+                (t.left.rho_kgm3, t.left.v_mps, t.left.p_pa),
+                (t.right.rho_kgm3, t.right.v_mps, t.right.p_pa),
+            )
+            .ok_or_else(|| {
+                ValidationError::Scene("the shock-tube states generate vacuum".into())
+            })?;
+            let window = [
+                t.x_min_m + 0.1 * (t.x_max_m - t.x_min_m),
+                t.x_max_m - 0.1 * (t.x_max_m - t.x_min_m),
+            ];
+            let r = shock_tube_report(&e.state, &exact, t.x_diaphragm_m, e.t_s, window);
+            let mut v = serde_json::to_value(r).expect("plain numbers");
+            v["steps"] = e.steps.into();
+            v["derivative_evaluations"] = e.evaluations.into();
+            v["wall_time_s"] = e.wall_time_s.into();
+            v["energy_drift_rel"] = drift(&e.initial_budget, &e.final_budget).into();
+            v
+        }
+        (Setup::Sedov(b), 3) => {
+            let e = crate::run::evolve::<3>(s, materials)?;
+            let sol = SedovSolution::new(gamma, 20000);
+            let dx = b.box_size_m / b.particles_per_side as f64;
+            let r = sedov_report(&e.state, &sol, b.energy_j, b.rho_kgm3, e.t_s, 0.5 * dx);
+            let mut v = serde_json::to_value(r).expect("plain numbers");
+            v["xi0"] = sol.xi0.into();
+            v["steps"] = e.steps.into();
+            v["wall_time_s"] = e.wall_time_s.into();
+            v["energy_drift_rel"] = drift(&e.initial_budget, &e.final_budget).into();
+            v
+        }
+        _ => {
+            return Err(ValidationError::Scene(
+                "`validate` knows the 1D shock_tube and the 3D sedov set-ups".into(),
+            ));
+        }
+    };
+    Ok(out)
+}

@@ -138,6 +138,60 @@ fn override_and_file_errors() {
         err.contains("cannot read scenario /definitely/missing.toml"),
         "{err}"
     );
+    // Gravity sub-stepping: a count from 1 to 64, leapfrog only.
+    let err = input_error(&[
+        "run",
+        "maindl2015",
+        "--out",
+        out,
+        "-q",
+        "--set",
+        "gravity.substeps=0",
+    ]);
+    assert!(
+        err.contains("key `gravity.substeps`") && err.contains("1 to 64"),
+        "{err}"
+    );
+    let err = input_error(&[
+        "run",
+        "maindl2015",
+        "--out",
+        out,
+        "-q",
+        "--set",
+        "time.integrator=\"rk2\"",
+    ]);
+    assert!(
+        err.contains("gravity.substeps") && err.contains("leapfrog"),
+        "{err}"
+    );
+    // Presets: the known names, and only for collision scenes.
+    let err = input_error(&[
+        "run",
+        "maindl2015",
+        "--out",
+        out,
+        "-q",
+        "--set",
+        "run.preset=fast",
+    ]);
+    assert!(
+        err.contains("key `run.preset`") && err.contains("`interactive`, `survey`, `publication`"),
+        "{err}"
+    );
+    let err = input_error(&[
+        "run",
+        "sod",
+        "--out",
+        out,
+        "-q",
+        "--set",
+        "run.preset=survey",
+    ]);
+    assert!(
+        err.contains("collision") && err.contains("shock_tube"),
+        "{err}"
+    );
     let err = input_error(&["run", "sod", "--out", out, "-q", "--threads", "0"]);
     assert!(err.contains("--threads"), "{err}");
     // The solid model on a gas (no strength, no bulk modulus), and a

@@ -217,3 +217,27 @@ fn grid_is_table_3() {
             .unwrap_or_else(|e| panic!("{}: {e}", p.name));
     }
 }
+
+/// A preset replaces the file's resolution knobs, `--set` replaces the
+/// preset, and a scene file can name one itself.
+#[test]
+fn presets_set_resolution_and_gravity_knobs() {
+    let knobs = |s: &shatter::scenario::Scenario| {
+        let g = s.gravity.as_ref().unwrap();
+        (s.setup.particle_count(3), g.theta, g.substeps)
+    };
+    let (s, _) = base(&[]);
+    assert_eq!(knobs(&s), (20000, 0.5, 8));
+    let (s, _) = base(&["run.preset=interactive"]);
+    assert_eq!(knobs(&s), (2000, 0.7, 16));
+    let (s, _) = base(&["run.preset=survey", "setup.particles=3000"]);
+    assert_eq!(knobs(&s), (3000, 0.5, 8));
+    let (s, _) = base(&["gravity.theta=0.9", "run.preset=publication"]);
+    assert_eq!(knobs(&s), (20000, 0.9, 8), "--set wins over the preset");
+    let text = std::fs::read_to_string(repo("scenarios/maindl2015/base.toml"))
+        .unwrap()
+        .replace("seed = 0", "seed = 0\npreset = \"interactive\"");
+    let (s, _) = shatter::scenario::parse_scenario(&text, "test", &[], None).unwrap();
+    assert_eq!(knobs(&s), (2000, 0.7, 16));
+    assert_eq!(s.run.preset.as_deref(), Some("interactive"));
+}

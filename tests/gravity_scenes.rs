@@ -32,7 +32,32 @@ fn uniform_sphere_binding_energy() {
 
 #[test]
 fn two_bodies_meet_at_the_energy_conserving_speed() {
-    let (s, m) = scenario("scenarios/validation/two_body_fall.toml", &[]);
+    let (excess, evaluations) = two_body_fall(&[]);
+    // Sub-stepped gravity (r-RESPA, 8 SPH steps per tree evaluation) meets
+    // the same bounds with an eighth of the tree evaluations, and the same
+    // excess over the energy-conserving speed at contact to 2e-4.
+    let (excess8, evaluations8) = two_body_fall(&["gravity.substeps=8"]);
+    eprintln!(
+        "substeps 8: contact speed excess {:+.4} % against {:+.4} %, tree evaluations {evaluations8} against {evaluations}",
+        100.0 * excess8,
+        100.0 * excess
+    );
+    assert!(
+        (excess8 - excess).abs() < 2e-4,
+        "substeps 8: excess {excess8} against {excess}"
+    );
+    assert!(
+        8 * evaluations8 < evaluations + 8 * 40,
+        "substeps 8 evaluated the tree {evaluations8} times against {evaluations}"
+    );
+}
+
+/// The two-body approach to contact with the given overrides; asserts the
+/// energy-conservation bounds and returns the relative excess of the
+/// contact speed over energy conservation and the number of tree
+/// evaluations.
+fn two_body_fall(overrides: &[&str]) -> (f64, u64) {
+    let (s, m) = scenario("scenarios/validation/two_body_fall.toml", overrides);
     let mut sim = shatter::run::simulation::<3>(&s, &m).unwrap();
     let c0 = (
         body_centre(&sim.state, 0).unwrap(),
@@ -56,7 +81,8 @@ fn two_bodies_meet_at_the_energy_conserving_speed() {
         )
     };
     // Far apart (R/r < 0.2): point masses.
-    while speed_check(&sim).0 > 0.5 * r0 {
+    // Velocities and potential are consistent between gravity intervals.
+    while speed_check(&sim).0 > 0.5 * r0 || !sim.gravity_synchronised() {
         sim.step(f64::INFINITY).unwrap();
     }
     let (r_far, v_far, pred_far) = speed_check(&sim);
@@ -70,6 +96,9 @@ fn two_bodies_meet_at_the_energy_conserving_speed() {
     );
     while !in_contact(&sim.state, sim.neighbours(), 0, 1) {
         assert!(sim.t_s < s.time.t_end_s, "no contact by t = {} s", sim.t_s);
+        sim.step(f64::INFINITY).unwrap();
+    }
+    while !sim.gravity_synchronised() {
         sim.step(f64::INFINITY).unwrap();
     }
     let (a, b) = (
@@ -98,4 +127,5 @@ fn two_bodies_meet_at_the_energy_conserving_speed() {
     let p: f64 = e1.momentum.iter().map(|x| x * x).sum::<f64>().sqrt();
     assert!(p < 1e-4 * m_tot * v, "net momentum {p:e}");
     assert!(drift.abs() < 0.01, "energy drift {drift}");
+    (v / predicted - 1.0, sim.tree_evaluations())
 }

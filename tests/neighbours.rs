@@ -97,3 +97,42 @@ fn memory_stays_bounded_when_bodies_fly_apart() {
         "occupied cells must not grow with the extent"
     );
 }
+
+/// Verlet lists are the exact fixed-radius lists, in ascending index order,
+/// whether or not the candidates were rebuilt since the last call; moving
+/// particles by less than half the skin reuses the candidates.
+#[test]
+fn verlet_lists_stay_exact_while_particles_move() {
+    use shatter::neighbour::VerletLists;
+    let mut seed = 11;
+    let h = 0.1;
+    let mut pos: Vec<SVector<f64, 3>> = (0..1500)
+        .map(|_| SVector::from([uniform(&mut seed), uniform(&mut seed), uniform(&mut seed)]))
+        .collect();
+    let vel: Vec<SVector<f64, 3>> = (0..pos.len())
+        .map(|_| {
+            SVector::from([uniform(&mut seed), uniform(&mut seed), uniform(&mut seed)])
+                - SVector::from([0.5; 3])
+        })
+        .collect();
+    let mut verlet = VerletLists::<3>::new(0.2);
+    let mut fresh = VerletLists::<3>::new(0.0);
+    for step in 0..30 {
+        let nl = verlet.neighbours(&pos, h);
+        let brute = brute_force_neighbours(&pos, h);
+        for i in 0..pos.len() {
+            assert_eq!(nl.of(i), brute[i].as_slice(), "step {step}, particle {i}");
+        }
+        assert_eq!(fresh.neighbours(&pos, h).indices, nl.indices, "step {step}");
+        // Up to 0.0025 per step: half the skin (0.01) after 4 steps.
+        for (x, v) in pos.iter_mut().zip(&vel) {
+            *x += v * 0.005;
+        }
+    }
+    assert!(
+        verlet.rebuilds() > 3 && verlet.rebuilds() < 15,
+        "{} rebuilds in 30 calls",
+        verlet.rebuilds()
+    );
+    assert_eq!(fresh.rebuilds(), 30);
+}

@@ -194,6 +194,94 @@ fn apply_override(doc: &mut toml_edit::DocumentMut, arg: &str) -> Result<(), Sce
     Ok(())
 }
 
+/// Accuracy presets for collision scenes, chosen from the speed-against-error
+/// measurements of docs/speed-vs-error.md: `interactive` for the workbench
+/// (a frame a second or better on a laptop), `survey` for grids such as
+/// Table 3 (minutes per run), `publication` for the paper's resolution.
+/// Selected by `run.preset` in a scene or `--set run.preset=NAME`.
+pub const PRESETS: &[(&str, &[(&str, &str)])] = &[
+    (
+        "interactive",
+        &[
+            ("setup.particles", "2000"),
+            ("gravity.theta", "0.7"),
+            ("gravity.substeps", "16"),
+        ],
+    ),
+    (
+        "survey",
+        &[
+            ("setup.particles", "5000"),
+            ("gravity.theta", "0.5"),
+            ("gravity.substeps", "8"),
+        ],
+    ),
+    (
+        "publication",
+        &[
+            ("setup.particles", "20000"),
+            ("gravity.theta", "0.5"),
+            ("gravity.substeps", "8"),
+        ],
+    ),
+];
+
+/// The values of a preset, or `None` for an unknown name.
+pub fn preset(name: &str) -> Option<&'static [(&'static str, &'static str)]> {
+    PRESETS.iter().find(|(n, _)| *n == name).map(|(_, v)| *v)
+}
+
+/// The preset a document asks for: the last `--set run.preset=...`, else
+/// the file's `run.preset`.
+fn preset_name(doc: &toml_edit::DocumentMut, overrides: &[String]) -> Option<String> {
+    let from_set = overrides.iter().rev().find_map(|o| {
+        let (k, v) = o.split_once('=')?;
+        (k.trim() == "run.preset").then(|| v.trim().trim_matches('"').to_string())
+    });
+    from_set.or_else(|| doc.get("run")?.get("preset")?.as_str().map(str::to_string))
+}
+
+/// Writes a preset's values into the document (before `--set`).
+fn apply_preset(
+    doc: &mut toml_edit::DocumentMut,
+    name: &str,
+    origin: &str,
+    text: &str,
+) -> Result<(), ScenarioError> {
+    let invalid = |message: String| ScenarioError::Invalid {
+        origin: origin.to_string(),
+        line: locate(text, "run.preset"),
+        key: "run.preset".into(),
+        message,
+    };
+    let values = preset(name).ok_or_else(|| {
+        let known: Vec<String> = PRESETS.iter().map(|(n, _)| format!("`{n}`")).collect();
+        invalid(format!(
+            "unknown preset `{name}`; known: {}",
+            known.join(", ")
+        ))
+    })?;
+    let kind = doc
+        .get("setup")
+        .and_then(|s| s.get("kind"))
+        .and_then(|k| k.as_str())
+        .unwrap_or("");
+    if kind != "collision" {
+        return Err(invalid(format!(
+            "presets set the resolution of collision scenes (setup.kind = \"collision\"); this scene's setup is `{kind}`"
+        )));
+    }
+    let has_gravity = doc.get("gravity").is_some();
+    for (key, value) in values {
+        // A preset never switches gravity on in a scene without it.
+        if key.starts_with("gravity.") && !has_gravity {
+            continue;
+        }
+        apply_override(doc, &format!("{key}={value}"))?;
+    }
+    Ok(())
+}
+
 /// Parses scenario text (with overrides applied) and validates it.
 /// `origin` names the source in errors; `base_dir` resolves material paths.
 pub fn parse_scenario(
@@ -209,10 +297,14 @@ pub fn parse_scenario(
                 line: e.span().map_or(1, |s| line_of(text, s.start)),
                 message: e.message().to_string(),
             })?;
+    let preset = preset_name(&doc, overrides);
+    if let Some(name) = &preset {
+        apply_preset(&mut doc, name, origin, text)?;
+    }
     for o in overrides {
         apply_override(&mut doc, o)?;
     }
-    let effective = if overrides.is_empty() {
+    let effective = if overrides.is_empty() && preset.is_none() {
         text.to_string()
     } else {
         doc.to_string()

@@ -86,6 +86,10 @@ pub struct RunSection {
     /// Seed of every random choice in the set-up.
     #[serde(default)]
     pub seed: u64,
+    /// An accuracy preset ([`load::PRESETS`]): its values replace the file's
+    /// and `--set` replaces both.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preset: Option<String>,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize)]

@@ -343,6 +343,21 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
             ));
         }
         positive("gravity.constant_si", g.constant_si)?;
+        if !(1..=64).contains(&g.substeps) {
+            return Err((
+                "gravity.substeps".into(),
+                format!("must be an integer from 1 to 64, got {}", g.substeps),
+            ));
+        }
+        if g.substeps > 1 && s.time.integrator != crate::integrate::Integrator::Leapfrog {
+            return Err((
+                "gravity.substeps".into(),
+                format!(
+                    "gravity sub-stepping needs integrator = \"leapfrog\" (got {} with {:?})",
+                    g.substeps, s.time.integrator
+                ),
+            ));
+        }
         if let Some(e) = g.softening_length_m {
             positive("gravity.softening_length_m", e)?;
         }

@@ -1,0 +1,688 @@
+//! `shatter bench`: what a run costs and what its accuracy knobs buy.
+//!
+//! - [`throughput`]: whole solver steps on the paper's scene (the two
+//!   Ceres-mass bodies of eq. 12, head-on at v0 = 1 km/s) at a particle count,
+//!   model and thread count: ms per step, particle-steps per second, steps
+//!   per simulated minute and from those the cost of 2000 simulated minutes
+//!   at the approach's step.
+//! - [`accuracy`]: each accuracy knob swept on a problem with a known answer
+//!   (Sod's exact Riemann solution, the Sedov-Taylor shock radius, the tree
+//!   against direct summation, the paper's Table 4 impact speed and the
+//!   energy budget of the approach), error and wall time per setting, for
+//!   docs/speed-vs-error.md.
+//!
+//! Timings are wall-clock on the current machine; compare them only when
+//! they were measured on one machine in one session.
+
+use crate::gravity::{Softening, Tree, direct_accelerations};
+use crate::material::Material;
+use crate::model::Model;
+use crate::outcome::{detect_impact, escape_speed_mps};
+use crate::plot::PlotError;
+use crate::scenario::{Scenario, ScenarioError, parse_scenario};
+use crate::sim::Simulation;
+use plotters::prelude::*;
+use serde::Serialize;
+use std::path::Path;
+use std::time::Instant;
+
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    #[error(transparent)]
+    Run(#[from] crate::run::RunError),
+    #[error(transparent)]
+    Sim(#[from] crate::sim::SimError),
+    #[error(transparent)]
+    Validation(#[from] crate::validation::ValidationError),
+    #[error("cannot start {threads} worker threads: {source}")]
+    Pool {
+        threads: usize,
+        source: rayon::ThreadPoolBuildError,
+    },
+    #[error("model `{0}`: the benchmark knows `hydro` and `solid`")]
+    Model(String),
+    #[error("{0}")]
+    NoImpact(String),
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+}
+
+/// The paper's impact speed for the head-on v0 = 1000 m/s scene (Table 4,
+/// hydro) [m/s].
+pub const TABLE4_SPEED_MPS: f64 = 1096.0;
+
+fn embedded(name: &str) -> &'static str {
+    crate::EMBEDDED_SCENARIOS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, t)| *t)
+        .expect("embedded scene")
+}
+
+/// The paper's bodies head-on at v0 = 1 km/s with `particles` in all and
+/// the caller's overrides last.
+pub fn paper_scene(
+    particles: usize,
+    extra: &[String],
+) -> Result<(Scenario, Vec<Material>), BenchError> {
+    let mut o = vec![
+        format!("setup.particles={particles}"),
+        "impact.v0_mps=1000".to_string(),
+        "impact.b0_km=0".to_string(),
+    ];
+    o.extend(extra.iter().cloned());
+    Ok(parse_scenario(
+        embedded("maindl2015"),
+        "maindl2015",
+        &o,
+        None,
+    )?)
+}
+
+fn pool(threads: usize) -> Result<rayon::ThreadPool, BenchError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|source| BenchError::Pool { threads, source })
+}
+
+/// One throughput measurement.
+#[derive(Clone, Debug, Serialize)]
+pub struct ThroughputRow {
+    pub model: String,
+    pub particles: usize,
+    pub threads: usize,
+    pub steps: u64,
+    pub wall_s: f64,
+    pub ms_per_step: f64,
+    pub particle_steps_per_s: f64,
+    /// Mean step of the measured window [s] and the steps one simulated
+    /// minute takes at it.
+    pub mean_dt_s: f64,
+    pub steps_per_sim_min: f64,
+    /// 2000 simulated minutes at this cost per step and this step [min]:
+    /// the approach phase's rate (the contact phase takes shorter steps).
+    pub est_2000_min_wall_min: f64,
+}
+
+fn time_steps<M: Model<3>>(
+    mut sim: Simulation<'_, 3, M>,
+    warmup: u64,
+    steps: u64,
+) -> Result<(f64, f64), BenchError> {
+    for _ in 0..warmup {
+        sim.step(f64::INFINITY)?;
+    }
+    let t0 = sim.t_s;
+    let start = Instant::now();
+    for _ in 0..steps {
+        sim.step(f64::INFINITY)?;
+    }
+    Ok((start.elapsed().as_secs_f64(), sim.t_s - t0))
+}
+
+/// Times `steps` solver steps (after `warmup` untimed ones) of the paper's
+/// scene in `model` on a pool of `threads`.
+pub fn throughput(
+    model: &str,
+    particles: usize,
+    threads: usize,
+    warmup: u64,
+    steps: u64,
+    extra: &[String],
+) -> Result<ThroughputRow, BenchError> {
+    let (s, m) = paper_scene(particles, extra)?;
+    let steps = steps.max(1);
+    let (n, (wall_s, sim_s)) = pool(threads)?.install(|| match model {
+        "hydro" => {
+            let sim = crate::run::simulation::<3>(&s, &m)?;
+            Ok((sim.state.len(), time_steps(sim, warmup, steps)?))
+        }
+        "solid" => {
+            let sim = crate::run::solid_simulation::<3>(&s, &m)?;
+            Ok((sim.state.len(), time_steps(sim, warmup, steps)?))
+        }
+        other => Err(BenchError::Model(other.to_string())),
+    })?;
+    let ms_per_step = 1e3 * wall_s / steps as f64;
+    let mean_dt_s = sim_s / steps as f64;
+    let steps_per_sim_min = 60.0 / mean_dt_s;
+    Ok(ThroughputRow {
+        model: model.to_string(),
+        particles: n,
+        threads,
+        steps,
+        wall_s,
+        ms_per_step,
+        particle_steps_per_s: n as f64 * steps as f64 / wall_s,
+        mean_dt_s,
+        steps_per_sim_min,
+        est_2000_min_wall_min: 2000.0 * steps_per_sim_min * ms_per_step / 6.0e4,
+    })
+}
+
+/// Exponent `k` of `cost ~ N^k` between consecutive particle counts of one
+/// model and thread count: (model, threads, N1, N2, k). N log N shows as a
+/// `k` a little above 1 that grows slowly with N.
+pub fn scaling(rows: &[ThroughputRow]) -> Vec<(String, usize, usize, usize, f64)> {
+    let mut out = Vec::new();
+    for a in rows {
+        let next = rows
+            .iter()
+            .filter(|b| b.model == a.model && b.threads == a.threads && b.particles > a.particles)
+            .min_by_key(|b| b.particles);
+        if let Some(b) = next {
+            let k = (b.ms_per_step / a.ms_per_step).ln()
+                / (b.particles as f64 / a.particles as f64).ln();
+            out.push((a.model.clone(), a.threads, a.particles, b.particles, k));
+        }
+    }
+    out
+}
+
+pub fn throughput_csv(rows: &[ThroughputRow]) -> String {
+    let mut s = String::from(
+        "model,particles,threads,steps,wall_s,ms_per_step,particle_steps_per_s,mean_dt_s,steps_per_sim_min,est_2000_min_wall_min\n",
+    );
+    for r in rows {
+        s += &format!(
+            "{},{},{},{},{:.4},{:.3},{:.0},{:.4},{:.2},{:.1}\n",
+            r.model,
+            r.particles,
+            r.threads,
+            r.steps,
+            r.wall_s,
+            r.ms_per_step,
+            r.particle_steps_per_s,
+            r.mean_dt_s,
+            r.steps_per_sim_min,
+            r.est_2000_min_wall_min
+        );
+    }
+    s
+}
+
+pub fn throughput_markdown(rows: &[ThroughputRow]) -> String {
+    let mut s = String::from(
+        "| model | particles | threads | ms/step | particle-steps/s | dt [s] | steps/sim-min | 2000 min at this rate [min] |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in rows {
+        s += &format!(
+            "| {} | {} | {} | {:.2} | {:.3e} | {:.3} | {:.1} | {:.0} |\n",
+            r.model,
+            r.particles,
+            r.threads,
+            r.ms_per_step,
+            r.particle_steps_per_s,
+            r.mean_dt_s,
+            r.steps_per_sim_min,
+            r.est_2000_min_wall_min
+        );
+    }
+    let sc = scaling(rows);
+    if !sc.is_empty() {
+        s += "\n| model | threads | N1 | N2 | cost ~ N^k: k |\n|---|---|---|---|---|\n";
+        for (m, t, a, b, k) in sc {
+            s += &format!("| {m} | {t} | {a} | {b} | {k:.2} |\n");
+        }
+    }
+    let mut speedups = String::new();
+    for a in rows.iter().filter(|r| r.threads == 1) {
+        for b in rows
+            .iter()
+            .filter(|b| b.model == a.model && b.particles == a.particles && b.threads > 1)
+        {
+            speedups += &format!(
+                "| {} | {} | {} | {:.2} |\n",
+                a.model,
+                a.particles,
+                b.threads,
+                a.ms_per_step / b.ms_per_step
+            );
+        }
+    }
+    if !speedups.is_empty() {
+        s += "\n| model | particles | threads | speed-up over 1 thread |\n|---|---|---|---|\n";
+        s += &speedups;
+    }
+    s
+}
+
+/// One setting of one knob on one problem.
+#[derive(Clone, Debug, Serialize)]
+pub struct AccuracyRow {
+    pub problem: String,
+    pub knob: String,
+    pub value: String,
+    pub error_name: String,
+    pub error: f64,
+    pub wall_s: f64,
+}
+
+/// What [`accuracy`] sweeps; [`AccuracyPlan::quick`] is a seconds-long
+/// version for tests.
+#[derive(Clone, Debug)]
+pub struct AccuracyPlan {
+    pub sod_particles: Vec<usize>,
+    pub sedov_per_side: Vec<usize>,
+    pub tree_particles: usize,
+    pub thetas: Vec<f64>,
+    pub impact_particles: Vec<usize>,
+    /// Particle count of the substeps and CFL sweeps.
+    pub impact_base_particles: usize,
+    pub substeps: Vec<u32>,
+    pub cfls: Vec<f64>,
+}
+
+impl AccuracyPlan {
+    pub fn full() -> Self {
+        Self {
+            sod_particles: vec![100, 200, 400, 800, 1600],
+            sedov_per_side: vec![12, 16, 20, 24],
+            tree_particles: 20000,
+            thetas: vec![0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 1.0],
+            impact_particles: vec![1000, 2000, 5000, 10000],
+            impact_base_particles: 5000,
+            substeps: vec![1, 2, 4, 8, 16, 32],
+            cfls: vec![0.15, 0.3, 0.45],
+        }
+    }
+
+    pub fn quick() -> Self {
+        Self {
+            sod_particles: vec![100, 400],
+            sedov_per_side: vec![8],
+            tree_particles: 1500,
+            thetas: vec![0.3, 0.7],
+            impact_particles: vec![400],
+            impact_base_particles: 400,
+            substeps: vec![1, 8],
+            cfls: vec![0.3],
+        }
+    }
+}
+
+fn row(
+    problem: &str,
+    knob: &str,
+    value: String,
+    error_name: &str,
+    error: f64,
+    wall_s: f64,
+) -> AccuracyRow {
+    AccuracyRow {
+        problem: problem.into(),
+        knob: knob.into(),
+        value,
+        error_name: error_name.into(),
+        error,
+        wall_s,
+    }
+}
+
+fn validation_point(
+    scene: &str,
+    overrides: &[String],
+    key: &str,
+) -> Result<(f64, f64), BenchError> {
+    let (s, m) = parse_scenario(embedded(scene), scene, overrides, None)?;
+    let v = crate::validation::validate_scene(&s, &m)?;
+    let num = |k: &str| v[k].as_f64().unwrap_or(f64::NAN);
+    Ok((num(key), num("wall_time_s")))
+}
+
+/// The head-on approach to first contact: |v_0,i / 1096 m/s - 1|, the
+/// energy drift to contact as a fraction of |E_grav|, and the wall time.
+fn impact_point(particles: usize, extra: &[String]) -> Result<(f64, f64, f64), BenchError> {
+    let (s, m) = paper_scene(particles, extra)?;
+    let start = Instant::now();
+    let mut sim = crate::run::simulation::<3>(&s, &m)?;
+    let mass: f64 = sim.state.mass.iter().sum();
+    // R_P + R_T = 946 km (eq. 12); v_esc only scales the ratio, unused here.
+    let v_esc = escape_speed_mps(mass, 946.0e3);
+    let e0 = sim.budget();
+    loop {
+        sim.step(f64::INFINITY)?;
+        if let Some(i) = detect_impact(&sim.state, sim.neighbours(), sim.t_s, v_esc) {
+            // The energy is consistent only between gravity intervals (the
+            // potential is evaluated at their ends): finish the open one.
+            while !sim.gravity_synchronised() {
+                sim.step(f64::INFINITY)?;
+            }
+            let e1 = sim.budget();
+            let drift = (e1.e_tot_j() - e0.e_tot_j()).abs() / e0.e_grav_j.abs();
+            return Ok((
+                (i.speed_mps / TABLE4_SPEED_MPS - 1.0).abs(),
+                drift,
+                start.elapsed().as_secs_f64(),
+            ));
+        }
+        if sim.t_s > 3.0e4 {
+            return Err(BenchError::NoImpact(format!(
+                "no contact by t = {:.0} s at {particles} particles",
+                sim.t_s
+            )));
+        }
+    }
+}
+
+/// Relative tree force errors against direct summation on the paper's
+/// scene: (RMS, wall time of one tree build and walk, median of 3) per theta.
+fn tree_points(particles: usize, thetas: &[f64]) -> Result<Vec<(f64, f64, f64)>, BenchError> {
+    let (s, m) = paper_scene(particles, &[])?;
+    let sim = crate::run::simulation::<3>(&s, &m)?;
+    let pos: Vec<[f64; 3]> = sim.state.pos.iter().map(|p| [p[0], p[1], p[2]]).collect();
+    let mass = &sim.state.mass;
+    let g = s
+        .gravity
+        .as_ref()
+        .map_or(crate::math::G_SI, |g| g.constant_si);
+    let soft = Softening::new(sim.kernel, sim.h_m);
+    let exact = direct_accelerations(&pos, mass, &soft, g);
+    let norm = |a: &[f64; 3]| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+    let mut out = Vec::new();
+    for &theta in thetas {
+        let mut walls = Vec::new();
+        let mut approx = Vec::new();
+        for _ in 0..3 {
+            let start = Instant::now();
+            let tree = Tree::build(&pos, mass);
+            approx = tree.accelerations(&pos, mass, &soft, theta, g);
+            walls.push(start.elapsed().as_secs_f64());
+        }
+        walls.sort_by(f64::total_cmp);
+        let sum2: f64 = approx
+            .iter()
+            .zip(&exact)
+            .map(|(a, e)| {
+                let d = [a.0[0] - e.0[0], a.0[1] - e.0[1], a.0[2] - e.0[2]];
+                (norm(&d) / norm(&e.0)).powi(2)
+            })
+            .sum();
+        out.push((theta, (sum2 / pos.len() as f64).sqrt(), walls[1]));
+    }
+    Ok(out)
+}
+
+/// Runs the sweeps of `plan` on a pool of `threads`, reporting each point
+/// to `progress` as it is measured.
+pub fn accuracy(
+    plan: &AccuracyPlan,
+    threads: usize,
+    progress: &mut (dyn FnMut(&AccuracyRow) + Send),
+) -> Result<Vec<AccuracyRow>, BenchError> {
+    let pool = pool(threads)?;
+    pool.install(|| {
+        let mut rows = Vec::new();
+        let mut push = |r: AccuracyRow, rows: &mut Vec<AccuracyRow>| {
+            progress(&r);
+            rows.push(r);
+        };
+        for &n in &plan.sod_particles {
+            let (e, w) = validation_point("sod", &[format!("setup.particles={n}")], "l1_density")?;
+            push(
+                row("sod", "particles", n.to_string(), "L1(rho)", e, w),
+                &mut rows,
+            );
+        }
+        let n_sod = plan
+            .sod_particles
+            .get(plan.sod_particles.len() / 2)
+            .copied()
+            .unwrap_or(400);
+        let integrators = [
+            ("leapfrog", vec!["time.integrator=\"leapfrog\"".to_string()]),
+            (
+                "rk2 rtol 1e-2",
+                vec![
+                    "time.integrator=\"rk2\"".into(),
+                    "time_step.rk_rtol=1e-2".into(),
+                ],
+            ),
+            (
+                "rk2 rtol 1e-3",
+                vec![
+                    "time.integrator=\"rk2\"".into(),
+                    "time_step.rk_rtol=1e-3".into(),
+                ],
+            ),
+            (
+                "rk2 rtol 1e-4",
+                vec![
+                    "time.integrator=\"rk2\"".into(),
+                    "time_step.rk_rtol=1e-4".into(),
+                ],
+            ),
+        ];
+        for (name, mut o) in integrators {
+            o.push(format!("setup.particles={n_sod}"));
+            let (e, w) = validation_point("sod", &o, "l1_density")?;
+            push(
+                row("sod", "integrator", name.into(), "L1(rho)", e, w),
+                &mut rows,
+            );
+        }
+        for kernel in ["cubic_spline", "wendland_c2"] {
+            let o = [
+                format!("setup.particles={n_sod}"),
+                format!("sph.kernel=\"{kernel}\""),
+            ];
+            let (e, w) = validation_point("sod", &o, "l1_density")?;
+            push(
+                row("sod", "kernel", kernel.into(), "L1(rho)", e, w),
+                &mut rows,
+            );
+        }
+        for &n in &plan.sedov_per_side {
+            let (e, w) = validation_point(
+                "sedov",
+                &[format!("setup.particles_per_side={n}")],
+                "relative_error",
+            )?;
+            push(
+                row(
+                    "sedov",
+                    "particles",
+                    format!("{}", n * n * n),
+                    "|shock radius rel. error|",
+                    e.abs(),
+                    w,
+                ),
+                &mut rows,
+            );
+        }
+        for (theta, rms, w) in tree_points(plan.tree_particles, &plan.thetas)? {
+            push(
+                row(
+                    "tree",
+                    "theta",
+                    format!("{theta}"),
+                    "RMS rel. force error",
+                    rms,
+                    w,
+                ),
+                &mut rows,
+            );
+        }
+        let mut impact = |knob: &str,
+                          value: String,
+                          n: usize,
+                          o: Vec<String>,
+                          rows: &mut Vec<AccuracyRow>|
+         -> Result<(), BenchError> {
+            let (e, drift, w) = impact_point(n, &o)?;
+            push(
+                row("table4", knob, value.clone(), "|v_i/1096 - 1|", e, w),
+                rows,
+            );
+            push(
+                row("energy", knob, value, "|dE|/|E_grav| to contact", drift, w),
+                rows,
+            );
+            Ok(())
+        };
+        for &n in &plan.impact_particles {
+            impact("particles", n.to_string(), n, vec![], &mut rows)?;
+        }
+        let n = plan.impact_base_particles;
+        for &k in &plan.substeps {
+            impact(
+                "gravity.substeps",
+                k.to_string(),
+                n,
+                vec![format!("gravity.substeps={k}")],
+                &mut rows,
+            )?;
+        }
+        for &c in &plan.cfls {
+            impact(
+                "time_step.cfl",
+                c.to_string(),
+                n,
+                vec![format!("time_step.cfl={c}")],
+                &mut rows,
+            )?;
+        }
+        Ok(rows)
+    })
+}
+
+pub fn accuracy_csv(rows: &[AccuracyRow]) -> String {
+    let mut s = String::from("problem,knob,value,error_name,error,wall_s\n");
+    for r in rows {
+        s += &format!(
+            "{},{},{},\"{}\",{:.6e},{:.4}\n",
+            r.problem, r.knob, r.value, r.error_name, r.error, r.wall_s
+        );
+    }
+    s
+}
+
+pub fn accuracy_markdown(rows: &[AccuracyRow]) -> String {
+    let mut s = String::new();
+    let problems = unique(rows.iter().map(|r| r.problem.as_str()));
+    for p in problems {
+        let first = rows.iter().find(|r| r.problem == p).expect("listed");
+        s += &format!(
+            "\n**{p}** ({})\n\n| knob | value | error | wall [s] |\n|---|---|---|---|\n",
+            first.error_name
+        );
+        for r in rows.iter().filter(|r| r.problem == p) {
+            s += &format!(
+                "| {} | {} | {:.3e} | {:.3} |\n",
+                r.knob, r.value, r.error, r.wall_s
+            );
+        }
+    }
+    s
+}
+
+const COLOURS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(23, 190, 207),
+];
+
+/// Error against wall time (log-log), one series per knob, each point
+/// labelled with its setting: `DIR/speed_vs_error_PROBLEM.png` per problem.
+pub fn accuracy_figures(
+    dir: &Path,
+    rows: &[AccuracyRow],
+) -> Result<Vec<std::path::PathBuf>, BenchError> {
+    crate::figures::register_font();
+    let problems = unique(rows.iter().map(|r| r.problem.as_str()));
+    let mut written = Vec::new();
+    for p in problems {
+        let pts: Vec<&AccuracyRow> = rows
+            .iter()
+            .filter(|r| r.problem == p && r.error > 0.0 && r.wall_s > 0.0)
+            .collect();
+        if pts.is_empty() {
+            continue;
+        }
+        let path = dir.join(format!("speed_vs_error_{p}.png"));
+        let err = |e: String| PlotError::Format {
+            path: path.display().to_string(),
+            message: e,
+        };
+        draw_tradeoff(&path, p, &pts).map_err(err)?;
+        written.push(path);
+    }
+    Ok(written)
+}
+
+fn draw_tradeoff(path: &Path, p: &str, pts: &[&AccuracyRow]) -> Result<(), String> {
+    {
+        let (x0, x1) = bounds(pts.iter().map(|r| r.wall_s));
+        let (y0, y1) = bounds(pts.iter().map(|r| r.error));
+        let root = BitMapBackend::new(path, (720, 480)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(format!("{p}: error against wall time"), ("sans-serif", 18))
+            .margin(14)
+            .x_label_area_size(42)
+            .y_label_area_size(72)
+            .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc("wall time [s]")
+            .y_desc(pts[0].error_name.as_str())
+            .label_style(("sans-serif", 13))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        let knobs = unique(pts.iter().map(|r| r.knob.as_str()));
+        for (k, knob) in knobs.iter().enumerate() {
+            let colour = COLOURS[k % COLOURS.len()];
+            let series: Vec<&&AccuracyRow> = pts.iter().filter(|r| r.knob == *knob).collect();
+            chart
+                .draw_series(LineSeries::new(
+                    series.iter().map(|r| (r.wall_s, r.error)),
+                    colour.stroke_width(2),
+                ))
+                .map_err(|e| e.to_string())?
+                .label(*knob)
+                .legend(move |(x, y)| {
+                    PathElement::new([(x, y), (x + 18, y)], colour.stroke_width(2))
+                });
+            chart
+                .draw_series(series.iter().map(|r| {
+                    EmptyElement::at((r.wall_s, r.error))
+                        + Circle::new((0, 0), 4, colour.filled())
+                        + Text::new(r.value.clone(), (6, -14), ("sans-serif", 12))
+                }))
+                .map_err(|e| e.to_string())?;
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 13))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+/// A log axis range around positive values, half a decade of room.
+fn bounds(v: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = v.fold((f64::INFINITY, 0.0_f64), |(a, b), x| (a.min(x), b.max(x)));
+    (lo / 2.0, hi * 2.0)
+}
+
+/// The distinct items in order of first appearance.
+fn unique<'a>(items: impl Iterator<Item = &'a str>) -> Vec<&'a str> {
+    let mut out: Vec<&str> = Vec::new();
+    for i in items {
+        if !out.contains(&i) {
+            out.push(i);
+        }
+    }
+    out
+}

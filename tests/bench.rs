@@ -1,0 +1,104 @@
+//! `shatter bench`: the throughput table and the speed-against-error sweep
+//! produce well-formed tables and plots whose numbers behave as the methods
+//! they measure must (errors fall with resolution and rise with the tree's
+//! opening angle). Timings themselves are not asserted.
+
+mod common;
+use common::*;
+
+fn rows(path: &std::path::Path) -> Vec<Vec<String>> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect()
+}
+
+#[test]
+fn throughput_table_covers_every_case() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let o = shatter(&[
+        "bench",
+        "throughput",
+        "--particles",
+        "400,800",
+        "--models",
+        "hydro,solid",
+        "--threads",
+        "1,2",
+        "--steps",
+        "2",
+        "--warmup",
+        "1",
+        "--out",
+        out,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r = rows(&dir.path().join("throughput.csv"));
+    assert_eq!(r.len(), 8, "2 sizes x 2 models x 2 thread counts");
+    for row in &r {
+        let ms: f64 = row[5].parse().unwrap();
+        let dt: f64 = row[7].parse().unwrap();
+        assert!(ms > 0.0 && dt > 0.0, "{row:?}");
+    }
+    let md = std::fs::read_to_string(dir.path().join("throughput.md")).unwrap();
+    assert!(
+        md.contains("cost ~ N^k") && md.contains("speed-up over 1 thread"),
+        "{md}"
+    );
+    let o = shatter(&[
+        "bench",
+        "--models",
+        "fluid",
+        "--particles",
+        "400",
+        "--out",
+        out,
+    ]);
+    assert_eq!(o.status.code(), Some(1), "unknown model fails");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("`hydro` and `solid`"));
+}
+
+#[test]
+fn accuracy_sweep_errors_behave() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let o = shatter(&[
+        "bench",
+        "accuracy",
+        "--quick",
+        "--threads",
+        "2",
+        "--out",
+        out,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r = rows(&dir.path().join("accuracy.csv"));
+    let error = |problem: &str, knob: &str, value: &str| -> f64 {
+        r.iter()
+            .find(|row| row[0] == problem && row[1] == knob && row[2] == value)
+            .unwrap_or_else(|| panic!("{problem} {knob} {value} missing"))[4]
+            .parse()
+            .unwrap()
+    };
+    // Sod converges with resolution; the tree error grows with theta.
+    assert!(error("sod", "particles", "400") < 0.6 * error("sod", "particles", "100"));
+    assert!(error("tree", "theta", "0.7") > 5.0 * error("tree", "theta", "0.3"));
+    // Sub-stepped gravity keeps the impact speed of every-step gravity.
+    let (v1, v8) = (
+        error("table4", "gravity.substeps", "1"),
+        error("table4", "gravity.substeps", "8"),
+    );
+    assert!(
+        v1 < 0.02 && v8 < 0.02 && (v8 - v1).abs() < 2e-3,
+        "{v1} {v8}"
+    );
+    assert!(error("energy", "gravity.substeps", "8") < 1e-3);
+    for p in ["sod", "sedov", "tree", "table4", "energy"] {
+        let png = dir.path().join(format!("speed_vs_error_{p}.png"));
+        let img = image::open(&png).unwrap();
+        assert_eq!((img.width(), img.height()), (720, 480), "{}", png.display());
+    }
+}
