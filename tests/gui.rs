@@ -7,6 +7,7 @@ use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use shatter::gui::{AppOptions, ColorMode, Settings, Workbench};
+use shatter::scenario::ModelKind;
 
 fn harness(playing: bool) -> Harness<'static, Workbench> {
     harness_with(
@@ -269,4 +270,21 @@ fn record_writes_both_runs_to_one_rrd() {
     ] {
         assert!(entities.contains(e), "{e} missing: {entities:?}");
     }
+}
+
+#[test]
+fn accuracy_preset_reaches_both_runs() {
+    let settings = Settings {
+        accuracy: Some("interactive"),
+        ..Settings::default()
+    };
+    let h = harness_with(false, settings, None);
+    for model in [ModelKind::Hydro, ModelKind::Solid] {
+        let (s, _) = h.state().scenario(model).unwrap();
+        let g = s.gravity.as_ref().unwrap();
+        assert_eq!((g.theta, g.substeps), (0.7, 16), "{model:?}");
+        assert_eq!(s.run.preset.as_deref(), Some("interactive"));
+    }
+    let (s, _) = harness(false).state().scenario(ModelKind::Hydro).unwrap();
+    assert_eq!(s.gravity.as_ref().unwrap().substeps, 8, "the scene's own");
 }

@@ -63,6 +63,9 @@ pub struct Settings {
     pub v0_index: usize,
     pub b0_index: usize,
     pub particles: usize,
+    /// An accuracy preset of collision scenes (`run.preset`), or `None` for
+    /// the scene's own tree and step settings.
+    pub accuracy: Option<&'static str>,
     pub gravity: bool,
     pub damage: bool,
 }
@@ -77,6 +80,7 @@ impl Default for Settings {
             v0_index: 3,
             b0_index: 4,
             particles: 2000,
+            accuracy: None,
             gravity: true,
             damage: true,
         }
@@ -224,7 +228,7 @@ impl Workbench {
     }
 
     /// The scenario of the current settings for one model.
-    fn scenario(&self, model: ModelKind) -> Result<(Scenario, Vec<Material>), String> {
+    pub fn scenario(&self, model: ModelKind) -> Result<(Scenario, Vec<Material>), String> {
         let p = self.preset();
         let st = &self.settings;
         let mut overrides = vec![format!(
@@ -236,6 +240,9 @@ impl Workbench {
         )];
         let text = match p.kind {
             SceneKind::Collision => {
+                if let Some(a) = st.accuracy {
+                    overrides.push(format!("run.preset={a}"));
+                }
                 overrides.push(format!("setup.particles={}", st.particles));
                 if st.grid_form {
                     overrides.push(format!("impact.v0_mps={:?}", GRID_V0_MPS[st.v0_index]));
@@ -496,6 +503,29 @@ impl Workbench {
                     .logarithmic(true)
                     .text("Particles"),
             );
+            let before = self.settings.accuracy;
+            egui::ComboBox::from_label("Accuracy")
+                .selected_text(before.unwrap_or("scene"))
+                .show_ui(ui, |ui| {
+                    ui.selectable_value(&mut self.settings.accuracy, None, "scene");
+                    for (name, _) in crate::scenario::PRESETS {
+                        ui.selectable_value(&mut self.settings.accuracy, Some(*name), *name);
+                    }
+                })
+                .response
+                .on_hover_text(
+                    "Tree opening angle, gravity sub-steps and particle count chosen from the speed-against-error measurements (docs/speed-vs-error.md)",
+                );
+            if self.settings.accuracy != before
+                && let Some(n) = self
+                    .settings
+                    .accuracy
+                    .and_then(crate::scenario::preset)
+                    .and_then(|v| v.iter().find(|(k, _)| *k == "setup.particles"))
+                    .and_then(|(_, n)| n.parse().ok())
+            {
+                self.settings.particles = n;
+            }
         }
         ui.checkbox(&mut self.settings.gravity, "Self-gravity");
         ui.checkbox(&mut self.settings.damage, "Damage (solid)");

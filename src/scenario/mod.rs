@@ -10,7 +10,7 @@ pub mod grid;
 mod load;
 pub mod setup;
 
-pub use load::{ScenarioError, load_scenario, parse_scenario};
+pub use load::{PRESETS, ScenarioError, load_scenario, parse_scenario, preset};
 
 use crate::eos::Eos;
 use crate::integrate::{Integrator, TimeStepParams};
