@@ -10,13 +10,17 @@ use shatter::gravity::{Softening, Tree};
 use shatter::kernel::KernelEval;
 use shatter::material::Material;
 use shatter::model::{Model, SphContext};
-use shatter::neighbour::CellGrid;
+use shatter::neighbour::{CellGrid, VerletLists};
 use shatter::scenario::{Scenario, parse_scenario};
 use shatter::sim::Simulation;
 
 const PARTICLES: usize = 5000;
 
 fn scene() -> (Scenario, Vec<Material>) {
+    scene_with(&[])
+}
+
+fn scene_with(extra: &[&str]) -> (Scenario, Vec<Material>) {
     let text = shatter::EMBEDDED_SCENARIOS
         .iter()
         .find(|(n, _)| *n == "maindl2015")
@@ -29,7 +33,10 @@ fn scene() -> (Scenario, Vec<Material>) {
             format!("setup.particles={PARTICLES}"),
             "impact.v0_mps=1000".into(),
             "impact.b0_km=0".into(),
-        ],
+        ]
+        .into_iter()
+        .chain(extra.iter().map(|e| e.to_string()))
+        .collect::<Vec<_>>(),
         None,
     )
     .expect("valid embedded scene")
@@ -69,9 +76,16 @@ fn solid_rates(bencher: divan::Bencher) {
     );
 }
 
-#[divan::bench(args = ["hydro", "solid"])]
-fn whole_step(bencher: divan::Bencher, model: &str) {
-    let (s, m) = scene();
+/// A whole step of the scene as shipped (gravity every 8 steps) and with
+/// the tree evaluated at every step (`gravity.substeps = 1`).
+#[divan::bench(args = ["hydro", "solid", "hydro substeps=1", "solid substeps=1"])]
+fn whole_step(bencher: divan::Bencher, case: &str) {
+    let model = case.split(' ').next().unwrap_or(case);
+    let (s, m) = if case.ends_with("substeps=1") {
+        scene_with(&["gravity.substeps=1"])
+    } else {
+        scene()
+    };
     if model == "hydro" {
         let mut sim = shatter::run::simulation::<3>(&s, &m).unwrap();
         bencher
@@ -94,6 +108,21 @@ fn neighbour_search(bencher: divan::Bencher) {
     bencher
         .counter(ItemsCount::new(pos.len()))
         .bench_local(|| CellGrid::build(&pos, h).neighbours(&pos, h));
+}
+
+/// The Verlet lists between rebuilds: filtering the candidates of radius
+/// 1.2 h to h, against the fresh grid search above.
+#[divan::bench]
+fn neighbour_search_verlet(bencher: divan::Bencher) {
+    let (s, m) = scene();
+    let sim = shatter::run::simulation::<3>(&s, &m).unwrap();
+    let pos = sim.state.pos.clone();
+    let h = sim.h_m;
+    let mut lists = VerletLists::<3>::new(0.2);
+    lists.neighbours(&pos, h);
+    bencher
+        .counter(ItemsCount::new(pos.len()))
+        .bench_local(|| lists.neighbours(&pos, h));
 }
 
 #[divan::bench]
