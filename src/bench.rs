@@ -560,6 +560,35 @@ pub fn accuracy_csv(rows: &[AccuracyRow]) -> String {
     s
 }
 
+/// Reads a table written by [`accuracy_csv`] back (to redraw its plots).
+pub fn accuracy_from_csv(text: &str) -> Result<Vec<AccuracyRow>, String> {
+    text.lines()
+        .skip(1)
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+        .map(|(k, l)| {
+            let f: Vec<&str> = l.split(',').collect();
+            let bad = || {
+                format!(
+                    "line {}: expected problem,knob,value,error_name,error,wall_s",
+                    k + 2
+                )
+            };
+            if f.len() != 6 {
+                return Err(bad());
+            }
+            Ok(AccuracyRow {
+                problem: f[0].into(),
+                knob: f[1].into(),
+                value: f[2].into(),
+                error_name: f[3].trim_matches('"').into(),
+                error: f[4].parse().map_err(|_| bad())?,
+                wall_s: f[5].parse().map_err(|_| bad())?,
+            })
+        })
+        .collect()
+}
+
 pub fn accuracy_markdown(rows: &[AccuracyRow]) -> String {
     let mut s = String::new();
     let problems = unique(rows.iter().map(|r| r.problem.as_str()));
@@ -633,6 +662,8 @@ fn draw_tradeoff(path: &Path, p: &str, pts: &[&AccuracyRow]) -> Result<(), Strin
             .configure_mesh()
             .x_desc("wall time [s]")
             .y_desc(pts[0].error_name.as_str())
+            .x_label_formatter(&|v| format!("{v:.3}"))
+            .y_label_formatter(&|v| format!("{v:.1e}"))
             .label_style(("sans-serif", 13))
             .draw()
             .map_err(|e| e.to_string())?;

@@ -150,6 +150,9 @@ enum Command {
         /// Accuracy: the seconds-long sweep (small problems, few settings).
         #[arg(long)]
         quick: bool,
+        /// Accuracy: redraw the tables and plots of a saved accuracy.csv instead of measuring.
+        #[arg(long, value_name = "CSV")]
+        replot: Option<PathBuf>,
         /// Override a key of the throughput scene, e.g. --set gravity.substeps=1 (repeatable).
         #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
         overrides: Vec<String>,
@@ -291,7 +294,7 @@ fn bench(
     threads: &[usize],
     steps: u64,
     warmup: u64,
-    quick: bool,
+    (quick, replot): (bool, Option<&std::path::Path>),
     overrides: &[String],
 ) -> anyhow::Result<()> {
     use shatter::bench;
@@ -336,12 +339,19 @@ fn bench(
                 bench::AccuracyPlan::full()
             };
             let t = threads.iter().copied().max().unwrap_or(1);
-            let rows = bench::accuracy(&plan, t, &mut |r| {
-                println!(
-                    "{:>7} {:>17} = {:<14} {} = {:.3e} in {:.3} s",
-                    r.problem, r.knob, r.value, r.error_name, r.error, r.wall_s
-                );
-            })?;
+            let rows = if let Some(csv) = replot {
+                let text = std::fs::read_to_string(csv)
+                    .with_context(|| format!("cannot read {}", csv.display()))?;
+                bench::accuracy_from_csv(&text)
+                    .map_err(|e| InputError(format!("{}: {e}", csv.display())))?
+            } else {
+                bench::accuracy(&plan, t, &mut |r| {
+                    println!(
+                        "{:>7} {:>17} = {:<14} {} = {:.3e} in {:.3} s",
+                        r.problem, r.knob, r.value, r.error_name, r.error, r.wall_s
+                    );
+                })?
+            };
             write("accuracy.csv", &bench::accuracy_csv(&rows))?;
             write("accuracy.md", &bench::accuracy_markdown(&rows))?;
             for p in bench::accuracy_figures(out, &rows)? {
@@ -653,9 +663,18 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
             steps,
             warmup,
             quick,
+            replot,
             overrides,
         } => bench(
-            what, &out, &particles, &models, &threads, steps, warmup, quick, &overrides,
+            what,
+            &out,
+            &particles,
+            &models,
+            &threads,
+            steps,
+            warmup,
+            (quick, replot.as_deref()),
+            &overrides,
         ),
         Command::Sweep {
             grid,

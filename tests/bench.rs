@@ -96,6 +96,22 @@ fn accuracy_sweep_errors_behave() {
         "{v1} {v8}"
     );
     assert!(error("energy", "gravity.substeps", "8") < 1e-3);
+    // The saved table redraws to the same table.
+    let again = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("accuracy.csv");
+    let o = shatter(&[
+        "bench",
+        "accuracy",
+        "--replot",
+        csv.to_str().unwrap(),
+        "--out",
+        again.path().to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        std::fs::read_to_string(&csv).unwrap(),
+        std::fs::read_to_string(again.path().join("accuracy.csv")).unwrap()
+    );
     for p in ["sod", "sedov", "tree", "table4", "energy"] {
         let png = dir.path().join(format!("speed_vs_error_{p}.png"));
         let img = image::open(&png).unwrap();
