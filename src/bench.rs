@@ -123,6 +123,22 @@ fn time_steps<M: Model<3>>(
     Ok((start.elapsed().as_secs_f64(), sim.t_s - t0))
 }
 
+impl std::fmt::Display for ThroughputRow {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{:>5} {:>7} particles {} thread(s): {:8.2} ms/step {:10.3e} particle-steps/s, dt {:.3} s, 2000 min ~ {:.0} min",
+            self.model,
+            self.particles,
+            self.threads,
+            self.ms_per_step,
+            self.particle_steps_per_s,
+            self.mean_dt_s,
+            self.est_2000_min_wall_min
+        )
+    }
+}
+
 /// Times `steps` solver steps (after `warmup` untimed ones) of the paper's
 /// scene in `model` on a pool of `threads`.
 pub fn throughput(

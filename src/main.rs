@@ -315,16 +315,7 @@ fn bench(
                 for m in models {
                     for &t in threads {
                         let r = bench::throughput(m, n, t, warmup, steps, overrides)?;
-                        println!(
-                            "{:>5} {:>7} particles {} thread(s): {:8.2} ms/step {:10.3e} particle-steps/s, dt {:.3} s, 2000 min ~ {:.0} min",
-                            r.model,
-                            r.particles,
-                            r.threads,
-                            r.ms_per_step,
-                            r.particle_steps_per_s,
-                            r.mean_dt_s,
-                            r.est_2000_min_wall_min
-                        );
+                        println!("{r}");
                         rows.push(r);
                     }
                 }

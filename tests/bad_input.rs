@@ -138,56 +138,26 @@ fn override_and_file_errors() {
         err.contains("cannot read scenario /definitely/missing.toml"),
         "{err}"
     );
-    // Gravity sub-stepping: a count from 1 to 64, leapfrog only.
-    let err = input_error(&[
-        "run",
-        "maindl2015",
-        "--out",
-        out,
-        "-q",
-        "--set",
-        "gravity.substeps=0",
-    ]);
+    // Gravity sub-stepping: a count from 1 to 64, leapfrog only; presets:
+    // the known names, and only for collision scenes.
+    let set_error =
+        |scene: &str, set: &str| input_error(&["run", scene, "--out", out, "-q", "--set", set]);
+    let err = set_error("maindl2015", "gravity.substeps=0");
     assert!(
         err.contains("key `gravity.substeps`") && err.contains("1 to 64"),
         "{err}"
     );
-    let err = input_error(&[
-        "run",
-        "maindl2015",
-        "--out",
-        out,
-        "-q",
-        "--set",
-        "time.integrator=\"rk2\"",
-    ]);
+    let err = set_error("maindl2015", "time.integrator=\"rk2\"");
     assert!(
         err.contains("gravity.substeps") && err.contains("leapfrog"),
         "{err}"
     );
-    // Presets: the known names, and only for collision scenes.
-    let err = input_error(&[
-        "run",
-        "maindl2015",
-        "--out",
-        out,
-        "-q",
-        "--set",
-        "run.preset=fast",
-    ]);
+    let err = set_error("maindl2015", "run.preset=fast");
     assert!(
         err.contains("key `run.preset`") && err.contains("`interactive`, `survey`, `publication`"),
         "{err}"
     );
-    let err = input_error(&[
-        "run",
-        "sod",
-        "--out",
-        out,
-        "-q",
-        "--set",
-        "run.preset=survey",
-    ]);
+    let err = set_error("sod", "run.preset=survey");
     assert!(
         err.contains("collision") && err.contains("shock_tube"),
         "{err}"
