@@ -101,6 +101,19 @@ pub struct Simulation<'m, const D: usize, M: Model<D>> {
 /// Default Verlet skin of the neighbour search, as a fraction of `h`.
 pub const DEFAULT_NEIGHBOUR_SKIN: f64 = 0.2;
 
+/// Tree accelerations (3-vectors) at `pos` and the potential energy.
+fn tree_gravity<const D: usize>(
+    (params, soft): &(GravityParams, Softening),
+    pos: &[Vector<D>],
+    mass: &[f64],
+) -> (Vec<[f64; 3]>, f64) {
+    let pos: Vec<[f64; 3]> = pos.iter().map(to3).collect();
+    let tree = Tree::build(&pos, mass);
+    let g = tree.accelerations(&pos, mass, soft, params.theta, params.constant_si);
+    let e_grav_j = 0.5 * deterministic_sum((0..mass.len()).map(|i| mass[i] * g[i].1));
+    (g.into_iter().map(|(a, _)| a).collect(), e_grav_j)
+}
+
 impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
     #[allow(clippy::too_many_arguments)]
     pub fn new(
@@ -159,7 +172,7 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         self.evaluate(&s, &mut rates);
         self.rates = rates;
         if self.split_gravity() {
-            self.gravity_acc = self.gravity_field(&s);
+            self.refresh_gravity_field();
         }
         self.next = stable_step(&self.state, &self.rates, 0.5 * self.h_m, &self.time_step);
     }
@@ -174,15 +187,23 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
     /// Tree gravity at `s` (accelerations, 3-vectors); records the potential
     /// energy.
     fn gravity_field(&mut self, s: &Particles<D, M::Fields>) -> Vec<[f64; 3]> {
-        let Some((params, soft)) = &self.gravity else {
+        let Some(g) = &self.gravity else {
             return Vec::new();
         };
+        let (acc, e_grav_j) = tree_gravity(g, &s.pos, &s.mass);
+        self.e_grav_j = e_grav_j;
         self.tree_evaluations += 1;
-        let pos: Vec<[f64; 3]> = s.pos.iter().map(to3).collect();
-        let tree = Tree::build(&pos, &s.mass);
-        let g = tree.accelerations(&pos, &s.mass, soft, params.theta, params.constant_si);
-        self.e_grav_j = 0.5 * deterministic_sum((0..s.len()).map(|i| s.mass[i] * g[i].1));
-        g.into_iter().map(|(a, _)| a).collect()
+        acc
+    }
+
+    /// Keeps the tree gravity at the current state (sub-stepped gravity).
+    fn refresh_gravity_field(&mut self) {
+        if let Some(g) = &self.gravity {
+            let (acc, e_grav_j) = tree_gravity(g, &self.state.pos, &self.state.mass);
+            self.gravity_acc = acc;
+            self.e_grav_j = e_grav_j;
+            self.tree_evaluations += 1;
+        }
     }
 
     /// Velocities by the kept gravity field times `dt`.
@@ -226,8 +247,7 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
             && end_s - self.t_s <= 1e-9 * span_s
         {
             self.t_s = end_s;
-            let s = self.state.clone();
-            self.gravity_acc = self.gravity_field(&s);
+            self.refresh_gravity_field();
             self.gravity_kick(0.5 * span_s);
             self.interval = None;
         }
@@ -303,8 +323,7 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         // run bit for bit.
         self.interval = None;
         if self.split_gravity() {
-            let s = self.state.clone();
-            self.gravity_acc = self.gravity_field(&s);
+            self.refresh_gravity_field();
             self.e_grav_j = p.e_grav_j;
         }
     }
