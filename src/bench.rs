@@ -14,6 +14,7 @@
 //! Timings are wall-clock on the current machine; compare them only when
 //! they were measured on one machine in one session.
 
+use crate::figures::{SERIES_COLOURS, draw_legend};
 use crate::gravity::{Softening, Tree, direct_accelerations};
 use crate::material::Material;
 use crate::model::Model;
@@ -624,15 +625,6 @@ pub fn accuracy_markdown(rows: &[AccuracyRow]) -> String {
     s
 }
 
-const COLOURS: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(148, 103, 189),
-    RGBColor(255, 127, 14),
-    RGBColor(23, 190, 207),
-];
-
 /// Error against wall time (log-log), one series per knob, each point
 /// labelled with its setting: `DIR/speed_vs_error_PROBLEM.png` per problem.
 pub fn accuracy_figures(
@@ -685,7 +677,7 @@ fn draw_tradeoff(path: &Path, p: &str, pts: &[&AccuracyRow]) -> Result<(), Strin
             .map_err(|e| e.to_string())?;
         let knobs = unique(pts.iter().map(|r| r.knob.as_str()));
         for (k, knob) in knobs.iter().enumerate() {
-            let colour = COLOURS[k % COLOURS.len()];
+            let colour = SERIES_COLOURS[k % SERIES_COLOURS.len()];
             let series: Vec<&&AccuracyRow> = pts.iter().filter(|r| r.knob == *knob).collect();
             chart
                 .draw_series(LineSeries::new(
@@ -705,13 +697,7 @@ fn draw_tradeoff(path: &Path, p: &str, pts: &[&AccuracyRow]) -> Result<(), Strin
                 }))
                 .map_err(|e| e.to_string())?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 13))
-            .draw()
-            .map_err(|e| e.to_string())?;
+        draw_legend(&mut chart)?;
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(())

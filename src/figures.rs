@@ -86,11 +86,28 @@ impl RunData {
     }
 }
 
-const SERIES_COLOURS: [RGBColor; 3] = [
+/// Line colours of the series in one panel, in order.
+pub(crate) const SERIES_COLOURS: [RGBColor; 6] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(23, 190, 207),
 ];
+
+/// The series legend every figure uses.
+pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .draw()
+        .map_err(|e| e.to_string())
+}
 
 fn draw_err(path: &Path, e: impl std::fmt::Display) -> PlotError {
     PlotError::Format {
@@ -178,13 +195,7 @@ pub fn series_figure(
                 });
         }
         if series.len() > 1 {
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 13))
-                .draw()
-                .map_err(|e| draw_err(path, e))?;
+            draw_legend(&mut chart).map_err(|e| draw_err(path, e))?;
         }
     }
     root.present().map_err(|e| draw_err(path, e))?;

@@ -328,13 +328,6 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         }
     }
 
-    /// Sets the Verlet skin of the neighbour search (a fraction of `h`;
-    /// 0 searches afresh at every evaluation). The lists are exact either
-    /// way; the skin only trades rebuilds against candidates.
-    pub fn set_neighbour_skin(&mut self, skin: f64) {
-        self.search = VerletLists::new(skin);
-    }
-
     /// False inside a gravity interval of sub-stepped gravity, where the
     /// velocities hold half an interval's gravity impulse in advance and the
     /// potential energy is that of the interval's start.
@@ -345,11 +338,6 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
     /// Self-gravity evaluations so far (tree builds and walks).
     pub fn tree_evaluations(&self) -> u64 {
         self.tree_evaluations
-    }
-
-    /// How often the neighbour candidates were rebuilt.
-    pub fn neighbour_rebuilds(&self) -> u64 {
-        self.search.rebuilds()
     }
 
     /// Neighbour lists of the last evaluation.
