@@ -331,14 +331,26 @@ impl Tree {
             .iter()
             .map(|&j| (pos[j as usize], mass[j as usize], j))
             .collect();
-        members
-            .iter()
-            .map(|&i| {
-                let x = pos[i as usize];
-                let mut acc = [0.0; 3];
-                let mut phi = 0.0;
-                for (com, m, q) in &far {
-                    let d = sub(&x, com);
+        // The far field runs node-outer, member-inner over member arrays, so
+        // the inner loop vectorises; every member still sums its terms in the
+        // list's order, so the bits are those of a member-outer loop.
+        let nm = members.len();
+        let mut x = [vec![0.0; nm], vec![0.0; nm], vec![0.0; nm]];
+        for (k, &i) in members.iter().enumerate() {
+            for a in 0..3 {
+                x[a][k] = pos[i as usize][a];
+            }
+        }
+        let mut acc = [vec![0.0; nm], vec![0.0; nm], vec![0.0; nm]];
+        let mut phi = vec![0.0; nm];
+        {
+            let [x0, x1, x2] = &x;
+            let [a0, a1, a2] = &mut acc;
+            let (x0, x1, x2) = (&x0[..nm], &x1[..nm], &x2[..nm]);
+            let (a0, a1, a2, phi) = (&mut a0[..nm], &mut a1[..nm], &mut a2[..nm], &mut phi[..nm]);
+            for (com, m, q) in &far {
+                for k in 0..nm {
+                    let d = [x0[k] - com[0], x1[k] - com[1], x2[k] - com[2]];
                     let r2 = dot(&d, &d);
                     // Monopole + quadrupole.
                     let inv_r2 = 1.0 / r2;
@@ -352,23 +364,32 @@ impl Tree {
                     ];
                     let dqd = dot(&d, &qd);
                     let radial = -m * inv_r3 - 2.5 * dqd * inv_r5 * inv_r2;
-                    for a in 0..3 {
-                        acc[a] += g * (d[a] * radial + qd[a] * inv_r5);
-                    }
-                    phi += -g * (m * inv_r + 0.5 * dqd * inv_r5);
+                    a0[k] += g * (d[0] * radial + qd[0] * inv_r5);
+                    a1[k] += g * (d[1] * radial + qd[1] * inv_r5);
+                    a2[k] += g * (d[2] * radial + qd[2] * inv_r5);
+                    phi[k] += -g * (m * inv_r + 0.5 * dqd * inv_r5);
                 }
+            }
+        }
+        members
+            .iter()
+            .enumerate()
+            .map(|(k, &i)| {
+                let xi = [x[0][k], x[1][k], x[2][k]];
+                let mut a = [acc[0][k], acc[1][k], acc[2][k]];
+                let mut p = phi[k];
                 for (xj, mj, j) in &near {
                     if *j == i {
                         continue;
                     }
-                    let d = sub(&x, xj);
-                    let (f, p) = soft.pair(dot(&d, &d).sqrt());
-                    for a in 0..3 {
-                        acc[a] -= g * mj * f * d[a];
+                    let d = sub(&xi, xj);
+                    let (f, pj) = soft.pair(dot(&d, &d).sqrt());
+                    for c in 0..3 {
+                        a[c] -= g * mj * f * d[c];
                     }
-                    phi += g * mj * p;
+                    p += g * mj * pj;
                 }
-                (acc, phi)
+                (a, p)
             })
             .collect()
     }
