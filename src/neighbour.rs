@@ -233,26 +233,54 @@ impl<const D: usize> VerletLists<D> {
         }
         let r2 = radius_m * radius_m;
         let c = &self.candidates;
-        let close = |i: usize, j: u32| (positions[j as usize] - positions[i]).norm_squared() < r2;
-        let counts: Vec<usize> = (0..positions.len())
+        // One distance test per candidate: blocks of particles filter into
+        // their own buffers in parallel, which are then laid end to end.
+        let n = positions.len();
+        let blocks: Vec<(Vec<usize>, Vec<u32>)> = (0..n.div_ceil(FILTER_BLOCK))
             .into_par_iter()
-            .map(|i| c.of(i).iter().filter(|&&j| close(i, j)).count())
+            .map(|b| {
+                let range = b * FILTER_BLOCK..((b + 1) * FILTER_BLOCK).min(n);
+                let mut counts = Vec::with_capacity(range.len());
+                let mut kept = Vec::with_capacity(c.offsets[range.end] - c.offsets[range.start]);
+                for i in range {
+                    let before = kept.len();
+                    let xi = positions[i];
+                    kept.extend(
+                        c.of(i)
+                            .iter()
+                            .copied()
+                            .filter(|&j| (positions[j as usize] - xi).norm_squared() < r2),
+                    );
+                    counts.push(kept.len() - before);
+                }
+                (counts, kept)
+            })
             .collect();
-        let mut offsets = Vec::with_capacity(counts.len() + 1);
+        let mut offsets = Vec::with_capacity(n + 1);
         offsets.push(0);
-        for n in &counts {
-            offsets.push(offsets.last().copied().unwrap_or(0) + n);
-        }
-        let mut indices = vec![0u32; offsets[counts.len()]];
-        for_each_list(&mut indices, &offsets, |i, out| {
-            let kept = c.of(i).iter().copied().filter(|&j| close(i, j));
-            for (o, j) in out.iter_mut().zip(kept) {
-                *o = j;
+        for (counts, _) in &blocks {
+            for k in counts {
+                offsets.push(offsets.last().copied().unwrap_or(0) + k);
             }
-        });
+        }
+        let mut indices = vec![0u32; offsets[n]];
+        let mut rest = indices.as_mut_slice();
+        let mut dests = Vec::with_capacity(blocks.len());
+        for (_, kept) in &blocks {
+            let (head, tail) = rest.split_at_mut(kept.len());
+            dests.push(head);
+            rest = tail;
+        }
+        dests
+            .into_par_iter()
+            .zip(blocks.par_iter())
+            .for_each(|(d, (_, kept))| d.copy_from_slice(kept));
         NeighbourList { offsets, indices }
     }
 }
+
+/// Particles per parallel block of the Verlet filter.
+const FILTER_BLOCK: usize = 512;
 
 /// Calls `f(i, list_i)` on every list of a CSR structure, in parallel.
 fn for_each_list(indices: &mut [u32], offsets: &[usize], f: impl Fn(usize, &mut [u32]) + Sync) {
