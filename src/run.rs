@@ -474,7 +474,9 @@ fn run_dim<const D: usize, M: Model<D>>(
     }
     let wall = start.elapsed().as_secs_f64();
     let extra = json!({ "steps": sim.steps, "derivative_evaluations": sim.evaluations,
-        "rejected_steps": sim.rejected_steps, "wall_time_s": wall, "t_s": sim.t_s, "n_particles": n });
+        "rejected_steps": sim.rejected_steps, "wall_time_s": wall, "t_s": sim.t_s, "n_particles": n,
+        // Cost counters of this process (a resumed run counts from its resume).
+        "tree_evaluations": sim.tree_evaluations(), "neighbour_rebuilds": sim.neighbour_rebuilds() });
     write_atomic(&out.join("run.json"), &run_json("finished", extra)).map_err(io_err)?;
     tracing::info!(steps = sim.steps, wall_s = wall, "run finished");
     Ok(RunReport {

@@ -340,6 +340,12 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         self.tree_evaluations
     }
 
+    /// Rebuilds of the Verlet candidate lists so far (full cell-grid
+    /// searches); every other evaluation only filtered the candidates.
+    pub fn neighbour_rebuilds(&self) -> u64 {
+        self.search.rebuilds()
+    }
+
     /// Neighbour lists of the last evaluation.
     pub fn neighbours(&self) -> &NeighbourList {
         &self.neighbours
