@@ -288,3 +288,108 @@ fn accuracy_preset_reaches_both_runs() {
     let (s, _) = harness(false).state().scenario(ModelKind::Hydro).unwrap();
     assert_eq!(s.gravity.as_ref().unwrap().substeps, 8, "the scene's own");
 }
+
+#[test]
+fn without_an_adapter_the_workbench_says_so_and_still_simulates() {
+    // No `.wgpu()`: the creation context has no wgpu render state, as on a
+    // machine without any adapter.
+    let mut h = Harness::builder()
+        .with_size([1400.0, 900.0])
+        .build_eframe(|cc| {
+            Workbench::new(
+                cc,
+                AppOptions {
+                    playing: true,
+                    lockstep: true,
+                    threads: 1,
+                    record_dir: None,
+                    settings: Settings {
+                        particles: 400,
+                        ..Settings::default()
+                    },
+                },
+            )
+        });
+    for _ in 0..3 {
+        h.step();
+    }
+    let notes = h.query_all_by_label_contains("no GPU adapter").count();
+    assert!(notes >= 1, "the viewports say why they are off");
+    assert!(
+        h.query_by_label_contains("shatter run").is_some(),
+        "and name the headless commands"
+    );
+    let [a, b] = h.state().times_s();
+    assert!(a.unwrap() > 0.0 && b.unwrap() > 0.0, "both runs go on");
+}
+
+#[test]
+fn hovering_picks_the_front_most_particle_under_the_pointer() {
+    use shatter::gui::app::pick;
+    use shatter::gui::render::Camera;
+    let camera = Camera::default();
+    let rect = egui::Rect::from_min_size(egui::pos2(100.0, 50.0), egui::vec2(800.0, 600.0));
+    let (vp, right, up) = camera.matrices(rect.width() / rect.height());
+    let axis = right.cross(&up) * 200.0;
+    let at = |v: nalgebra::Vector3<f32>| [v.x, v.y, v.z];
+    let target = nalgebra::Vector3::from(camera.target_km);
+    // Two particles on the line of sight through the centre, one aside.
+    let centers = [
+        at(target + axis),
+        at(target - axis),
+        at(target + right * 0.5 * camera.distance_km),
+    ];
+    let depth = |c: &[f32; 3]| {
+        let clip = vp * nalgebra::Vector4::new(c[0], c[1], c[2], 1.0);
+        clip.z / clip.w
+    };
+    let front = if depth(&centers[0]) < depth(&centers[1]) {
+        0
+    } else {
+        1
+    };
+    assert_eq!(pick(&camera, rect, &centers, rect.center()), Some(front));
+    // Further than 8 points from every centre: nothing.
+    let off = rect.center() + egui::vec2(0.0, 40.0);
+    assert_eq!(pick(&camera, rect, &centers[..2], off), None);
+    // The one aside is found where it is drawn, to the right of the centre.
+    let clip = vp * nalgebra::Vector4::new(centers[2][0], centers[2][1], centers[2][2], 1.0);
+    let sx = rect.left() + (0.5 + 0.5 * clip.x / clip.w) * rect.width();
+    assert!(sx > rect.center().x + 10.0);
+    let aside = egui::pos2(sx + 3.0, rect.center().y);
+    assert_eq!(pick(&camera, rect, &centers, aside), Some(2));
+}
+
+#[test]
+fn the_hover_text_names_the_particles_state() {
+    use shatter::gui::app::hover_text;
+    use shatter::stream::ParticleFrame;
+    let p = ParticleFrame {
+        dimension: 3,
+        id: vec![3, 7],
+        pos_m: vec![[0.0; 3]; 2],
+        vel_mps: vec![[0.0; 3], [3.0, 4.0, 0.0]],
+        mass_kg: vec![1.0; 2],
+        rho_kgm3: vec![2700.0, 917.0],
+        p_pa: vec![0.0, 1.5e9],
+        u_jkg: vec![0.0, 2.0e5],
+        material: vec![0, 1],
+        body: vec![0, 1],
+        fragment: Some(vec![0, 2]),
+        damage: Some(vec![0.0, 0.25]),
+        columns: Vec::new(),
+    };
+    let materials = ["basalt".to_string(), "ice".to_string()];
+    let text = hover_text(&p, 1, &materials);
+    for part in [
+        "particle 7",
+        "ice (body 1)",
+        "rho = 917.0 kg/m^3",
+        "p = 1.500e9 Pa",
+        "|v| = 5.0 m/s",
+        "fragment 2",
+        "damage 0.250",
+    ] {
+        assert!(text.contains(part), "{part:?} missing from {text:?}");
+    }
+}

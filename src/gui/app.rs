@@ -7,7 +7,7 @@ use super::presets::{PRESETS, Preset, SceneKind};
 use super::render::{Camera, Instance, ParticleRenderer, linear};
 use crate::material::Material;
 use crate::scenario::{ModelKind, Scenario, parse_scenario};
-use crate::stream::Frame;
+use crate::stream::{Frame, ParticleFrame};
 use eframe::egui;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -126,6 +126,20 @@ struct Side {
     frame: Option<Arc<Frame>>,
     generation: u64,
     history: Vec<Sample>,
+    view: Option<ViewCache>,
+}
+
+/// What a viewport drew last: the instances are rebuilt only when a new
+/// solver frame, colour mode or colour range arrives, and the particles are
+/// re-rendered only when those or the camera or the viewport size change, so
+/// a UI frame between solver frames costs no `O(N)` work.
+struct ViewCache {
+    /// Restart count, frame generation, colour mode and range.
+    key: (u64, u64, ColorMode, [u64; 2]),
+    centers_km: Vec<[f32; 3]>,
+    instances: Vec<Instance>,
+    /// Camera, pixel size and texture of the last render.
+    drawn: Option<(Camera, [u32; 2], egui::TextureId)>,
 }
 
 impl Side {
@@ -138,6 +152,7 @@ impl Side {
             frame: None,
             generation: 0,
             history: Vec::new(),
+            view: None,
         }
     }
 
@@ -292,6 +307,7 @@ impl Workbench {
             side.started_angle_deg = None;
             side.frame = None;
             side.generation = 0;
+            side.view = None;
             side.history.clear();
             side.note = None;
         }
@@ -670,29 +686,55 @@ impl Workbench {
             return;
         };
         let Some(p) = &f.particles else { return };
-        let centers: Vec<[f32; 3]> = p
-            .pos_m
-            .iter()
-            .map(|x| x.map(|c| (c / 1e3) as f32))
-            .collect();
         if response.double_clicked() {
             self.follow = true;
             self.fitted_at = (u64::MAX, u64::MAX);
         }
-        let instances: Vec<Instance> = (0..p.len())
-            .map(|i| Instance {
-                center_km: centers[i],
-                radius_km: (0.5e-3
-                    * (p.mass_kg[i] / p.rho_kgm3[i]).powf(1.0 / p.dimension.max(1) as f64))
-                    as f32,
-                color: linear(colour_of(self.color, p, i, &self.materials, range)),
-            })
-            .collect();
+        let (lo, hi) = range.of(self.color);
+        let key = (
+            self.restarts,
+            self.sides[k].generation,
+            self.color,
+            [lo.to_bits(), hi.to_bits()],
+        );
+        let side = &mut self.sides[k];
+        if side.view.as_ref().is_none_or(|v| v.key != key) {
+            let centers_km: Vec<[f32; 3]> = p
+                .pos_m
+                .iter()
+                .map(|x| x.map(|c| (c / 1e3) as f32))
+                .collect();
+            let instances = (0..p.len())
+                .map(|i| Instance {
+                    center_km: centers_km[i],
+                    radius_km: (0.5e-3
+                        * (p.mass_kg[i] / p.rho_kgm3[i]).powf(1.0 / p.dimension.max(1) as f64))
+                        as f32,
+                    color: linear(colour_of(self.color, p, i, &self.materials, range)),
+                })
+                .collect();
+            side.view = Some(ViewCache {
+                key,
+                centers_km,
+                instances,
+                drawn: None,
+            });
+        }
+        let Some(view) = side.view.as_mut() else {
+            return;
+        };
         match (&mut self.renderer, frame.wgpu_render_state()) {
             (Some(r), Some(rs)) => {
                 let ppp = ui.ctx().pixels_per_point();
                 let px = [(rect.width() * ppp) as u32, (rect.height() * ppp) as u32];
-                let tex = r.draw(rs, k, px, &self.camera, &instances);
+                let tex = match view.drawn {
+                    Some((cam, size, tex)) if cam == self.camera && size == px => tex,
+                    _ => {
+                        let tex = r.draw(rs, k, px, &self.camera, &view.instances);
+                        view.drawn = Some((self.camera, px, tex));
+                        tex
+                    }
+                };
                 ui.painter().image(
                     tex,
                     rect,
@@ -716,42 +758,9 @@ impl Workbench {
         }
         // Hover: the nearest particle under the pointer, on the CPU.
         if let Some(pointer) = response.hover_pos() {
-            let (vp, _, _) = self.camera.matrices(rect.width() / rect.height());
-            let mut best: Option<(f32, usize)> = None;
-            for (i, c) in centers.iter().enumerate() {
-                let clip = vp * nalgebra::Vector4::new(c[0], c[1], c[2], 1.0);
-                if clip.w <= 0.0 {
-                    continue;
-                }
-                let ndc = clip.xyz() / clip.w;
-                let sx = rect.left() + (0.5 + 0.5 * ndc.x) * rect.width();
-                let sy = rect.top() + (0.5 - 0.5 * ndc.y) * rect.height();
-                let d2 = (sx - pointer.x).powi(2) + (sy - pointer.y).powi(2);
-                if d2 < 64.0 && best.is_none_or(|(bz, _)| ndc.z < bz) {
-                    best = Some((ndc.z, i));
-                }
-            }
-            if let Some((_, i)) = best {
-                let v = p.vel_mps[i];
-                let speed = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-                let mut text = format!(
-                    "particle {}\n{} (body {})\nrho = {:.1} kg/m^3\np = {:.3e} Pa\nu = {:.3e} J/kg\n|v| = {:.1} m/s",
-                    p.id[i],
-                    self.materials
-                        .get(p.material[i] as usize)
-                        .map_or("?", String::as_str),
-                    p.body[i],
-                    p.rho_kgm3[i],
-                    p.p_pa[i],
-                    p.u_jkg[i],
-                    speed
-                );
-                if let Some(fr) = &p.fragment {
-                    text.push_str(&format!("\nfragment {}", fr[i]));
-                }
-                if let Some(d) = &p.damage {
-                    text.push_str(&format!("\ndamage {:.3}", d[i]));
-                }
+            let best = pick(&self.camera, rect, &view.centers_km, pointer);
+            if let Some(i) = best {
+                let text = hover_text(p, i, &self.materials);
                 response.on_hover_text_at_pointer(text);
             }
         }
@@ -890,6 +899,57 @@ fn escape_speed(s: &Scenario, m: &[Material]) -> Option<f64> {
         2.0 * c.mass_kg,
         r.projectile_m + r.target_m,
     ))
+}
+
+/// The state of particle `i` of a frame, as the viewport's hover shows it.
+pub fn hover_text(p: &ParticleFrame, i: usize, materials: &[String]) -> String {
+    let v = p.vel_mps[i];
+    let speed = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    let mut text = format!(
+        "particle {}\n{} (body {})\nrho = {:.1} kg/m^3\np = {:.3e} Pa\nu = {:.3e} J/kg\n|v| = {:.1} m/s",
+        p.id[i],
+        materials
+            .get(p.material[i] as usize)
+            .map_or("?", String::as_str),
+        p.body[i],
+        p.rho_kgm3[i],
+        p.p_pa[i],
+        p.u_jkg[i],
+        speed
+    );
+    if let Some(fr) = &p.fragment {
+        text.push_str(&format!("\nfragment {}", fr[i]));
+    }
+    if let Some(d) = &p.damage {
+        text.push_str(&format!("\ndamage {:.3}", d[i]));
+    }
+    text
+}
+
+/// The particle drawn under `pointer` in a viewport `rect` (within 8 points
+/// of its centre, the front-most of several), from particle centres [km].
+pub fn pick(
+    camera: &Camera,
+    rect: egui::Rect,
+    centers_km: &[[f32; 3]],
+    pointer: egui::Pos2,
+) -> Option<usize> {
+    let (vp, _, _) = camera.matrices(rect.width() / rect.height());
+    let mut best: Option<(f32, usize)> = None;
+    for (i, c) in centers_km.iter().enumerate() {
+        let clip = vp * nalgebra::Vector4::new(c[0], c[1], c[2], 1.0);
+        if clip.w <= 0.0 {
+            continue;
+        }
+        let ndc = clip.xyz() / clip.w;
+        let sx = rect.left() + (0.5 + 0.5 * ndc.x) * rect.width();
+        let sy = rect.top() + (0.5 - 0.5 * ndc.y) * rect.height();
+        let d2 = (sx - pointer.x).powi(2) + (sy - pointer.y).powi(2);
+        if d2 < 64.0 && best.is_none_or(|(bz, _)| ndc.z < bz) {
+            best = Some((ndc.z, i));
+        }
+    }
+    best.map(|(_, i)| i)
 }
 
 /// Value ranges of the continuous colour modes over both viewports, so the
@@ -1044,6 +1104,9 @@ impl eframe::App for Workbench {
                     ui.label(egui::RichText::new(self.overlay_text()).monospace());
                 });
             });
+            if let Some(note) = &self.gpu_note {
+                ui.colored_label(egui::Color32::YELLOW, note);
+            }
         });
         egui::Panel::left("controls")
             .resizable(true)
