@@ -24,7 +24,7 @@ use crate::scenario::{Scenario, ScenarioError, parse_scenario};
 use crate::sim::Simulation;
 use plotters::prelude::*;
 use serde::Serialize;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 #[derive(Debug, thiserror::Error)]
@@ -48,6 +48,8 @@ pub enum BenchError {
     NoImpact(String),
     #[error(transparent)]
     Plot(#[from] PlotError),
+    #[error("reference run {dir}: {message}")]
+    Reference { dir: PathBuf, message: String },
 }
 
 /// The paper's impact speed for the head-on v0 = 1000 m/s scene (Table 4,
@@ -564,6 +566,76 @@ pub fn accuracy(
         }
         Ok(rows)
     })
+}
+
+/// Largest-fragment mass against a high-resolution run: the reference run's
+/// own scene (its `run.json`), with `extra` overrides, rerun to its end at
+/// each particle count in `work/fragments_N`; the error is
+/// `|m1 / m1_ref - 1|`, `m1` the largest fragment's share of the total mass
+/// in `outcome.json` (the paper's Figs. 5-6 quantity). The cost is the whole
+/// run's wall time.
+pub fn fragments(
+    reference: &Path,
+    particles: &[usize],
+    threads: usize,
+    work: &Path,
+    extra: &[String],
+    progress: &mut dyn FnMut(&AccuracyRow),
+) -> Result<Vec<AccuracyRow>, BenchError> {
+    let bad = |message: String| BenchError::Reference {
+        dir: reference.to_path_buf(),
+        message,
+    };
+    let read_json = |path: &Path| -> Result<serde_json::Value, BenchError> {
+        let text = std::fs::read(path).map_err(|e| bad(format!("{}: {e}", path.display())))?;
+        serde_json::from_slice(&text).map_err(|e| bad(format!("{}: {e}", path.display())))
+    };
+    let m1_of = |outcome: &serde_json::Value, path: &Path| -> Result<f64, BenchError> {
+        outcome["fragments"][0]["mass_frac"]
+            .as_f64()
+            .ok_or_else(|| bad(format!("{}: no fragments[0].mass_frac", path.display())))
+    };
+    let outcome_path = reference.join("outcome.json");
+    let m1_ref = m1_of(&read_json(&outcome_path)?, &outcome_path)?;
+    let run_path = reference.join("run.json");
+    let run = read_json(&run_path)?;
+    let text = run["scenario_toml"]
+        .as_str()
+        .ok_or_else(|| bad(format!("{}: no scenario_toml", run_path.display())))?
+        .to_string();
+    let n_ref = run["n_particles"].as_u64().unwrap_or(0);
+    let mut rows = Vec::new();
+    for &n in particles {
+        let mut o = vec![format!("setup.particles={n}")];
+        o.extend(extra.iter().cloned());
+        let (s, m) = parse_scenario(&text, &run_path.display().to_string(), &o, None)?;
+        let dir = work.join(format!("fragments_{n}"));
+        let opts = crate::run::RunOptions {
+            out_dir: dir.clone(),
+            threads: Some(threads),
+            snapshots: false,
+            progress: false,
+            scenario_origin: format!("{} (shatter bench fragments)", run_path.display()),
+            record: crate::run::Recording::Off,
+            record_every: None,
+            recording_id: None,
+            latest: None,
+        };
+        let report = crate::run::run(&s, &m, &opts)?;
+        let path = dir.join("outcome.json");
+        let m1 = m1_of(&read_json(&path)?, &path)?;
+        let r = row(
+            "fragments",
+            "particles",
+            n.to_string(),
+            &format!("|m1/m1_ref - 1| (ref. {n_ref} particles)"),
+            (m1 / m1_ref - 1.0).abs(),
+            report.wall_time_s,
+        );
+        progress(&r);
+        rows.push(r);
+    }
+    Ok(rows)
 }
 
 pub fn accuracy_csv(rows: &[AccuracyRow]) -> String {

@@ -124,18 +124,24 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
-    /// Measure speed: whole solver steps of the paper's scene (throughput), or
-    /// error against wall time for each accuracy knob (accuracy); tables as
-    /// CSV and markdown, trade-off plots as PNG.
+    /// Measure speed: whole solver steps of the paper's scene (throughput),
+    /// error against wall time for each accuracy knob (accuracy), or the
+    /// largest fragment's mass against a high-resolution run (fragments);
+    /// tables as CSV and markdown, trade-off plots as PNG.
     Bench {
         #[arg(value_enum, default_value_t = BenchWhat::Throughput)]
         what: BenchWhat,
         /// Output folder for the tables and plots.
         #[arg(long, short, default_value = "bench")]
         out: PathBuf,
-        /// Particle counts of the throughput runs.
-        #[arg(long, value_delimiter = ',', default_values_t = [5000, 20000, 100000])]
+        /// Particle counts (throughput: default 5000,20000,100000; fragments:
+        /// 2000,5000,10000).
+        #[arg(long, value_delimiter = ',')]
         particles: Vec<usize>,
+        /// Fragments: the finished high-resolution run to compare with (a
+        /// `shatter run` folder with outcome.json); its scene is rerun.
+        #[arg(long, value_name = "DIR")]
+        reference: Option<PathBuf>,
         /// Models of the throughput runs.
         #[arg(long, value_delimiter = ',', default_values_t = ["hydro".to_string(), "solid".to_string()])]
         models: Vec<String>,
@@ -153,7 +159,7 @@ enum Command {
         /// Accuracy: redraw the tables and plots of a saved accuracy.csv instead of measuring.
         #[arg(long, value_name = "CSV")]
         replot: Option<PathBuf>,
-        /// Override a key of the throughput scene, e.g. --set gravity.substeps=1 (repeatable).
+        /// Override a key of the throughput or fragments scene, e.g. --set gravity.substeps=1 (repeatable).
         #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
         overrides: Vec<String>,
     },
@@ -283,6 +289,7 @@ fn validate(
 enum BenchWhat {
     Throughput,
     Accuracy,
+    Fragments,
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -290,6 +297,7 @@ fn bench(
     what: BenchWhat,
     out: &std::path::Path,
     particles: &[usize],
+    reference: Option<&std::path::Path>,
     models: &[String],
     threads: &[usize],
     steps: u64,
@@ -308,10 +316,21 @@ fn bench(
         println!("wrote {}", path.display());
         Ok(())
     };
+    let particles = match (particles.is_empty(), what) {
+        (false, _) => particles.to_vec(),
+        (true, BenchWhat::Fragments) => vec![2000, 5000, 10000],
+        (true, _) => vec![5000, 20000, 100000],
+    };
+    let print_row = |r: &bench::AccuracyRow| {
+        println!(
+            "{:>9} {:>17} = {:<14} {} = {:.3e} in {:.3} s",
+            r.problem, r.knob, r.value, r.error_name, r.error, r.wall_s
+        );
+    };
     match what {
         BenchWhat::Throughput => {
             let mut rows = Vec::new();
-            for &n in particles {
+            for &n in &particles {
                 for m in models {
                     for &t in threads {
                         let r = bench::throughput(m, n, t, warmup, steps, overrides)?;
@@ -336,15 +355,27 @@ fn bench(
                 bench::accuracy_from_csv(&text)
                     .map_err(|e| InputError(format!("{}: {e}", csv.display())))?
             } else {
-                bench::accuracy(&plan, t, &mut |r| {
-                    println!(
-                        "{:>7} {:>17} = {:<14} {} = {:.3e} in {:.3} s",
-                        r.problem, r.knob, r.value, r.error_name, r.error, r.wall_s
-                    );
-                })?
+                bench::accuracy(&plan, t, &mut |r| print_row(r))?
             };
             write("accuracy.csv", &bench::accuracy_csv(&rows))?;
             write("accuracy.md", &bench::accuracy_markdown(&rows))?;
+            for p in bench::accuracy_figures(out, &rows)? {
+                println!("wrote {}", p.display());
+            }
+        }
+        BenchWhat::Fragments => {
+            let Some(reference) = reference else {
+                return Err(InputError(
+                    "bench fragments needs --reference DIR: a finished run of the scene at high resolution (shatter run scenarios/maindl2015/base.toml --out DIR)".into(),
+                )
+                .into());
+            };
+            let t = threads.iter().copied().max().unwrap_or(1);
+            let rows = bench::fragments(reference, &particles, t, out, overrides, &mut |r| {
+                print_row(r)
+            })?;
+            write("fragments.csv", &bench::accuracy_csv(&rows))?;
+            write("fragments.md", &bench::accuracy_markdown(&rows))?;
             for p in bench::accuracy_figures(out, &rows)? {
                 println!("wrote {}", p.display());
             }
@@ -656,10 +687,12 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
             quick,
             replot,
             overrides,
+            reference,
         } => bench(
             what,
             &out,
             &particles,
+            reference.as_deref(),
             &models,
             &threads,
             steps,

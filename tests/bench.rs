@@ -118,3 +118,64 @@ fn accuracy_sweep_errors_behave() {
         assert_eq!((img.width(), img.height()), (720, 480), "{}", png.display());
     }
 }
+
+/// The fragments comparison reruns the reference's own scene: at the
+/// reference's particle count it reproduces the reference's largest fragment
+/// exactly (error 0), at a lower count it gives a finite, nonzero error; a
+/// missing reference is a clear error naming the folder.
+#[test]
+fn fragments_against_a_reference_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let reference = dir.path().join("reference");
+    // Contact is at about 67 min; 100 min leaves the bodies in contact.
+    let o = shatter(&[
+        "run",
+        "maindl2015",
+        "--particles",
+        "800",
+        "--set",
+        "time.t_end_s=6000",
+        "--no-rrd",
+        "-q",
+        "--out",
+        reference.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = dir.path().join("bench");
+    let o = shatter(&[
+        "bench",
+        "fragments",
+        "--reference",
+        reference.to_str().unwrap(),
+        "--particles",
+        "400,800",
+        "--threads",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r = rows(&out.join("fragments.csv"));
+    assert_eq!(r.len(), 2);
+    let err = |k: usize| r[k][4].parse::<f64>().unwrap();
+    assert_eq!((r[0][2].as_str(), r[1][2].as_str()), ("400", "800"));
+    assert!(err(0) > 0.0 && err(0) < 1.0, "400 particles: {}", err(0));
+    assert_eq!(err(1), 0.0, "the reference's own resolution reproduces it");
+    assert!(out.join("speed_vs_error_fragments.png").exists());
+    assert!(out.join("fragments_400").join("outcome.json").exists());
+
+    let o = shatter(&[
+        "bench",
+        "fragments",
+        "--reference",
+        dir.path().join("nowhere").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("nowhere") && e.contains("outcome.json"), "{e}");
+    let o = shatter(&["bench", "fragments", "--out", out.to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--reference"));
+}
