@@ -1,0 +1,86 @@
+//! Cost of one workbench UI frame with 20,000 particles in each viewport
+//! (`cargo bench --bench workbench`), rendered by whatever wgpu adapter there
+//! is (Mesa's lavapipe on a machine without a GPU: a software rasteriser, so
+//! these are upper bounds for a real GPU). Three cases: nothing changed
+//! (the views are reused), the camera moving (both viewports re-render
+//! their particles), and the colour mode changing (instances rebuilt as well).
+//! Each frame is stepped and rendered to an image (the read-back makes it an
+//! upper bound too); the runs are paused, so the solver threads take no time
+//! from the frame.
+
+use eframe::egui;
+use egui_kittest::Harness;
+use shatter::gui::{AppOptions, ColorMode, Settings, Workbench};
+
+const PARTICLES: usize = 20_000;
+
+fn main() {
+    let probe = std::panic::catch_unwind(|| {
+        egui_kittest::wgpu::WgpuTestRenderer::from_setup(egui_kittest::wgpu::default_wgpu_setup())
+    });
+    if probe.is_err() {
+        eprintln!("no wgpu adapter: the workbench benchmarks need one (Mesa's lavapipe will do)");
+        return;
+    }
+    divan::main();
+}
+
+/// The workbench with both runs started and their first frames drawn.
+fn workbench() -> Harness<'static, Workbench> {
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1600.0, 1000.0))
+        .wgpu()
+        .build_eframe(|cc| {
+            Workbench::new(
+                cc,
+                AppOptions {
+                    playing: false,
+                    lockstep: true,
+                    threads: 1,
+                    record_dir: None,
+                    settings: Settings {
+                        particles: PARTICLES,
+                        ..Settings::default()
+                    },
+                },
+            )
+        });
+    while h.state().times_s().iter().any(Option::is_none) {
+        h.step();
+    }
+    h.step();
+    h
+}
+
+/// One UI frame, with the GPU's work finished and read back.
+fn frame(h: &mut Harness<'static, Workbench>) {
+    h.step();
+    h.render().expect("render");
+}
+
+#[divan::bench(sample_count = 20, sample_size = 1)]
+fn frame_unchanged(bencher: divan::Bencher) {
+    let mut h = workbench();
+    bencher.bench_local(|| frame(&mut h));
+}
+
+#[divan::bench(sample_count = 20, sample_size = 1)]
+fn frame_camera_moving(bencher: divan::Bencher) {
+    let mut h = workbench();
+    bencher.bench_local(|| {
+        h.state_mut().camera.yaw += 0.01;
+        frame(&mut h);
+    });
+}
+
+#[divan::bench(sample_count = 20, sample_size = 1)]
+fn frame_colour_changing(bencher: divan::Bencher) {
+    let mut h = workbench();
+    let modes = [ColorMode::Material, ColorMode::Speed];
+    let mut k = 0;
+    bencher.bench_local(|| {
+        k += 1;
+        h.state_mut().color = modes[k % 2];
+        frame(&mut h);
+    });
+}
