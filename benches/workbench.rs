@@ -4,6 +4,10 @@
 //! these are upper bounds for a real GPU). Three cases: nothing changed
 //! (the views are reused), the camera moving (both viewports re-render
 //! their particles), and the colour mode changing (instances rebuilt as well).
+//! Before those, the solver rates of the live default scene: both models
+//! running free (as `shatter gui` starts them, one thread each on two cores)
+//! for 20 s of wall time while the UI draws, in steps per second.
+//!
 //! Each frame is stepped and rendered to an image (the read-back makes it an
 //! upper bound too); the runs are paused, so the solver threads take no time
 //! from the frame.
@@ -22,7 +26,47 @@ fn main() {
         eprintln!("no wgpu adapter: the workbench benchmarks need one (Mesa's lavapipe will do)");
         return;
     }
+    live_rates();
     divan::main();
+}
+
+/// Steps per second of both runs of the default scene, as the workbench's
+/// overlay shows them, after 20 s of running with the UI drawing.
+fn live_rates() {
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1600.0, 1000.0))
+        .wgpu()
+        .build_eframe(|cc| {
+            Workbench::new(
+                cc,
+                AppOptions {
+                    playing: true,
+                    lockstep: false,
+                    threads: 0,
+                    record_dir: None,
+                    settings: Settings::default(),
+                },
+            )
+        });
+    let start = std::time::Instant::now();
+    let mut frames = 0u32;
+    while start.elapsed().as_secs_f64() < 20.0 {
+        h.step();
+        frames += 1;
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let st = h.state().statuses();
+    let rate = |k: usize| st[k].as_ref().map_or(f64::NAN, |s| s.steps_per_s);
+    let t_min = |k: usize| st[k].as_ref().map_or(f64::NAN, |s| s.t_s / 60.0);
+    println!(
+        "live default scene ({} particles): hydro {:.1} steps/s ({:.0} sim min), solid {:.1} steps/s ({:.0} sim min), UI {:.1} frames/s over {wall:.1} s",
+        h.state().applied.particles,
+        rate(0),
+        t_min(0),
+        rate(1),
+        t_min(1),
+        f64::from(frames) / wall
+    );
 }
 
 /// The workbench with both runs started and their first frames drawn.
