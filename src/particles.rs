@@ -34,6 +34,11 @@ pub trait Fields: Clone + Send + Sync {
     fn output_columns(&self) -> Vec<(&'static str, Vec<f64>)> {
         Vec::new()
     }
+    /// `self = src`, reusing `self`'s allocations (the integrators copy the
+    /// state every step).
+    fn copy_from(&mut self, src: &Self) {
+        *self = src.clone();
+    }
     /// Mass-weighted mean damage (Fig. 2 of the paper), where damage is modelled.
     fn mean_damage(&self, _mass: &[f64]) -> Option<f64> {
         None
@@ -162,6 +167,20 @@ impl<const D: usize> Particles<D> {
 }
 
 impl<const D: usize, F: Fields> Particles<D, F> {
+    /// `self = src`, reusing `self`'s allocations.
+    pub fn copy_from(&mut self, src: &Self) {
+        self.id.clone_from(&src.id);
+        self.pos.clone_from(&src.pos);
+        self.vel.clone_from(&src.vel);
+        self.mass.clone_from(&src.mass);
+        self.rho.clone_from(&src.rho);
+        self.u.clone_from(&src.u);
+        self.material.clone_from(&src.material);
+        self.body.clone_from(&src.body);
+        self.frozen.clone_from(&src.frozen);
+        self.fields.copy_from(&src.fields);
+    }
+
     pub fn len(&self) -> usize {
         self.pos.len()
     }

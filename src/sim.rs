@@ -96,6 +96,12 @@ pub struct Simulation<'m, const D: usize, M: Model<D>> {
     gravity_acc: Vec<[f64; 3]>,
     interval: Option<(f64, f64)>,
     tree_evaluations: u64,
+    /// Buffers kept between steps so a step allocates nothing: the state
+    /// before the step (restored when it turns non-finite), the leapfrog's
+    /// predicted state and the rates' spare.
+    spare_before: Option<Particles<D, M::Fields>>,
+    spare_predicted: Option<Particles<D, M::Fields>>,
+    spare_rates: Option<Rates<D, <M::Fields as Fields>::Rates>>,
 }
 
 /// Default Verlet skin of the neighbour search, as a fraction of `h`.
@@ -160,6 +166,9 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
             gravity_acc: Vec::new(),
             interval: None,
             tree_evaluations: 0,
+            spare_before: None,
+            spare_predicted: None,
+            spare_rates: None,
         };
         sim.refresh();
         sim
@@ -417,7 +426,11 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
             }
         }
         self.check_step(&limit)?;
-        let before = self.state.clone();
+        let mut before = self
+            .spare_before
+            .take()
+            .unwrap_or_else(|| self.state.clone());
+        before.copy_from(&self.state);
         let info = match self.integrator {
             Integrator::Leapfrog => self.leapfrog(limit),
             Integrator::Rk2 => self.rk2(limit)?,
@@ -431,6 +444,7 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
                 t_s: self.t_s,
             });
         }
+        self.spare_before = Some(before);
         if split {
             self.close_gravity_interval();
         }
@@ -460,10 +474,18 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
     /// Kick-drift-kick with predicted velocities for the force evaluation.
     fn leapfrog(&mut self, limit: StepLimit) -> StepInfo {
         let dt = limit.dt_s;
-        let old_rates = std::mem::replace(&mut self.rates, self.state.zero_rates());
+        let spare = self
+            .spare_rates
+            .take()
+            .unwrap_or_else(|| self.state.zero_rates());
+        let old_rates = std::mem::replace(&mut self.rates, spare);
         self.state.kick(&old_rates, 0.5 * dt);
         self.state.drift(dt);
-        let mut predicted = self.state.clone();
+        let mut predicted = self
+            .spare_predicted
+            .take()
+            .unwrap_or_else(|| self.state.clone());
+        predicted.copy_from(&self.state);
         predicted.kick(&old_rates, 0.5 * dt);
         if let Some((end_s, span_s)) = self.interval {
             // The state's velocities hold the gravity impulse of the whole
@@ -484,9 +506,10 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         }
         let mut new_rates = old_rates;
         self.evaluate(&predicted, &mut new_rates);
+        self.spare_predicted = Some(predicted);
         self.state.kick(&new_rates, 0.5 * dt);
         self.model.project(self.materials, &mut self.state);
-        self.rates = new_rates;
+        self.spare_rates = Some(std::mem::replace(&mut self.rates, new_rates));
         self.t_s += dt;
         self.next = stable_step(&self.state, &self.rates, 0.5 * self.h_m, &self.time_step);
         StepInfo {

@@ -191,6 +191,13 @@ pub struct SolidRates<const D: usize> {
 impl<const D: usize> Fields for SolidFields<D> {
     type Rates = SolidRates<D>;
 
+    fn copy_from(&mut self, src: &Self) {
+        self.stress.clone_from(&src.stress);
+        self.damage_root.clone_from(&src.damage_root);
+        self.active_flaws.clone_from(&src.active_flaws);
+        self.flaws.clone_from(&src.flaws);
+    }
+
     fn zero_rates(&self, n: usize) -> SolidRates<D> {
         let nd = if self.damage_root.is_empty() { 0 } else { n };
         SolidRates {
