@@ -33,21 +33,7 @@ fn main() {
 /// Steps per second of both runs of the default scene, as the workbench's
 /// overlay shows them, after 20 s of running with the UI drawing.
 fn live_rates() {
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(1600.0, 1000.0))
-        .wgpu()
-        .build_eframe(|cc| {
-            Workbench::new(
-                cc,
-                AppOptions {
-                    playing: true,
-                    lockstep: false,
-                    threads: 0,
-                    record_dir: None,
-                    settings: Settings::default(),
-                },
-            )
-        });
+    let mut h = harness(true, false, Settings::default());
     let start = std::time::Instant::now();
     let mut frames = 0u32;
     while start.elapsed().as_secs_f64() < 20.0 {
@@ -69,26 +55,33 @@ fn live_rates() {
     );
 }
 
-/// The workbench with both runs started and their first frames drawn.
-fn workbench() -> Harness<'static, Workbench> {
-    let mut h = Harness::builder()
+/// The workbench off-screen, with the solver threads as `shatter gui`
+/// chooses them.
+fn harness(playing: bool, lockstep: bool, settings: Settings) -> Harness<'static, Workbench> {
+    Harness::builder()
         .with_size(egui::vec2(1600.0, 1000.0))
         .wgpu()
-        .build_eframe(|cc| {
+        .build_eframe(move |cc| {
             Workbench::new(
                 cc,
                 AppOptions {
-                    playing: false,
-                    lockstep: true,
-                    threads: 1,
+                    playing,
+                    lockstep,
+                    threads: 0,
                     record_dir: None,
-                    settings: Settings {
-                        particles: PARTICLES,
-                        ..Settings::default()
-                    },
+                    settings,
                 },
             )
-        });
+        })
+}
+
+/// The workbench with both runs started and their first frames drawn.
+fn workbench() -> Harness<'static, Workbench> {
+    let settings = Settings {
+        particles: PARTICLES,
+        ..Settings::default()
+    };
+    let mut h = harness(false, true, settings);
     while h.state().times_s().iter().any(Option::is_none) {
         h.step();
     }
