@@ -167,18 +167,31 @@ impl<const D: usize> Particles<D> {
 }
 
 impl<const D: usize, F: Fields> Particles<D, F> {
-    /// `self = src`, reusing `self`'s allocations.
+    /// `self = src`, reusing `self`'s allocations. The destructuring makes
+    /// a field added to [`Particles`] a compile error here until it is copied.
     pub fn copy_from(&mut self, src: &Self) {
-        self.id.clone_from(&src.id);
-        self.pos.clone_from(&src.pos);
-        self.vel.clone_from(&src.vel);
-        self.mass.clone_from(&src.mass);
-        self.rho.clone_from(&src.rho);
-        self.u.clone_from(&src.u);
-        self.material.clone_from(&src.material);
-        self.body.clone_from(&src.body);
-        self.frozen.clone_from(&src.frozen);
-        self.fields.copy_from(&src.fields);
+        let Self {
+            id,
+            pos,
+            vel,
+            mass,
+            rho,
+            u,
+            material,
+            body,
+            frozen,
+            fields,
+        } = self;
+        id.clone_from(&src.id);
+        pos.clone_from(&src.pos);
+        vel.clone_from(&src.vel);
+        mass.clone_from(&src.mass);
+        rho.clone_from(&src.rho);
+        u.clone_from(&src.u);
+        material.clone_from(&src.material);
+        body.clone_from(&src.body);
+        frozen.clone_from(&src.frozen);
+        fields.copy_from(&src.fields);
     }
 
     pub fn len(&self) -> usize {

@@ -192,10 +192,17 @@ impl<const D: usize> Fields for SolidFields<D> {
     type Rates = SolidRates<D>;
 
     fn copy_from(&mut self, src: &Self) {
-        self.stress.clone_from(&src.stress);
-        self.damage_root.clone_from(&src.damage_root);
-        self.active_flaws.clone_from(&src.active_flaws);
-        self.flaws.clone_from(&src.flaws);
+        // Exhaustive, so a new field cannot be left out of the copy.
+        let Self {
+            stress,
+            damage_root,
+            active_flaws,
+            flaws,
+        } = self;
+        stress.clone_from(&src.stress);
+        damage_root.clone_from(&src.damage_root);
+        active_flaws.clone_from(&src.active_flaws);
+        flaws.clone_from(&src.flaws);
     }
 
     fn zero_rates(&self, n: usize) -> SolidRates<D> {
