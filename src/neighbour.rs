@@ -121,49 +121,55 @@ impl<const D: usize> CellGrid<D> {
         out.sort_unstable();
     }
 
-    /// All pairs closer than `radius_m` (at most the cell size).
+    /// All pairs closer than `radius_m` (at most the cell size), each list in
+    /// ascending index order.
     pub fn neighbours(&self, positions: &[Vector<D>], radius_m: f64) -> NeighbourList {
         assert!(radius_m <= self.cell_m * (1.0 + 1e-12));
         let r2 = radius_m * radius_m;
         let n = positions.len();
-        // Per cell: (particle, its neighbour list) for the particles in it.
-        let per_cell: Vec<Vec<(u32, Vec<u32>)>> = (0..self.cells.len())
+        // Per cell: its particles' list lengths and the lists end to end (one
+        // buffer per cell, not one per particle).
+        let per_cell: Vec<(Vec<usize>, Vec<u32>)> = (0..self.cells.len())
             .into_par_iter()
             .map_init(Vec::new, |adj, k| {
                 self.adjacent(k, adj);
                 let mine = &self.order[self.cell_start[k]..self.cell_start[k + 1]];
-                mine.iter()
-                    .map(|&i| {
-                        let xi = positions[i as usize];
-                        let mut list = Vec::new();
-                        for &c in adj.iter() {
-                            for &j in &self.order[self.cell_start[c]..self.cell_start[c + 1]] {
-                                if j != i && (positions[j as usize] - xi).norm_squared() < r2 {
-                                    list.push(j);
-                                }
+                let mut counts = Vec::with_capacity(mine.len());
+                let mut flat = Vec::new();
+                for &i in mine {
+                    let before = flat.len();
+                    let xi = positions[i as usize];
+                    for &c in adj.iter() {
+                        for &j in &self.order[self.cell_start[c]..self.cell_start[c + 1]] {
+                            if j != i && (positions[j as usize] - xi).norm_squared() < r2 {
+                                flat.push(j);
                             }
                         }
-                        (i, list)
-                    })
-                    .collect()
+                    }
+                    flat[before..].sort_unstable();
+                    counts.push(flat.len() - before);
+                }
+                (counts, flat)
             })
             .collect();
-        let mut counts = vec![0usize; n];
-        for cell in &per_cell {
-            for (i, list) in cell {
-                counts[*i as usize] = list.len();
+        let mut offsets = vec![0usize; n + 1];
+        for (k, (counts, _)) in per_cell.iter().enumerate() {
+            let mine = &self.order[self.cell_start[k]..self.cell_start[k + 1]];
+            for (&i, &c) in mine.iter().zip(counts) {
+                offsets[i as usize + 1] = c;
             }
         }
-        let mut offsets = Vec::with_capacity(n + 1);
-        offsets.push(0);
-        for c in &counts {
-            offsets.push(offsets.last().copied().unwrap_or(0) + c);
+        for i in 0..n {
+            offsets[i + 1] += offsets[i];
         }
         let mut indices = vec![0u32; offsets[n]];
-        for cell in per_cell {
-            for (i, list) in cell {
+        for (k, (counts, flat)) in per_cell.iter().enumerate() {
+            let mine = &self.order[self.cell_start[k]..self.cell_start[k + 1]];
+            let mut at = 0;
+            for (&i, &c) in mine.iter().zip(counts) {
                 let s = offsets[i as usize];
-                indices[s..s + list.len()].copy_from_slice(&list);
+                indices[s..s + c].copy_from_slice(&flat[at..at + c]);
+                at += c;
             }
         }
         NeighbourList { offsets, indices }
@@ -224,9 +230,7 @@ impl<const D: usize> VerletLists<D> {
     pub fn neighbours(&mut self, positions: &[Vector<D>], radius_m: f64) -> NeighbourList {
         if !self.valid_for(positions, radius_m) {
             let outer = radius_m * (1.0 + self.skin);
-            let mut lists = CellGrid::build(positions, outer).neighbours(positions, outer);
-            for_each_list(&mut lists.indices, &lists.offsets, |_, l| l.sort_unstable());
-            self.candidates = lists;
+            self.candidates = CellGrid::build(positions, outer).neighbours(positions, outer);
             self.reference = positions.to_vec();
             self.radius_m = radius_m;
             self.rebuilds += 1;
@@ -241,18 +245,22 @@ impl<const D: usize> VerletLists<D> {
             .map(|b| {
                 let range = b * FILTER_BLOCK..((b + 1) * FILTER_BLOCK).min(n);
                 let mut counts = Vec::with_capacity(range.len());
-                let mut kept = Vec::with_capacity(c.offsets[range.end] - c.offsets[range.start]);
+                // Sized for every candidate, then written without a branch
+                // per test (a kept index advances the end, a dropped one is
+                // overwritten): about half the candidates go, so a branch
+                // would be mispredicted half the time.
+                let mut kept = vec![0u32; c.offsets[range.end] - c.offsets[range.start]];
+                let mut len = 0;
                 for i in range {
-                    let before = kept.len();
+                    let before = len;
                     let xi = positions[i];
-                    kept.extend(
-                        c.of(i)
-                            .iter()
-                            .copied()
-                            .filter(|&j| (positions[j as usize] - xi).norm_squared() < r2),
-                    );
-                    counts.push(kept.len() - before);
+                    for &j in c.of(i) {
+                        kept[len] = j;
+                        len += usize::from((positions[j as usize] - xi).norm_squared() < r2);
+                    }
+                    counts.push(len - before);
                 }
+                kept.truncate(len);
                 (counts, kept)
             })
             .collect();
@@ -281,18 +289,6 @@ impl<const D: usize> VerletLists<D> {
 
 /// Particles per parallel block of the Verlet filter.
 const FILTER_BLOCK: usize = 512;
-
-/// Calls `f(i, list_i)` on every list of a CSR structure, in parallel.
-fn for_each_list(indices: &mut [u32], offsets: &[usize], f: impl Fn(usize, &mut [u32]) + Sync) {
-    let mut rest = indices;
-    let mut lists = Vec::with_capacity(offsets.len());
-    for w in offsets.windows(2) {
-        let (head, tail) = rest.split_at_mut(w[1] - w[0]);
-        lists.push(head);
-        rest = tail;
-    }
-    lists.into_par_iter().enumerate().for_each(|(i, l)| f(i, l));
-}
 
 /// Brute-force reference: all pairs closer than `radius_m`, `O(N^2)`.
 pub fn brute_force_neighbours<const D: usize>(
