@@ -65,69 +65,190 @@ pub fn monaghan_viscosity(
     ((-alpha * c_mean * mu + beta * mu * mu) / rho_mean, mu)
 }
 
-/// What every SPH pair term needs: separation `x_i - x_j`, its square and
-/// length, the kernel gradient `grad_i W_ij`, the relative velocity
-/// `v_i - v_j` and `v_ij . grad_i W_ij`. Shared by the hydro and solid loops.
+/// What a pair term reads of one particle, packed once per evaluation: the
+/// pair loops then touch one contiguous record per neighbour instead of one
+/// cache line in each of a dozen arrays, and the quotients `m/rho` and
+/// `p/rho^2` are formed once per particle instead of once per pair (the
+/// same expressions, so the same bits).
 #[derive(Clone, Copy, Debug)]
-pub struct Pair<const D: usize> {
-    pub dx: Vector<D>,
-    pub r2: f64,
-    pub r: f64,
-    pub grad: Vector<D>,
-    pub dv: Vector<D>,
-    pub vgrad: f64,
+pub struct Site<const D: usize> {
+    pub pos: Vector<D>,
+    pub vel: Vector<D>,
+    pub mass: f64,
+    pub rho: f64,
+    /// `m / rho` [m^3].
+    pub vol: f64,
+    /// `p / rho^2` with the model's pressure.
+    pub p_rho2: f64,
+    /// Sound speed [m/s].
+    pub c: f64,
+    /// The material's artificial-viscosity coefficients.
+    pub alpha: f64,
+    pub beta: f64,
+    /// Balsara factor (1 without the switch).
+    pub balsara: f64,
 }
 
-impl<const D: usize> Pair<D> {
-    #[inline]
-    pub fn new<F: crate::particles::Fields>(
-        ctx: &SphContext<'_, D>,
-        s: &Particles<D, F>,
-        i: usize,
-        j: usize,
-    ) -> Self {
-        let dx = s.pos[i] - s.pos[j];
-        let r2 = dx.norm_squared();
-        let r = r2.sqrt();
-        let grad = dx * ctx.kernel.dw_dr_over_r(r);
-        let dv = s.vel[i] - s.vel[j];
+/// The sites of every particle of `s` with the pressures `p` and sound
+/// speeds `cs` the model computed, and Balsara factors when given.
+pub fn sites<const D: usize, F: crate::particles::Fields>(
+    ctx: &SphContext<'_, D>,
+    s: &Particles<D, F>,
+    p: &[f64],
+    cs: &[f64],
+    balsara: Option<&[f64]>,
+) -> Vec<Site<D>> {
+    (0..s.len())
+        .into_par_iter()
+        .map(|i| {
+            let visc = &ctx.materials[s.material[i] as usize].viscosity;
+            let rho = s.rho[i];
+            Site {
+                pos: s.pos[i],
+                vel: s.vel[i],
+                mass: s.mass[i],
+                rho,
+                vol: s.mass[i] / rho,
+                p_rho2: p[i] / (rho * rho),
+                c: cs[i],
+                alpha: visc.alpha,
+                beta: visc.beta,
+                balsara: balsara.map_or(1.0, |b| b[i]),
+            }
+        })
+        .collect()
+}
+
+/// Neighbours per batch of the pair loops.
+pub const BATCH: usize = 32;
+
+/// The pair terms of up to [`BATCH`] neighbours `j` of one particle `i`, in
+/// structure-of-arrays form: separation `x_i - x_j`, its square and length,
+/// the kernel gradient `grad_i W_ij`, the relative velocity `v_i - v_j`,
+/// `v_ij . grad_i W_ij`, the Monaghan viscosity `Pi_ij` and `mu_ij`, and the
+/// neighbour's `m`, `m/rho` and `p/rho^2`. Shared by the hydro and solid
+/// loops.
+///
+/// Why batches: the gathers from the neighbours stay scalar, but the
+/// arithmetic (square roots, divisions, the kernel's branches as selects)
+/// then runs over contiguous arrays and vectorises. Each term is computed
+/// with the operations of a pair-by-pair loop and the loops sum them in list
+/// order, so the sums have the same bits.
+pub struct PairBatch<const D: usize> {
+    pub len: usize,
+    pub dx: [[f64; BATCH]; D],
+    pub dv: [[f64; BATCH]; D],
+    pub r2: [f64; BATCH],
+    pub r: [f64; BATCH],
+    pub grad: [[f64; BATCH]; D],
+    pub vgrad: [f64; BATCH],
+    pub pi: [f64; BATCH],
+    pub mu: [f64; BATCH],
+    pub mass: [f64; BATCH],
+    pub vol: [f64; BATCH],
+    pub p_rho2: [f64; BATCH],
+    c: [f64; BATCH],
+    rho: [f64; BATCH],
+    alpha: [f64; BATCH],
+    beta: [f64; BATCH],
+    balsara: [f64; BATCH],
+    w_grad: [f64; BATCH],
+}
+
+impl<const D: usize> Default for PairBatch<D> {
+    fn default() -> Self {
+        let z = [0.0; BATCH];
         Self {
-            dx,
-            r2,
-            r,
-            grad,
-            dv,
-            vgrad: dv.dot(&grad),
+            len: 0,
+            dx: [z; D],
+            dv: [z; D],
+            r2: z,
+            r: z,
+            grad: [z; D],
+            vgrad: z,
+            pi: z,
+            mu: z,
+            mass: z,
+            vol: z,
+            p_rho2: z,
+            c: z,
+            rho: z,
+            alpha: z,
+            beta: z,
+            balsara: z,
+            w_grad: z,
         }
     }
+}
 
-    /// The pair's artificial viscosity `(Pi_ij, mu_ij)` with pair means of
-    /// sound speed, density and the materials' coefficients, scaled by the
-    /// Balsara factors when given.
+impl<const D: usize> PairBatch<D> {
+    /// The terms of `i` (site `si`) with the neighbours `js` (at most
+    /// [`BATCH`]).
     #[inline]
-    pub fn viscosity<F: crate::particles::Fields>(
-        &self,
-        ctx: &SphContext<'_, D>,
-        s: &Particles<D, F>,
-        (i, j): (usize, usize),
-        (c_i, c_j): (f64, f64),
-        balsara: Option<&[f64]>,
-    ) -> (f64, f64) {
-        let mat_i = &ctx.materials[s.material[i] as usize].viscosity;
-        let mat_j = &ctx.materials[s.material[j] as usize].viscosity;
-        let (mut pi_ij, mu) = monaghan_viscosity(
-            self.dv.dot(&self.dx),
-            self.r2,
-            ctx.h_smooth_m(),
-            0.5 * (c_i + c_j),
-            0.5 * (s.rho[i] + s.rho[j]),
-            0.5 * (mat_i.alpha + mat_j.alpha),
-            0.5 * (mat_i.beta + mat_j.beta),
-        );
-        if let Some(b) = balsara {
-            pi_ij *= 0.5 * (b[i] + b[j]);
+    pub fn fill(&mut self, ctx: &SphContext<'_, D>, si: &Site<D>, site: &[Site<D>], js: &[u32]) {
+        let n = js.len().min(BATCH);
+        self.len = n;
+        for (k, &j) in js[..n].iter().enumerate() {
+            let sj = &site[j as usize];
+            for a in 0..D {
+                self.dx[a][k] = si.pos[a] - sj.pos[a];
+                self.dv[a][k] = si.vel[a] - sj.vel[a];
+            }
+            self.mass[k] = sj.mass;
+            self.vol[k] = sj.vol;
+            self.p_rho2[k] = sj.p_rho2;
+            self.c[k] = sj.c;
+            self.rho[k] = sj.rho;
+            self.alpha[k] = sj.alpha;
+            self.beta[k] = sj.beta;
+            self.balsara[k] = sj.balsara;
         }
-        (pi_ij, mu)
+        // |dx|^2 summed as nalgebra's dot: ((x x + y y) + z z).
+        for k in 0..n {
+            let mut r2 = self.dx[0][k] * self.dx[0][k];
+            for a in 1..D {
+                r2 += self.dx[a][k] * self.dx[a][k];
+            }
+            self.r2[k] = r2;
+            self.r[k] = r2.sqrt();
+        }
+        ctx.kernel
+            .dw_dr_over_r_batch(&self.r[..n], &mut self.w_grad[..n]);
+        for a in 0..D {
+            for k in 0..n {
+                self.grad[a][k] = self.dx[a][k] * self.w_grad[k];
+            }
+        }
+        // Monaghan (1992) viscosity, as `monaghan_viscosity` with the pair
+        // means of sound speed, density and coefficients.
+        let hs = ctx.h_smooth_m();
+        let eps_h2 = AV_EPS * hs * hs;
+        for k in 0..n {
+            let (mut vgrad, mut vr) = (
+                self.dv[0][k] * self.grad[0][k],
+                self.dv[0][k] * self.dx[0][k],
+            );
+            for a in 1..D {
+                vgrad += self.dv[a][k] * self.grad[a][k];
+                vr += self.dv[a][k] * self.dx[a][k];
+            }
+            self.vgrad[k] = vgrad;
+            let c_mean = 0.5 * (si.c + self.c[k]);
+            let rho_mean = 0.5 * (si.rho + self.rho[k]);
+            let alpha = 0.5 * (si.alpha + self.alpha[k]);
+            let beta = 0.5 * (si.beta + self.beta[k]);
+            let mu = hs * vr / (self.r2[k] + eps_h2);
+            let pi = (-alpha * c_mean * mu + beta * mu * mu) / rho_mean;
+            // `!(vr >= 0)` as the scalar form, so a NaN stays a NaN.
+            let approaching = !(vr >= 0.0);
+            self.mu[k] = if approaching { mu } else { 0.0 };
+            self.pi[k] = if approaching { pi } else { 0.0 };
+        }
+        if ctx.balsara {
+            for k in 0..n {
+                self.pi[k] *= 0.5 * (si.balsara + self.balsara[k]);
+            }
+        }
     }
 }
 
@@ -220,7 +341,7 @@ impl<const D: usize> Model<D> for Hydro {
     ) {
         eos_pass(ctx, s, &mut out.p, &mut out.cs);
         let balsara = ctx.balsara.then(|| balsara_factors(ctx, s, nl, &out.cs));
-        let (p, cs) = (&out.p, &out.cs);
+        let site = sites(ctx, s, &out.p, &out.cs, balsara.as_deref());
         (
             out.acc.par_iter_mut(),
             out.drho.par_iter_mut(),
@@ -230,24 +351,23 @@ impl<const D: usize> Model<D> for Hydro {
             .into_par_iter()
             .enumerate()
             .for_each(|(i, (acc, drho, du, vsig))| {
-                let rhoi = s.rho[i];
-                let pi_rho2 = p[i] / (rhoi * rhoi);
-                let mat_i = &ctx.materials[s.material[i] as usize].viscosity;
+                let si = &site[i];
                 let mut a = Vector::<D>::zeros();
                 let (mut dr, mut de_p, mut de_av, mut mu_max) = (0.0, 0.0, 0.0, 0.0f64);
-                for &j in nl.of(i) {
-                    let j = j as usize;
-                    let pair = Pair::new(ctx, s, i, j);
-                    let (grad, vgrad) = (pair.grad, pair.vgrad);
-                    let mj = s.mass[j];
-                    dr += mj / s.rho[j] * vgrad;
-                    let (pi_ij, mu) =
-                        pair.viscosity(ctx, s, (i, j), (cs[i], cs[j]), balsara.as_deref());
-                    mu_max = mu_max.max(-mu);
-                    let rhoj = s.rho[j];
-                    a -= grad * (mj * (p[i] / (rhoi * rhoi) + p[j] / (rhoj * rhoj) + pi_ij));
-                    de_p += mj * vgrad;
-                    de_av += mj * pi_ij * vgrad;
+                let mut b = PairBatch::<D>::default();
+                for js in nl.of(i).chunks(BATCH) {
+                    b.fill(ctx, si, &site, js);
+                    for k in 0..b.len {
+                        let (vgrad, pi_ij, mj) = (b.vgrad[k], b.pi[k], b.mass[k]);
+                        dr += b.vol[k] * vgrad;
+                        mu_max = mu_max.max(-b.mu[k]);
+                        let f = mj * (si.p_rho2 + b.p_rho2[k] + pi_ij);
+                        for d in 0..D {
+                            a[d] -= b.grad[d][k] * f;
+                        }
+                        de_p += mj * vgrad;
+                        de_av += mj * pi_ij * vgrad;
+                    }
                 }
                 if s.frozen[i] {
                     *acc = Vector::<D>::zeros();
@@ -255,11 +375,11 @@ impl<const D: usize> Model<D> for Hydro {
                     *du = 0.0;
                 } else {
                     *acc = a;
-                    *drho = rhoi * dr;
-                    *du = pi_rho2 * de_p + 0.5 * de_av;
+                    *drho = si.rho * dr;
+                    *du = si.p_rho2 * de_p + 0.5 * de_av;
                 }
                 // Monaghan (1992) signal speed for the Courant condition.
-                *vsig = cs[i] + 1.2 * (mat_i.alpha * cs[i] + mat_i.beta * mu_max);
+                *vsig = si.c + 1.2 * (si.alpha * si.c + si.beta * mu_max);
             });
     }
 }

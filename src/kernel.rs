@@ -126,11 +126,77 @@ impl<const D: usize> KernelEval<D> {
         }
         self.grad_norm * self.kernel.shape(r * self.inv_h, D).1 / r
     }
+
+    /// [`Self::dw_dr_over_r`] of every `r[k]` into `out[k]`. The kernel is
+    /// chosen once and the branches become selects, so the loop vectorises;
+    /// each value is computed with the same operations as the scalar form,
+    /// hence has the same bits.
+    #[inline]
+    pub fn dw_dr_over_r_batch(&self, r: &[f64], out: &mut [f64]) {
+        let (g, inv_h) = (self.grad_norm, self.inv_h);
+        let n = r.len().min(out.len());
+        let (r, out) = (&r[..n], &mut out[..n]);
+        match self.kernel {
+            Kernel::CubicSpline => {
+                for k in 0..n {
+                    let q = r[k] * inv_h;
+                    let t = 1.0 - q;
+                    let inner = 18.0 * q * q - 12.0 * q;
+                    let outer = -6.0 * t * t;
+                    let df = if q < 0.5 { inner } else { outer };
+                    let df = if q >= 1.0 { 0.0 } else { df };
+                    out[k] = if r[k] <= 0.0 { 0.0 } else { g * df / r[k] };
+                }
+            }
+            Kernel::WendlandC2 => {
+                for k in 0..n {
+                    let q = r[k] * inv_h;
+                    let t = 1.0 - q;
+                    let df = if D == 1 {
+                        -12.0 * q * t * t
+                    } else {
+                        let t3 = t * t * t;
+                        -20.0 * q * t3
+                    };
+                    let df = if q >= 1.0 { 0.0 } else { df };
+                    out[k] = if r[k] <= 0.0 { 0.0 } else { g * df / r[k] };
+                }
+            }
+        }
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The batched gradient factor has the scalar one's bits, at the
+    /// branch points too.
+    #[test]
+    fn batch_gradient_matches_scalar_bit_for_bit() {
+        let h = 7.0e4;
+        let r: Vec<f64> = (0..200)
+            .map(|k| k as f64 * 0.006 * h)
+            .chain([0.5 * h, h, 0.0, 1.5 * h])
+            .collect();
+        for kernel in [Kernel::CubicSpline, Kernel::WendlandC2] {
+            fn check<const D: usize>(kernel: Kernel, h: f64, r: &[f64]) {
+                let k = KernelEval::<D>::new(kernel, h);
+                let mut out = vec![f64::NAN; r.len()];
+                k.dw_dr_over_r_batch(r, &mut out);
+                for (x, y) in r.iter().zip(&out) {
+                    assert_eq!(
+                        y.to_bits(),
+                        k.dw_dr_over_r(*x).to_bits(),
+                        "{kernel:?} {D}D r {x}"
+                    );
+                }
+            }
+            check::<1>(kernel, h, &r);
+            check::<2>(kernel, h, &r);
+            check::<3>(kernel, h, &r);
+        }
+    }
 
     #[test]
     fn support_radius_convention() {

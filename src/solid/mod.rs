@@ -50,7 +50,7 @@
 pub mod flaws;
 pub mod tensor;
 
-use crate::hydro::{Pair, balsara_factors};
+use crate::hydro::{BATCH, PairBatch, balsara_factors, sites};
 use crate::material::{ArtificialStress, Material};
 use crate::math::{Tensor, Vector};
 use crate::model::{Model, SphContext};
@@ -389,15 +389,21 @@ impl Solid {
         if !self.options.tensorial_correction {
             return vec![Tensor::<D>::identity(); s.len()];
         }
+        // Positions and volumes packed, as the main loop's sites.
+        let pv: Vec<(Vector<D>, f64)> = (0..s.len())
+            .into_par_iter()
+            .map(|j| (s.pos[j], s.mass[j] / s.rho[j]))
+            .collect();
         (0..s.len())
             .into_par_iter()
             .map(|i| {
                 let mut m = Tensor::<D>::zeros();
+                let xi = pv[i].0;
                 for &j in nl.of(i) {
-                    let j = j as usize;
-                    let dx = s.pos[i] - s.pos[j];
+                    let (xj, vol_j) = pv[j as usize];
+                    let dx = xi - xj;
                     let grad = dx * ctx.kernel.dw_dr_over_r(dx.norm());
-                    m -= (dx * (s.mass[j] / s.rho[j])) * grad.transpose();
+                    m -= (dx * vol_j) * grad.transpose();
                 }
                 correction_matrix(&m).unwrap_or_else(Tensor::<D>::identity)
             })
@@ -519,6 +525,7 @@ impl<const D: usize> Model<D> for Solid {
             out.cs[i] = l.c_mps;
         }
         let balsara = ctx.balsara.then(|| balsara_factors(ctx, s, nl, &out.cs));
+        let site = sites(ctx, s, &out.p, &out.cs, balsara.as_deref());
         let any_art = mats.iter().any(|m| m.artificial.is_some());
         let w_dp = ctx.kernel.w(self.spacing_m);
         let f = &s.fields;
@@ -526,51 +533,50 @@ impl<const D: usize> Model<D> for Solid {
         let sums: Vec<PairSums<D>> = (0..s.len())
             .into_par_iter()
             .map(|i| {
-                let rhoi = s.rho[i];
+                let si = &site[i];
+                let rhoi = si.rho;
                 let li = &local[i];
                 let mi = s.material[i] as usize;
-                let visc_i = &ctx.materials[mi].viscosity;
                 let n_i = mats[mi].artificial.map_or(0.0, |a| a.exponent);
-                let p_rho2_i = li.p_pa / (rhoi * rhoi);
+                let p_rho2_i = si.p_rho2;
                 let mut acc = Vector::<D>::zeros();
                 let mut grad_v = Tensor::<D>::zeros();
                 let (mut dr, mut de_p, mut de_av, mut de_art, mut mu_max) =
                     (0.0, 0.0, 0.0, 0.0, 0.0f64);
-                for &j in nl.of(i) {
-                    let j = j as usize;
-                    let lj = &local[j];
-                    let pair = Pair::new(ctx, s, i, j);
-                    let Pair {
-                        r, grad, dv, vgrad, ..
-                    } = pair;
-                    let (mj, rhoj) = (s.mass[j], s.rho[j]);
-                    let vol_j = mj / rhoj;
-                    dr += vol_j * vgrad;
-                    grad_v -= (dv * vol_j) * grad.transpose();
-                    let mj_mat = s.material[j] as usize;
-                    let (pi_ij, mu) =
-                        pair.viscosity(ctx, s, (i, j), (li.c_mps, lj.c_mps), balsara.as_deref());
-                    mu_max = mu_max.max(-mu);
-                    // Pressure and viscosity: the hydro model's pair.
-                    let iso = p_rho2_i + lj.p_pa / (rhoj * rhoj) + pi_ij;
-                    acc -= grad * (mj * iso);
-                    // Deviatoric stress with the corrected gradients.
-                    acc += ((li.s_corr + lj.s_corr) * grad) * (vol_j / rhoi);
-                    if any_art {
-                        let ratio = ctx.kernel.w(r) / w_dp;
-                        let n_j = mats[mj_mat].artificial.map_or(0.0, |a| a.exponent);
-                        let art = li.art * ratio.powf(n_i) + lj.art * ratio.powf(n_j);
-                        let ag = art * grad;
-                        de_art += mj * dv.dot(&ag);
-                        acc += ag * mj;
+                let mut b = PairBatch::<D>::default();
+                for js in nl.of(i).chunks(BATCH) {
+                    b.fill(ctx, si, &site, js);
+                    for (k, &j) in js.iter().enumerate() {
+                        let lj = &local[j as usize];
+                        let grad = Vector::<D>::from_fn(|d, _| b.grad[d][k]);
+                        let dv = Vector::<D>::from_fn(|d, _| b.dv[d][k]);
+                        let (vgrad, pi_ij, mj, vol_j) = (b.vgrad[k], b.pi[k], b.mass[k], b.vol[k]);
+                        dr += vol_j * vgrad;
+                        grad_v -= (dv * vol_j) * grad.transpose();
+                        mu_max = mu_max.max(-b.mu[k]);
+                        // Pressure and viscosity: the hydro model's pair.
+                        let iso = p_rho2_i + b.p_rho2[k] + pi_ij;
+                        acc -= grad * (mj * iso);
+                        // Deviatoric stress with the corrected gradients.
+                        acc += ((li.s_corr + lj.s_corr) * grad) * (vol_j / rhoi);
+                        if any_art {
+                            let ratio = ctx.kernel.w(b.r[k]) / w_dp;
+                            let n_j = mats[s.material[j as usize] as usize]
+                                .artificial
+                                .map_or(0.0, |a| a.exponent);
+                            let art = li.art * ratio.powf(n_i) + lj.art * ratio.powf(n_j);
+                            let ag = art * grad;
+                            de_art += mj * dv.dot(&ag);
+                            acc += ag * mj;
+                        }
+                        de_p += mj * vgrad;
+                        de_av += mj * pi_ij * vgrad;
                     }
-                    de_p += mj * vgrad;
-                    de_av += mj * pi_ij * vgrad;
                 }
                 let mc = &mats[mi];
                 let grad_v = grad_v * li.corr;
                 let c_l = (li.c_mps * li.c_mps + 4.0 / 3.0 * mc.shear_pa / rhoi).sqrt();
-                let vsig = c_l + 1.2 * (visc_i.alpha * li.c_mps + visc_i.beta * mu_max);
+                let vsig = c_l + 1.2 * (si.alpha * li.c_mps + si.beta * mu_max);
                 let (mut ddamage_root, mut active) = (0.0, 0);
                 if damage_on {
                     active = f.active_flaws[i];
