@@ -152,6 +152,17 @@ pub fn encode<const D: usize, F: Fields>(
     w.0
 }
 
+/// The simulated time a checkpoint was taken at, read from its header
+/// without restoring it (to check a resume's new end time first).
+pub fn peek_t_s(bytes: &[u8]) -> Result<f64, CheckpointError> {
+    let mut rd = Reader(bytes);
+    if &rd.bytes::<8>()? != MAGIC {
+        return Err(CheckpointError::Magic);
+    }
+    let _dim_and_count = (rd.u()?, rd.u()?);
+    rd.f()
+}
+
 /// Restores what [`encode`] wrote into `s` and `r` (which must have the
 /// scenario's particle count), returning the progress.
 pub fn decode<const D: usize, F: Fields>(

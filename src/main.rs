@@ -60,6 +60,9 @@ enum Command {
         dir: PathBuf,
         #[arg(long)]
         threads: Option<usize>,
+        /// Move the run's end to this simulated time [s] (extends a finished run).
+        #[arg(long)]
+        t_end_s: Option<f64>,
         #[arg(long, short)]
         quiet: bool,
     },
@@ -619,6 +622,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Resume {
             dir,
             threads,
+            t_end_s,
             quiet,
         } => {
             let opts = RunOptions {
@@ -627,7 +631,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
                 progress: !quiet,
                 ..RunOptions::default()
             };
-            let report = shatter::run::resume(&opts)?;
+            let report = shatter::run::resume_to(&opts, t_end_s)?;
             println!(
                 "resumed: {} steps in total; outputs in {}",
                 report.steps,

@@ -205,6 +205,14 @@ fn run_in_pool(
 /// scenario and materials recorded in its run.json. The result is bit for
 /// bit that of an uninterrupted run.
 pub fn resume(opts: &RunOptions) -> Result<RunReport, RunError> {
+    resume_to(opts, None)
+}
+
+/// [`resume`], with the run's end moved to `t_end_s` when given: a finished
+/// run is extended (its outputs go on at the same cadence, its recording
+/// and summary continue), a killed one continues to the new end. The new
+/// end may not lie before the checkpoint.
+pub fn resume_to(opts: &RunOptions, t_end_s: Option<f64>) -> Result<RunReport, RunError> {
     let dir = &opts.out_dir;
     let bad = |what: &str, e: String| RunError::Resume {
         dir: dir.clone(),
@@ -217,11 +225,23 @@ pub fn resume(opts: &RunOptions) -> Result<RunReport, RunError> {
     let text = run["scenario_toml"]
         .as_str()
         .ok_or_else(|| bad("run.json", "no scenario_toml".into()))?;
-    let s: Scenario = toml::from_str(text).map_err(|e| bad("run.json scenario", e.to_string()))?;
+    let mut s: Scenario =
+        toml::from_str(text).map_err(|e| bad("run.json scenario", e.to_string()))?;
     let materials: Vec<Material> = serde_json::from_value(run["materials"].clone())
         .map_err(|e| bad("run.json materials", e.to_string()))?;
     let bytes = std::fs::read(dir.join("checkpoint.bin"))
         .map_err(|e| bad("checkpoint.bin", e.to_string()))?;
+    if let Some(t_end) = t_end_s {
+        let t_ckp = crate::checkpoint::peek_t_s(&bytes)
+            .map_err(|e| bad("checkpoint.bin", e.to_string()))?;
+        if !(t_end.is_finite() && t_end >= t_ckp) {
+            return Err(bad(
+                "--t-end-s",
+                format!("must be a time at or after the checkpoint's t = {t_ckp} s, got {t_end}"),
+            ));
+        }
+        s.time.t_end_s = t_end;
+    }
     let threads = opts
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
@@ -409,10 +429,16 @@ fn run_dim<const D: usize, M: Model<D>>(
             .expect("static template"),
     );
     let mut final_frag = None;
+    // Which criterion set each step (before output times and gravity
+    // intervals cut it): what limits a run's cost.
+    let mut limiters = std::collections::BTreeMap::<&'static str, u64>::new();
     for k in k_start..=n_out {
         let t_out = (k as f64 * every).min(t_end);
         while sim.t_s < t_out {
             let remaining = t_out - sim.t_s;
+            *limiters
+                .entry(sim.step_limit().limiter.as_str())
+                .or_default() += 1;
             match sim.step(remaining) {
                 Ok(_) => {
                     if let (Some(a), None) = (&analysis, &impact) {
@@ -476,7 +502,8 @@ fn run_dim<const D: usize, M: Model<D>>(
     let extra = json!({ "steps": sim.steps, "derivative_evaluations": sim.evaluations,
         "rejected_steps": sim.rejected_steps, "wall_time_s": wall, "t_s": sim.t_s, "n_particles": n,
         // Cost counters of this process (a resumed run counts from its resume).
-        "tree_evaluations": sim.tree_evaluations(), "neighbour_rebuilds": sim.neighbour_rebuilds() });
+        "tree_evaluations": sim.tree_evaluations(), "neighbour_rebuilds": sim.neighbour_rebuilds(),
+        "step_limiters": limiters });
     write_atomic(&out.join("run.json"), &run_json("finished", extra)).map_err(io_err)?;
     tracing::info!(steps = sim.steps, wall_s = wall, "run finished");
     Ok(RunReport {

@@ -138,3 +138,45 @@ fn resume_without_a_run_is_a_clear_error() {
         "{err}"
     );
 }
+
+/// `resume --t-end-s` extends a finished run: the extension ends bit for bit
+/// where a run made to the later end in one go ends, and an end before the
+/// checkpoint is refused with the times named.
+#[test]
+fn finished_run_extends_bit_identically() {
+    let root = tempfile::tempdir().unwrap();
+    let (a, b) = (root.path().join("a"), root.path().join("b"));
+    let scene = ["--set", "setup.particles=800", "--threads", "2", "--no-rrd"];
+    let run = |dir: &Path, t_end: &str| {
+        let mut args = vec!["run", "demo", "--out", dir.to_str().unwrap(), "-q"];
+        args.extend_from_slice(&scene);
+        args.extend_from_slice(&["--t-end-s", t_end]);
+        shatter(&args)
+    };
+    assert!(run(&a, "6000").status.success());
+    assert!(run(&b, "3000").status.success());
+    let out = shatter(&["resume", b.to_str().unwrap(), "-q", "--t-end-s", "2000"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--t-end-s") && err.contains("3000") && err.contains("2000"),
+        "{err}"
+    );
+    let out = shatter(&["resume", b.to_str().unwrap(), "-q", "--t-end-s", "6000"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for file in ["summary.csv", "outcome.json", "snapshots/000020.csv"] {
+        let (x, y) = (
+            std::fs::read(a.join(file)).unwrap(),
+            std::fs::read(b.join(file)).unwrap(),
+        );
+        assert!(x == y, "{file} differs after the extension");
+    }
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(b.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run["status"], "finished");
+    assert_eq!(run["scenario"]["time"]["t_end_s"], 6000.0);
+}
