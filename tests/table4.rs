@@ -1,5 +1,7 @@
 //! The paper's head-on scenes (Table 3, b0 = 0) at 5000 particles in both
 //! models: the impact speed at first contact against Table 4.
+//! `SHATTER_TABLE4_PARTICLES=20000` runs them at the paper's resolution
+//! (about 100 s per case on one core; docs/validation.md has the figures).
 
 mod common;
 use common::*;
@@ -14,7 +16,7 @@ fn impact_speed(v0: f64, solid: bool) -> f64 {
         &[
             &format!("impact.v0_mps={v0}"),
             "impact.b0_km=0",
-            "setup.particles=5000",
+            &format!("setup.particles={}", particles()),
         ],
     );
     if solid {
@@ -24,6 +26,13 @@ fn impact_speed(v0: f64, solid: bool) -> f64 {
         let sim = shatter::run::simulation::<3>(&s, &m).unwrap();
         until_contact(sim, v0)
     }
+}
+
+fn particles() -> usize {
+    std::env::var("SHATTER_TABLE4_PARTICLES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(5000)
 }
 
 fn until_contact<M: Model<3>>(mut sim: Simulation<'_, 3, M>, v0: f64) -> f64 {
