@@ -371,26 +371,49 @@ impl Tree {
                 }
             }
         }
-        members
-            .iter()
-            .enumerate()
-            .map(|(k, &i)| {
-                let xi = [x[0][k], x[1][k], x[2][k]];
-                let mut a = [acc[0][k], acc[1][k], acc[2][k]];
-                let mut p = phi[k];
-                for (xj, mj, j) in &near {
-                    if *j == i {
+        // The near field likewise runs particle-outer, member-inner: the
+        // unsoftened pairs (the most) in a loop that vectorises, then the
+        // few inside the softening length, and the self-pair skipped, one by
+        // one. Each member still takes its terms in the list's order, so the
+        // bits are those of a member-outer loop.
+        let eps = soft.length_m();
+        {
+            let [x0, x1, x2] = &x;
+            let [a0, a1, a2] = &mut acc;
+            let (x0, x1, x2) = (&x0[..nm], &x1[..nm], &x2[..nm]);
+            let (a0, a1, a2, phi) = (&mut a0[..nm], &mut a1[..nm], &mut a2[..nm], &mut phi[..nm]);
+            let mut inside = vec![false; nm];
+            for (xj, mj, j) in &near {
+                let gm = g * mj;
+                for k in 0..nm {
+                    let d = [x0[k] - xj[0], x1[k] - xj[1], x2[k] - xj[2]];
+                    let r = dot(&d, &d).sqrt();
+                    let inv = 1.0 / r;
+                    let outside = r >= eps;
+                    inside[k] = !outside;
+                    let f = if outside { inv * inv * inv } else { 0.0 };
+                    let pj = if outside { -inv } else { 0.0 };
+                    a0[k] -= gm * f * d[0];
+                    a1[k] -= gm * f * d[1];
+                    a2[k] -= gm * f * d[2];
+                    phi[k] += gm * pj;
+                }
+                for k in 0..nm {
+                    if !inside[k] || members[k] == *j {
                         continue;
                     }
-                    let d = sub(&xi, xj);
-                    let (f, pj) = soft.pair(dot(&d, &d).sqrt());
-                    for c in 0..3 {
-                        a[c] -= g * mj * f * d[c];
-                    }
-                    p += g * mj * pj;
+                    let d = [x0[k] - xj[0], x1[k] - xj[1], x2[k] - xj[2]];
+                    let r = dot(&d, &d).sqrt();
+                    let (f, pj) = soft.pair(r);
+                    a0[k] -= gm * f * d[0];
+                    a1[k] -= gm * f * d[1];
+                    a2[k] -= gm * f * d[2];
+                    phi[k] += gm * pj;
                 }
-                (a, p)
-            })
+            }
+        }
+        (0..nm)
+            .map(|k| ([acc[0][k], acc[1][k], acc[2][k]], phi[k]))
             .collect()
     }
 }

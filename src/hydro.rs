@@ -350,11 +350,10 @@ impl<const D: usize> Model<D> for Hydro {
         )
             .into_par_iter()
             .enumerate()
-            .for_each(|(i, (acc, drho, du, vsig))| {
+            .for_each_init(PairBatch::<D>::default, |b, (i, (acc, drho, du, vsig))| {
                 let si = &site[i];
                 let mut a = Vector::<D>::zeros();
                 let (mut dr, mut de_p, mut de_av, mut mu_max) = (0.0, 0.0, 0.0, 0.0f64);
-                let mut b = PairBatch::<D>::default();
                 for js in nl.of(i).chunks(BATCH) {
                     b.fill(ctx, si, &site, js);
                     for k in 0..b.len {

@@ -532,7 +532,7 @@ impl<const D: usize> Model<D> for Solid {
         let damage_on = !f.damage_root.is_empty();
         let sums: Vec<PairSums<D>> = (0..s.len())
             .into_par_iter()
-            .map(|i| {
+            .map_init(PairBatch::<D>::default, |b, i| {
                 let si = &site[i];
                 let rhoi = si.rho;
                 let li = &local[i];
@@ -543,7 +543,6 @@ impl<const D: usize> Model<D> for Solid {
                 let mut grad_v = Tensor::<D>::zeros();
                 let (mut dr, mut de_p, mut de_av, mut de_art, mut mu_max) =
                     (0.0, 0.0, 0.0, 0.0, 0.0f64);
-                let mut b = PairBatch::<D>::default();
                 for js in nl.of(i).chunks(BATCH) {
                     b.fill(ctx, si, &site, js);
                     for (k, &j) in js.iter().enumerate() {
