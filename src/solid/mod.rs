@@ -351,8 +351,20 @@ struct Local<const D: usize> {
     /// Pressure, negative values scaled by `(1 - D)` [Pa].
     p_pa: f64,
     c_mps: f64,
-    /// Largest principal value of `sigma = -p I + s_eff` [Pa].
-    sigma_1: f64,
+}
+
+impl<const D: usize> Local<D> {
+    /// Largest principal value of `sigma = -p I + s_eff` [Pa]. Evaluated
+    /// only where a flaw can still activate: a 3D eigenvalue problem per
+    /// particle is a tenth of a solid step, and late in a collision most
+    /// particles have every flaw active.
+    fn sigma_1(&self) -> f64 {
+        let mut sigma = self.s_eff;
+        for a in 0..D {
+            sigma[(a, a)] -= self.p_pa;
+        }
+        max_principal(&sigma)
+    }
 }
 
 /// What the pair loop gives each particle.
@@ -452,7 +464,6 @@ impl Solid {
                     art,
                     p_pa: p_eff,
                     c_mps: st.sound_speed_mps,
-                    sigma_1: max_principal(&sigma),
                 }
             })
             .collect()
@@ -579,16 +590,20 @@ impl<const D: usize> Model<D> for Solid {
                 let (mut ddamage_root, mut active) = (0.0, 0);
                 if damage_on {
                     active = f.active_flaws[i];
-                    if f.flaws.count(i) > 0 {
+                    // With every flaw active, no strain can activate more.
+                    if f.flaws.count(i) > 0 && active < f.flaws.count(i) {
                         let d = f.damage(i);
-                        if li.sigma_1 > 0.0 {
+                        let sigma_1 = li.sigma_1();
+                        if sigma_1 > 0.0 {
                             let strain = if d < 1.0 {
-                                li.sigma_1 / ((1.0 - d) * mc.young_pa)
+                                sigma_1 / ((1.0 - d) * mc.young_pa)
                             } else {
                                 f64::INFINITY
                             };
                             active = active.max(f.flaws.activated(i, strain));
                         }
+                    }
+                    if f.flaws.count(i) > 0 {
                         let cap = (f64::from(active) / f64::from(f.flaws.count(i))).cbrt();
                         if active > 0 && f.damage_root[i] < cap {
                             ddamage_root = f64::from(active) * mc.crack_speed_mps / ctx.h_m;
