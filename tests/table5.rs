@@ -7,10 +7,11 @@
 //! resolution: at 5000 particles (h = 113 km instead of 70 km) contact comes
 //! earlier on the inward-bending orbit and the angle is smaller (hydro, v0 =
 //! 1000 m/s, b0 = 437 km: 22.6 deg against the paper's 24 +- 1). The test
-//! therefore runs at 20k particles, an estimated 5 to 10 minutes per case on
-//! 2 cores (not yet run to completion: the first measurement is pending),
-//! too long for CI: `cargo test --release --test table5 -- --ignored`
-//! (`SHATTER_TABLE5_PARTICLES` sets another count).
+//! therefore runs at 20k particles, about 100 s per case on one core (14
+//! minutes for the eight), too long for CI:
+//! `cargo test --release --test table5 -- --ignored --nocapture`
+//! (`SHATTER_TABLE5_PARTICLES` sets another count; docs/validation.md has
+//! the measured angles).
 
 mod common;
 use common::*;
@@ -53,33 +54,50 @@ fn until_contact<M: Model<3>>(mut sim: Simulation<'_, 3, M>) -> ImpactRecord {
     }
 }
 
-/// (v0, b0 [km], model, paper alpha [deg], its uncertainty, paper v_0,i [m/s]).
-const CASES: [(f64, f64, bool, f64, f64, f64); 4] = [
+/// (v0, b0 [km], model, paper alpha [deg], its uncertainty, paper v_0,i [m/s]):
+/// the v0 = 1 km/s row of Table 5 (b0 = 1892 km is a fly-by there).
+const CASES: [(f64, f64, bool, f64, f64, f64); 8] = [
+    (1000.0, 219.0, false, 12.0, 1.0, 1094.0),
     (1000.0, 437.0, false, 24.0, 1.0, 1095.0),
+    (1000.0, 819.0, false, 48.0, 3.0, 1094.0),
     (1000.0, 946.0, false, 59.0, 5.0, 1092.0),
+    (1000.0, 219.0, true, 12.0, 1.0, 1095.0),
     (1000.0, 437.0, true, 25.0, 1.0, 1096.0),
+    (1000.0, 819.0, true, 50.0, 3.0, 1098.0),
     (1000.0, 946.0, true, 62.0, 5.0, 1095.0),
 ];
 
+/// Every case is run and printed before the verdict, so one miss does not
+/// hide the others.
 #[test]
 #[ignore = "20k particles, too long for CI; run with --ignored"]
 fn inclined_impacts_match_table_5() {
+    let mut misses = Vec::new();
     for (v0, b0, solid, alpha, d_alpha, v_paper) in CASES {
         let i = impact(v0, b0, solid);
         let model = if solid { "solid" } else { "hydro" };
+        // r_0,i from b_0,i = r_0,i sin(alpha) (the paper's Fig. 1).
+        let r_km = i.b_km / i.angle_deg.to_radians().sin();
         eprintln!(
-            "{model} v0 = {v0} m/s, b0 = {b0} km: alpha {:.2} deg (paper {alpha} +- {d_alpha}), v {:.1} m/s (paper {v_paper}, {:+.2} %), b {:.1} km, t {:.0} s",
+            "{model} v0 = {v0} m/s, b0 = {b0} km: alpha {:.2} deg (paper {alpha} +- {d_alpha}), v {:.1} m/s (paper {v_paper}, {:+.2} %), b {:.1} km, r {r_km:.0} km, t {:.0} s",
             i.angle_deg,
             i.speed_mps,
             100.0 * (i.speed_mps / v_paper - 1.0),
             i.b_km,
             i.t_s
         );
-        assert!(
-            (i.angle_deg - alpha).abs() <= d_alpha,
-            "{model} b0 = {b0}: alpha {} against {alpha} +- {d_alpha}",
-            i.angle_deg
-        );
-        assert!((i.speed_mps / v_paper - 1.0).abs() < 0.02);
+        if (i.angle_deg - alpha).abs() > d_alpha {
+            misses.push(format!(
+                "{model} b0 = {b0}: alpha {:.2} against {alpha} +- {d_alpha}",
+                i.angle_deg
+            ));
+        }
+        if (i.speed_mps / v_paper - 1.0).abs() >= 0.02 {
+            misses.push(format!(
+                "{model} b0 = {b0}: v {:.1} against {v_paper}",
+                i.speed_mps
+            ));
+        }
     }
+    assert!(misses.is_empty(), "{}", misses.join("; "));
 }
