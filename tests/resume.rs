@@ -22,6 +22,30 @@ fn checkpoint_index(dir: &Path) -> Option<u64> {
     Some(u64::from_le_bytes(b.get(80..88)?.try_into().ok()?))
 }
 
+/// Resumes `b` (with `extra` arguments) and checks that it ends as the
+/// uninterrupted run `a` ends, byte for byte; its run.json.
+fn resume_matches(a: &Path, b: &Path, extra: &[&str]) -> serde_json::Value {
+    let mut args = vec!["resume", b.to_str().unwrap(), "-q"];
+    args.extend_from_slice(extra);
+    let out = shatter(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for file in ["summary.csv", "outcome.json", "snapshots/000020.csv"] {
+        let (x, y) = (
+            std::fs::read(a.join(file)).unwrap(),
+            std::fs::read(b.join(file)).unwrap(),
+        );
+        assert!(x == y, "{file} differs after resume {extra:?}");
+    }
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(b.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run["status"], "finished");
+    run
+}
+
 #[test]
 fn killed_run_resumes_bit_identically() {
     kill_and_resume(&[]);
@@ -96,22 +120,7 @@ fn kill_and_resume(model: &[&str]) {
         t
     };
 
-    let out = shatter(&["resume", b.to_str().unwrap(), "-q"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    for file in ["summary.csv", "outcome.json", "snapshots/000020.csv"] {
-        let (x, y) = (
-            std::fs::read(a.join(file)).unwrap(),
-            std::fs::read(b.join(file)).unwrap(),
-        );
-        assert!(x == y, "{file} differs after resume");
-    }
-    let run: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(b.join("run.json")).unwrap()).unwrap();
-    assert_eq!(run["status"], "finished");
+    resume_matches(&a, &b, &[]);
     // The continuation records to its own file under the same recording id;
     // together the two hold every output of the uninterrupted run.
     #[cfg(feature = "rerun")]
@@ -162,21 +171,6 @@ fn finished_run_extends_bit_identically() {
         err.contains("--t-end-s") && err.contains("3000") && err.contains("2000"),
         "{err}"
     );
-    let out = shatter(&["resume", b.to_str().unwrap(), "-q", "--t-end-s", "6000"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    for file in ["summary.csv", "outcome.json", "snapshots/000020.csv"] {
-        let (x, y) = (
-            std::fs::read(a.join(file)).unwrap(),
-            std::fs::read(b.join(file)).unwrap(),
-        );
-        assert!(x == y, "{file} differs after the extension");
-    }
-    let run: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(b.join("run.json")).unwrap()).unwrap();
-    assert_eq!(run["status"], "finished");
+    let run = resume_matches(&a, &b, &["--t-end-s", "6000"]);
     assert_eq!(run["scenario"]["time"]["t_end_s"], 6000.0);
 }
