@@ -372,7 +372,7 @@ impl Tree {
             }
         }
         // The near field likewise runs particle-outer, member-inner: the
-        // unsoftened pairs (the most) in a loop that vectorises, then the
+        // unsoftened pairs (the most) in a branch-free loop, then the
         // few inside the softening length, and the self-pair skipped, one by
         // one. Each member still takes its terms in the list's order, so the
         // bits are those of a member-outer loop.

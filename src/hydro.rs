@@ -131,9 +131,12 @@ pub const BATCH: usize = 32;
 ///
 /// Why batches: the gathers from the neighbours stay scalar, but the
 /// arithmetic (square roots, divisions, the kernel's branches as selects)
-/// then runs over contiguous arrays and vectorises. Each term is computed
-/// with the operations of a pair-by-pair loop and the loops sum them in list
-/// order, so the sums have the same bits.
+/// then runs over contiguous arrays, where the compiler can vectorise it.
+/// On the baseline x86-64 target that alone measured no faster than a
+/// pair-by-pair loop (the gathers and divisions bound it;
+/// docs/speed-vs-error.md). Each term is computed with the operations of a
+/// pair-by-pair loop and the loops sum them in list order, so the sums have
+/// the same bits.
 pub struct PairBatch<const D: usize> {
     pub len: usize,
     pub dx: [[f64; BATCH]; D],
