@@ -13,9 +13,12 @@
 //!   `start_separation` (in units of `R_P + R_T`) apart on the two-body orbit
 //!   that reaches contact with exactly those values (energy and angular
 //!   momentum of point masses), so the approach is short. Contact is where
-//!   the run detects it (Sect. 4.1: particles within `h`): at a centre
-//!   distance of `R_P + R_T + h - dx`, the outermost lattice particles lying
-//!   about half a spacing inside each surface.
+//!   the run detects it (Sect. 4.1: particles within `h`); the orbit is
+//!   aimed at a centre distance of `R_P + R_T + h - dx`, as if the
+//!   outermost particles lay half a spacing inside each surface. On the
+//!   cubic lattice they lie 2 to 3 km inside (20k particles), so detection
+//!   comes about `dx` earlier and the angle a little below the one asked
+//!   for (44.65 deg for 45 at 1.5 v_esc; docs/validation.md).
 //!
 //! Both are then moved to the barycentric frame.
 
