@@ -355,7 +355,9 @@ impl Workbench {
     }
 
     /// Takes the newest frames; in lock-step while playing, steps every run
-    /// by one frame and waits for it.
+    /// by one frame and waits for it, and in lock-step a run that has shown
+    /// no frame yet is waited for too (its first frame, t = 0), so what a
+    /// lock-step frame shows never depends on how fast a run started.
     fn poll(&mut self) {
         let deadline = Instant::now() + Duration::from_secs(60);
         let stepping = self.options.lockstep && self.playing;
@@ -370,7 +372,7 @@ impl Workbench {
                 let st = run.status();
                 let fresh = newest.as_ref().is_some_and(|(g, _)| *g > side.generation);
                 let waiting = self.options.lockstep
-                    && self.playing
+                    && (self.playing || side.frame.is_none())
                     && !fresh
                     && st.error.is_none()
                     && !st.finished
