@@ -121,6 +121,35 @@ impl<const D: usize> CellGrid<D> {
         out.sort_unstable();
     }
 
+    /// Each pair of occupied cells at most `reach` cells apart in every axis
+    /// (a cell with itself included, the others once) with the squared gap
+    /// between the two cells' boxes.
+    fn cell_pairs(&self, reach: i64) -> Vec<(u32, u32, f64)> {
+        let span = (2 * reach + 1) as usize;
+        let codes = span.pow(D as u32);
+        let per_cell: Vec<Vec<(u32, u32, f64)>> = (0..self.cells.len())
+            .into_par_iter()
+            .map(|a| {
+                let mut out = Vec::new();
+                for code in 0..codes {
+                    let (mut c, mut rest, mut gap2) = (self.cells[a], code, 0.0);
+                    for d in 0..D {
+                        let k = (rest % span) as i64 - reach;
+                        rest /= span;
+                        c[d] += k;
+                        let g = (k.abs() - 1).max(0) as f64 * self.cell_m;
+                        gap2 += g * g;
+                    }
+                    if let Some(b) = self.find(&c).filter(|&b| b >= a) {
+                        out.push((a as u32, b as u32, gap2));
+                    }
+                }
+                out
+            })
+            .collect();
+        per_cell.concat()
+    }
+
     /// All pairs closer than `radius_m` (at most the cell size), each list in
     /// ascending index order.
     pub fn neighbours(&self, positions: &[Vector<D>], radius_m: f64) -> NeighbourList {
@@ -177,25 +206,49 @@ impl<const D: usize> CellGrid<D> {
 }
 
 /// Neighbour lists with a Verlet skin: candidate lists of radius
-/// `radius (1 + skin)` are kept while no particle has moved more than half
-/// the skin since they were built, and each evaluation only filters them to
-/// the exact radius. The result is the exact fixed-radius list with every
-/// list in ascending index order, so it does not depend on when the
-/// candidates were last rebuilt (a resumed run gets the same lists as an
-/// uninterrupted one) nor on the thread count.
+/// `R = radius (1 + skin)` are kept while they provably hold every pair
+/// closer than `radius`, and each evaluation only filters them to the exact
+/// radius. The result is the exact fixed-radius list with every list in
+/// ascending index order, so it does not depend on when the candidates were
+/// last rebuilt (a resumed run gets the same lists as an uninterrupted one)
+/// nor on the thread count.
+///
+/// When are the candidates still complete? A pair missing from them was
+/// farther apart than `R` at the last build and is closer than `radius` now
+/// only if the two particles' displacements since then differ by more than
+/// `skin radius`. The classic test bounds that difference by twice the
+/// largest displacement, so a bulk motion of half the skin forces a rebuild
+/// although nothing moved relative to its neighbours: in a collision, where
+/// the bodies move about 1 km per step and the support is 70 km, every 5 to
+/// 10 steps. Where that test fails, [`VerletLists`] bounds the difference
+/// cell by cell on the build's grid (cells of edge `R`): with `u_C` the
+/// centre and `e_C` the half-diagonal of the box spanned by the
+/// displacements in cell `C`, two particles in cells `A` and `B` differ by at
+/// most `e_A + e_B + |u_A - u_B|`, and only cells whose boxes were within
+/// `radius + 2 max|d|` can hold a pair that closed in. So bodies that move
+/// whole, however fast, keep their lists (see [`VerletLists::valid_for`]).
 ///
 /// Cost: a rebuild searches `(1 + skin)^D` times the volume; between rebuilds
-/// each particle checks only its candidates instead of `3^D` grid cells. In a
-/// collision, where the bulk moves about 1 km per step and the support is
-/// 70 km, a skin of 0.2 rebuilds every 5 to 10 steps.
+/// each particle checks only its candidates instead of `3^D` grid cells.
 #[derive(Clone, Debug, Default)]
 pub struct VerletLists<const D: usize> {
     skin: f64,
     radius_m: f64,
     reference: Vec<Vector<D>>,
     candidates: NeighbourList,
+    /// The grid of the last build (at `reference`), for the cell-wise test.
+    grid: Option<CellGrid<D>>,
+    /// Pairs of that grid's cells (each once, a cell with itself included)
+    /// within [`CELL_PAIR_REACH`] cells, with their boxes' squared gap;
+    /// made when the cell-wise test is first needed after a build.
+    cell_pairs: Vec<(u32, u32, f64)>,
     rebuilds: u64,
 }
+
+/// How many cells apart (in each axis) the cell-wise validity test looks:
+/// it covers displacements up to `(REACH R - radius) / 2`, beyond which the
+/// lists are rebuilt.
+const CELL_PAIR_REACH: i64 = 2;
 
 impl<const D: usize> VerletLists<D> {
     /// `skin` is a fraction of the search radius; 0 rebuilds at every call.
@@ -212,25 +265,68 @@ impl<const D: usize> VerletLists<D> {
         self.rebuilds
     }
 
-    fn valid_for(&self, positions: &[Vector<D>], radius_m: f64) -> bool {
+    /// Whether the candidates hold every pair closer than `radius_m` at
+    /// `positions` (the struct's comment has the argument).
+    fn valid_for(&mut self, positions: &[Vector<D>], radius_m: f64) -> bool {
         if self.reference.len() != positions.len() || self.radius_m != radius_m || self.skin == 0.0
         {
             return false;
         }
-        // Two particles that each moved at most d changed their distance by
-        // at most 2 d: the candidates hold every pair while 2 d <= skin.
-        let half_skin2 = (0.5 * self.skin * radius_m).powi(2);
-        positions
+        // A hair under the skin, so rounding in `R - budget` cannot matter.
+        let budget = self.skin * radius_m * (1.0 - 1e-9);
+        // The classic test: two particles that each moved at most d changed
+        // their distance by at most 2 d.
+        let d_max = positions
             .par_iter()
             .zip(self.reference.par_iter())
-            .all(|(x, r)| (x - r).norm_squared() <= half_skin2)
+            .map(|(x, r)| (x - r).norm_squared())
+            .reduce(|| 0.0, f64::max)
+            .sqrt();
+        if 2.0 * d_max <= budget {
+            return true;
+        }
+        let cell_m = radius_m * (1.0 + self.skin);
+        let reach_m = radius_m + 2.0 * d_max;
+        if reach_m >= CELL_PAIR_REACH as f64 * cell_m {
+            return false;
+        }
+        let Some(grid) = &self.grid else {
+            return false;
+        };
+        if self.cell_pairs.is_empty() {
+            self.cell_pairs = grid.cell_pairs(CELL_PAIR_REACH);
+        }
+        // Per cell: centre and half-diagonal of its displacements' box.
+        let spread: Vec<(Vector<D>, f64)> = (0..grid.cells.len())
+            .into_par_iter()
+            .map(|k| {
+                let (mut lo, mut hi) = (
+                    Vector::<D>::repeat(f64::INFINITY),
+                    Vector::<D>::repeat(f64::NEG_INFINITY),
+                );
+                for &i in &grid.order[grid.cell_start[k]..grid.cell_start[k + 1]] {
+                    let d = positions[i as usize] - self.reference[i as usize];
+                    lo = lo.inf(&d);
+                    hi = hi.sup(&d);
+                }
+                (0.5 * (lo + hi), 0.5 * (hi - lo).norm())
+            })
+            .collect();
+        let reach2 = reach_m * reach_m;
+        self.cell_pairs.par_iter().all(|&(a, b, gap2)| {
+            let ((ua, ea), (ub, eb)) = (&spread[a as usize], &spread[b as usize]);
+            gap2 > reach2 || ea + eb + (ua - ub).norm() <= budget
+        })
     }
 
     /// All pairs closer than `radius_m`, each list in ascending index order.
     pub fn neighbours(&mut self, positions: &[Vector<D>], radius_m: f64) -> NeighbourList {
         if !self.valid_for(positions, radius_m) {
             let outer = radius_m * (1.0 + self.skin);
-            self.candidates = CellGrid::build(positions, outer).neighbours(positions, outer);
+            let grid = CellGrid::build(positions, outer);
+            self.candidates = grid.neighbours(positions, outer);
+            self.grid = Some(grid);
+            self.cell_pairs.clear();
             self.reference = positions.to_vec();
             self.radius_m = radius_m;
             self.rebuilds += 1;

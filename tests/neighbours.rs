@@ -136,3 +136,93 @@ fn verlet_lists_stay_exact_while_particles_move() {
     );
     assert_eq!(fresh.rebuilds(), 30);
 }
+
+/// A blob of `n` random particles in a cube of edge `edge` at `centre`.
+fn blob(seed: &mut u64, n: usize, centre: [f64; 3], edge: f64) -> Vec<SVector<f64, 3>> {
+    (0..n)
+        .map(|_| {
+            SVector::from([
+                centre[0] + edge * (uniform(seed) - 0.5),
+                centre[1] + edge * (uniform(seed) - 0.5),
+                centre[2] + edge * (uniform(seed) - 0.5),
+            ])
+        })
+        .collect()
+}
+
+/// Bodies that move whole keep their candidate lists: a blob translated by
+/// 30 times the half skin is rebuilt a handful of times, where bounding
+/// the displacement itself would rebuild at least 30 times.
+#[test]
+fn verlet_lists_survive_bulk_motion() {
+    use shatter::neighbour::VerletLists;
+    let mut seed = 5;
+    let h = 0.1;
+    let mut pos = blob(&mut seed, 1200, [0.0; 3], 0.6);
+    let jitter: Vec<SVector<f64, 3>> = (0..pos.len())
+        .map(|_| SVector::from([uniform(&mut seed), uniform(&mut seed), uniform(&mut seed)]) * 2e-5)
+        .collect();
+    let mut verlet = VerletLists::<3>::new(0.2);
+    for step in 0..60 {
+        let nl = verlet.neighbours(&pos, h);
+        let brute = brute_force_neighbours(&pos, h);
+        for i in 0..pos.len() {
+            assert_eq!(nl.of(i), brute[i].as_slice(), "step {step}, particle {i}");
+        }
+        // 0.005 per step: half the skin (0.01) every 2 steps.
+        for (x, j) in pos.iter_mut().zip(&jitter) {
+            *x += SVector::from([0.005, 0.0, 0.0]) + j;
+        }
+    }
+    eprintln!(
+        "blob moving whole: {} rebuilds in 60 steps",
+        verlet.rebuilds()
+    );
+    assert!(
+        verlet.rebuilds() <= 6,
+        "{} rebuilds for a blob moving whole",
+        verlet.rebuilds()
+    );
+}
+
+/// Two blobs flying into each other: the lists stay exact (against brute
+/// force at every step) through the approach, where each blob keeps its
+/// lists, and the interpenetration, where the cell-wise bound fails.
+#[test]
+fn verlet_lists_stay_exact_when_bodies_collide() {
+    use shatter::neighbour::VerletLists;
+    let mut seed = 9;
+    let h = 0.1;
+    let mut pos = blob(&mut seed, 700, [0.0; 3], 0.5);
+    pos.extend(blob(&mut seed, 700, [1.1, 0.05, 0.0], 0.5));
+    let vel: Vec<SVector<f64, 3>> = (0..pos.len())
+        .map(|i| {
+            let bulk = if i < 700 { 0.004 } else { -0.004 };
+            SVector::from([bulk, 0.0, 0.0])
+                + (SVector::from([uniform(&mut seed), uniform(&mut seed), uniform(&mut seed)])
+                    - SVector::from([0.5; 3]))
+                    * 4e-4
+        })
+        .collect();
+    let mut verlet = VerletLists::<3>::new(0.2);
+    for step in 0..100 {
+        let nl = verlet.neighbours(&pos, h);
+        let brute = brute_force_neighbours(&pos, h);
+        for i in 0..pos.len() {
+            assert_eq!(nl.of(i), brute[i].as_slice(), "step {step}, particle {i}");
+        }
+        for (x, v) in pos.iter_mut().zip(&vel) {
+            *x += v;
+        }
+    }
+    // Bounding the displacement alone: a rebuild at least every 2.5 steps.
+    eprintln!(
+        "colliding blobs: {} rebuilds in 100 steps",
+        verlet.rebuilds()
+    );
+    assert!(
+        verlet.rebuilds() < 40,
+        "{} rebuilds in 100 steps",
+        verlet.rebuilds()
+    );
+}
