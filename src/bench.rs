@@ -18,7 +18,7 @@ use crate::figures::{SERIES_COLOURS, draw_legend};
 use crate::gravity::{Softening, Tree, direct_accelerations};
 use crate::material::Material;
 use crate::model::Model;
-use crate::outcome::{detect_impact, escape_speed_mps};
+use crate::outcome::escape_speed_mps;
 use crate::plot::PlotError;
 use crate::scenario::{Scenario, ScenarioError, parse_scenario};
 use crate::sim::Simulation;
@@ -352,7 +352,8 @@ fn validation_point(
     Ok((num(key), num("wall_time_s")))
 }
 
-/// The head-on approach to first contact: |v_0,i / 1096 m/s - 1|, the
+/// The head-on approach to contact at an output time (the paper's
+/// protocol, [`crate::outcome::ImpactWatch`]): |v_0,i / 1096 m/s - 1|, the
 /// energy drift to contact as a fraction of |E_grav|, and the wall time.
 fn impact_point(particles: usize, extra: &[String]) -> Result<(f64, f64, f64), BenchError> {
     let (s, m) = paper_scene(particles, extra)?;
@@ -362,29 +363,26 @@ fn impact_point(particles: usize, extra: &[String]) -> Result<(f64, f64, f64), B
     // R_P + R_T = 946 km (eq. 12); v_esc only scales the ratio, unused here.
     let v_esc = escape_speed_mps(mass, 946.0e3);
     let e0 = sim.budget();
-    loop {
+    let t_max_s = 3.0e4;
+    let Some(w) = crate::run::until_contact(&mut sim, v_esc, s.time.output_interval_s, t_max_s)?
+    else {
+        return Err(BenchError::NoImpact(format!(
+            "no contact by t = {t_max_s:.0} s at {particles} particles"
+        )));
+    };
+    let i = w.at_output.expect("until_contact returns at contact");
+    // The energy is consistent only between gravity intervals (the
+    // potential is evaluated at their ends): finish the open one.
+    while !sim.gravity_synchronised() {
         sim.step(f64::INFINITY)?;
-        if let Some(i) = detect_impact(&sim.state, sim.neighbours(), sim.t_s, v_esc) {
-            // The energy is consistent only between gravity intervals (the
-            // potential is evaluated at their ends): finish the open one.
-            while !sim.gravity_synchronised() {
-                sim.step(f64::INFINITY)?;
-            }
-            let e1 = sim.budget();
-            let drift = (e1.e_tot_j() - e0.e_tot_j()).abs() / e0.e_grav_j.abs();
-            return Ok((
-                (i.speed_mps / TABLE4_SPEED_MPS - 1.0).abs(),
-                drift,
-                start.elapsed().as_secs_f64(),
-            ));
-        }
-        if sim.t_s > 3.0e4 {
-            return Err(BenchError::NoImpact(format!(
-                "no contact by t = {:.0} s at {particles} particles",
-                sim.t_s
-            )));
-        }
     }
+    let e1 = sim.budget();
+    let drift = (e1.e_tot_j() - e0.e_tot_j()).abs() / e0.e_grav_j.abs();
+    Ok((
+        (i.speed_mps / TABLE4_SPEED_MPS - 1.0).abs(),
+        drift,
+        start.elapsed().as_secs_f64(),
+    ))
 }
 
 /// Relative tree force errors against direct summation on the paper's

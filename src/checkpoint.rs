@@ -12,12 +12,18 @@
 use crate::math::Vector;
 use crate::particles::{Fields, Particles, Rates};
 
-const MAGIC: &[u8; 8] = b"SHATCKP2";
+const MAGIC: &[u8; 8] = b"SHATCKP3";
+/// The previous format: one impact record (the first contact) instead of two.
+const MAGIC_V2: &[u8; 8] = b"SHATCKP2";
 
 #[derive(Debug, thiserror::Error)]
 pub enum CheckpointError {
     #[error("not a shatter checkpoint (bad header)")]
     Magic,
+    #[error(
+        "checkpoint of an older shatter (format 2) taken after contact: it lacks the contact record at an output time; rerun from the start"
+    )]
+    OldFormatAfterContact,
     #[error("checkpoint is truncated")]
     Truncated,
     #[error("checkpoint holds fields of another model")]
@@ -47,8 +53,10 @@ pub struct Progress {
     pub next_particle: u64,
     pub rk_dt_s: f64,
     pub e_grav_j: f64,
-    /// Impact record, NaN-filled when none: t, r_km, speed, speed_vesc, angle, b_km.
-    pub impact: [f64; 6],
+    /// Impact records ([`crate::outcome::ImpactWatch::to_array`]: first
+    /// contact, then contact at an output time), each t, r_km, speed,
+    /// speed_vesc, angle, b_km, NaN-filled when none.
+    pub impact: [f64; 12],
 }
 
 struct Writer(Vec<u8>);
@@ -156,7 +164,8 @@ pub fn encode<const D: usize, F: Fields>(
 /// without restoring it (to check a resume's new end time first).
 pub fn peek_t_s(bytes: &[u8]) -> Result<f64, CheckpointError> {
     let mut rd = Reader(bytes);
-    if &rd.bytes::<8>()? != MAGIC {
+    let magic = rd.bytes::<8>()?;
+    if &magic != MAGIC && &magic != MAGIC_V2 {
         return Err(CheckpointError::Magic);
     }
     let _dim_and_count = (rd.u()?, rd.u()?);
@@ -171,9 +180,12 @@ pub fn decode<const D: usize, F: Fields>(
     r: &mut Rates<D, F::Rates>,
 ) -> Result<Progress, CheckpointError> {
     let mut rd = Reader(bytes);
-    if &rd.bytes::<8>()? != MAGIC {
-        return Err(CheckpointError::Magic);
-    }
+    let magic = rd.bytes::<8>()?;
+    let impact_records = match &magic {
+        m if m == MAGIC => 2,
+        m if m == MAGIC_V2 => 1,
+        _ => return Err(CheckpointError::Magic),
+    };
     let (dim, n) = (rd.u()? as usize, rd.u()? as usize);
     if dim != D || n != s.len() {
         return Err(CheckpointError::Mismatch {
@@ -186,9 +198,13 @@ pub fn decode<const D: usize, F: Fields>(
     let (t_s, next_dt_s, rk_dt_s, e_grav_j) = (rd.f()?, rd.f()?, rd.f()?, rd.f()?);
     let (steps, evaluations, rejected_steps, output_index) = (rd.u()?, rd.u()?, rd.u()?, rd.u()?);
     let (next_limiter, next_particle) = (rd.u()? as u8, rd.u()?);
-    let mut impact = [0.0; 6];
-    for x in &mut impact {
+    let mut impact = [f64::NAN; 12];
+    for x in &mut impact[..6 * impact_records] {
         *x = rd.f()?;
+    }
+    // A format-2 checkpoint is complete only before contact.
+    if impact_records == 1 && !impact[0].is_nan() {
+        return Err(CheckpointError::OldFormatAfterContact);
     }
     for i in 0..n {
         let packed = rd.u()?;

@@ -55,6 +55,78 @@ impl ImpactRecord {
     }
 }
 
+/// Both contact records of a run. `first` is the first step after which a
+/// projectile particle lies within one smoothing length of a target
+/// particle, the moment of Sect. 4.1's definition. `at_output` is the first
+/// *output time* at which they do: the paper looked for contact in its
+/// snapshots ("the time interval dt = 30 s between the snapshots used for
+/// detecting the collisions", Sect. 4.1), so its Tables 4 and 5 hold this
+/// one. It lags `first` by up to one output interval, 30 s or 30-90 km of
+/// approach at 1-3 km/s, so its angle and speed are larger.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ImpactWatch {
+    pub first: Option<ImpactRecord>,
+    pub at_output: Option<ImpactRecord>,
+}
+
+impl ImpactWatch {
+    /// To be called after every step.
+    pub fn after_step<const D: usize, F: Fields>(
+        &mut self,
+        s: &Particles<D, F>,
+        nl: &NeighbourList,
+        t_s: f64,
+        v_esc_mps: f64,
+    ) {
+        if self.first.is_none() {
+            self.first = detect_impact(s, nl, t_s, v_esc_mps);
+        }
+    }
+
+    /// To be called at every output time (after that step's
+    /// [`Self::after_step`]).
+    pub fn at_output<const D: usize, F: Fields>(
+        &mut self,
+        s: &Particles<D, F>,
+        nl: &NeighbourList,
+        t_s: f64,
+        v_esc_mps: f64,
+    ) {
+        if self.at_output.is_none() {
+            self.at_output = detect_impact(s, nl, t_s, v_esc_mps);
+            if self.first.is_none() {
+                // In contact at an output time with no step before it (the
+                // initial state): that is the first contact too.
+                self.first = self.at_output;
+            }
+        }
+    }
+
+    /// For checkpoints: both records' arrays (NaN-filled when absent).
+    pub fn to_array(&self) -> [f64; 12] {
+        let mut a = [f64::NAN; 12];
+        for (k, r) in [self.first, self.at_output].iter().enumerate() {
+            if let Some(r) = r {
+                a[6 * k..6 * k + 6].copy_from_slice(&r.to_array());
+            }
+        }
+        a
+    }
+
+    /// The inverse of [`Self::to_array`].
+    pub fn from_array(a: [f64; 12]) -> Self {
+        let part = |k: usize| {
+            let mut b = [0.0; 6];
+            b.copy_from_slice(&a[6 * k..6 * k + 6]);
+            ImpactRecord::from_array(b)
+        };
+        Self {
+            first: part(0),
+            at_output: part(1),
+        }
+    }
+}
+
 /// The mutual escape speed `sqrt(2 G M / (R_P + R_T))` [m/s].
 pub fn escape_speed_mps(m_tot_kg: f64, radii_sum_m: f64) -> f64 {
     (2.0 * G_SI * m_tot_kg / radii_sum_m).sqrt()

@@ -6,7 +6,7 @@ use crate::hydro::Hydro;
 use crate::material::Material;
 use crate::model::Model;
 use crate::outcome::{
-    ImpactRecord, MIN_FRAGMENT_PARTICLES, classify, detect_impact, escape_speed_mps, fragment_stats,
+    ImpactRecord, ImpactWatch, MIN_FRAGMENT_PARTICLES, classify, escape_speed_mps, fragment_stats,
 };
 use crate::output::{SnapshotSink, SummarySink, snapshot_csv, snapshot_path, write_atomic};
 use crate::particles::Fields;
@@ -322,7 +322,7 @@ fn run_dim<const D: usize, M: Model<D>>(
     let n = sim.state.len();
     write_atomic(&out.join("run.json"), &run_json("running", json!({}))).map_err(io_err)?;
     let analysis = CollisionAnalysis::new(s, materials, &sim.state);
-    let mut impact: Option<ImpactRecord> = None;
+    let mut impact = ImpactWatch::default();
     let mut resumed_at = None;
     if let Some(bytes) = checkpoint {
         let bad = |e: crate::checkpoint::CheckpointError| RunError::Resume {
@@ -332,7 +332,7 @@ fn run_dim<const D: usize, M: Model<D>>(
         let progress =
             crate::checkpoint::decode(bytes, &mut sim.state, &mut sim.rates).map_err(bad)?;
         sim.restore_progress(&progress);
-        impact = ImpactRecord::from_array(progress.impact);
+        impact = ImpactWatch::from_array(progress.impact);
         resumed_at = Some(progress.output_index as usize);
     }
     let has_damage = sim.state.fields.mean_damage(&sim.state.mass).is_some();
@@ -390,14 +390,13 @@ fn run_dim<const D: usize, M: Model<D>>(
     let sink_err = |source| RunError::Sink { source };
     let t_end = s.time.t_end_s;
     let every = s.time.output_interval_s;
-    let encode_checkpoint =
-        |sim: &Simulation<'_, D, M>, k: usize, impact: &Option<ImpactRecord>| {
-            let progress = sim.progress(k as u64, impact.map_or([f64::NAN; 6], |i| i.to_array()));
-            (
-                k,
-                crate::checkpoint::encode(&sim.state, &sim.rates, &progress),
-            )
-        };
+    let encode_checkpoint = |sim: &Simulation<'_, D, M>, k: usize, impact: &ImpactWatch| {
+        let progress = sim.progress(k as u64, impact.to_array());
+        (
+            k,
+            crate::checkpoint::encode(&sim.state, &sim.rates, &progress),
+        )
+    };
     // The checkpoint of output k is written once every sink has made frame
     // k durable; meanwhile the solver goes on towards output k + 1.
     let commit =
@@ -412,6 +411,9 @@ fn run_dim<const D: usize, M: Model<D>>(
     let k_start = match resumed_at {
         Some(k) => k + 1,
         None => {
+            if let Some(a) = &analysis {
+                impact.at_output(&sim.state, sim.neighbours(), sim.t_s, a.v_esc_mps);
+            }
             let frag0 = fragments(&sim);
             let f = frame(&sim, 0, n_out == 0, &frag0, &stream);
             stream.publish(f).map_err(sink_err)?;
@@ -441,12 +443,12 @@ fn run_dim<const D: usize, M: Model<D>>(
                 .or_default() += 1;
             match sim.step(remaining) {
                 Ok(_) => {
-                    if let (Some(a), None) = (&analysis, &impact) {
-                        impact = detect_impact(&sim.state, sim.neighbours(), sim.t_s, a.v_esc_mps);
-                    }
                     // Land exactly on the output time despite rounding.
                     if t_out - sim.t_s < 1e-12 * t_out {
                         sim.t_s = t_out;
+                    }
+                    if let Some(a) = &analysis {
+                        impact.after_step(&sim.state, sim.neighbours(), sim.t_s, a.v_esc_mps);
                     }
                 }
                 Err(source) => {
@@ -469,6 +471,9 @@ fn run_dim<const D: usize, M: Model<D>>(
                 sim.steps,
                 sim.steps as f64 / elapsed.max(1e-9)
             ));
+        }
+        if let Some(a) = &analysis {
+            impact.at_output(&sim.state, sim.neighbours(), sim.t_s, a.v_esc_mps);
         }
         let frag = fragments(&sim);
         let f = frame(&sim, k, k == n_out, &frag, &stream);
@@ -494,7 +499,7 @@ fn run_dim<const D: usize, M: Model<D>>(
     if let (Some(a), Some((_, frags))) = (&analysis, &final_frag) {
         write_atomic(
             &out.join("outcome.json"),
-            &a.outcome_json(impact.as_ref(), frags, materials),
+            &a.outcome_json(&impact, frags, materials),
         )
         .map_err(io_err)?;
     }
@@ -630,7 +635,7 @@ impl CollisionAnalysis {
 
     fn outcome_json(
         &self,
-        impact: Option<&ImpactRecord>,
+        impact: &ImpactWatch,
         frags: &[Fragment],
         materials: &[Material],
     ) -> Vec<u8> {
@@ -662,7 +667,7 @@ impl CollisionAnalysis {
                 })
             })
             .collect();
-        let impact_json = match impact {
+        let impact_json = |r: &Option<ImpactRecord>| match r {
             Some(i) => json!({ "t_s": i.t_s, "speed_mps": i.speed_mps, "speed_vesc": i.speed_vesc,
                 "angle_deg": i.angle_deg, "b_km": i.b_km, "r_km": i.r_km }),
             None => {
@@ -670,19 +675,55 @@ impl CollisionAnalysis {
             }
         };
         let v = json!({
-            "impact": impact_json,
+            "impact": impact_json(&impact.first),
+            // The paper's protocol (Sect. 4.1): contact looked for at the
+            // output times only; what its Tables 4 and 5 hold.
+            "impact_at_output": impact_json(&impact.at_output),
             "escape_speed_mps": self.v_esc_mps,
             "n_fragments": frags.len(),
             "fragments_min_particles": MIN_FRAGMENT_PARTICLES,
             "fragments": listed,
             "water_retained_largest_frac": water_in(1),
             "water_retained_three_largest_frac": water_in(3),
-            "classification": classify(impact.is_some(), frags, self.m_projectile_kg, self.m_target_kg),
+            "classification": classify(impact.first.is_some(), frags, self.m_projectile_kg, self.m_target_kg),
             "classification_rule": "fly-by: no contact; merging: m1 >= 0.9 M; hit-and-run: m2 >= M_P / 2; partial accretion: m1 > M_T; else erosion/disruption (after Leinhardt & Stewart 2012)",
         });
         let mut bytes = serde_json::to_vec_pretty(&v).expect("plain data");
         bytes.push(b'\n');
         bytes
+    }
+}
+
+/// Steps `sim` as [`run`] does (landing on every output time, `every_s`
+/// apart from t = 0) until the bodies touch at an output time, the paper's
+/// protocol ([`ImpactWatch`]), recording the first contact on the way.
+/// `None` when they have not touched by `t_max_s`. For the impact tables
+/// (Tables 4 and 5), which need only the approach.
+pub fn until_contact<const D: usize, M: Model<D>>(
+    sim: &mut Simulation<'_, D, M>,
+    v_esc_mps: f64,
+    every_s: f64,
+    t_max_s: f64,
+) -> Result<Option<ImpactWatch>, SimError> {
+    let mut watch = ImpactWatch::default();
+    let mut k = (sim.t_s / every_s).floor() as u64;
+    loop {
+        watch.at_output(&sim.state, sim.neighbours(), sim.t_s, v_esc_mps);
+        if watch.at_output.is_some() {
+            return Ok(Some(watch));
+        }
+        if sim.t_s >= t_max_s {
+            return Ok(None);
+        }
+        k += 1;
+        let t_out = k as f64 * every_s;
+        while sim.t_s < t_out {
+            sim.step(t_out - sim.t_s)?;
+            if t_out - sim.t_s < 1e-12 * t_out {
+                sim.t_s = t_out;
+            }
+            watch.after_step(&sim.state, sim.neighbours(), sim.t_s, v_esc_mps);
+        }
     }
 }
 

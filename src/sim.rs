@@ -295,7 +295,7 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
 
     /// The progress scalars a checkpoint needs (the impact record is the
     /// caller's).
-    pub fn progress(&self, output_index: u64, impact: [f64; 6]) -> crate::checkpoint::Progress {
+    pub fn progress(&self, output_index: u64, impact: [f64; 12]) -> crate::checkpoint::Progress {
         crate::checkpoint::Progress {
             t_s: self.t_s,
             steps: self.steps,

@@ -125,6 +125,10 @@ const OUTCOME_COLUMNS: &[(&str, &str)] = &[
     ("impact_speed_vesc", "REAL"),
     ("impact_angle_deg", "REAL"),
     ("impact_b_km", "REAL"),
+    // The paper's protocol: contact looked for at output times (Tables 4, 5).
+    ("impact_at_output_t_s", "REAL"),
+    ("impact_at_output_speed_mps", "REAL"),
+    ("impact_at_output_angle_deg", "REAL"),
     ("n_fragments", "INTEGER"),
     ("m1_frac", "REAL"),
     ("m2_frac", "REAL"),
@@ -325,6 +329,12 @@ fn row_of(run: &PlannedRun, axes: &[String]) -> Vec<(String, Value)> {
     let o = read_json(&run.dir.join("outcome.json")).unwrap_or_default();
     for k in ["t_s", "speed_mps", "speed_vesc", "angle_deg", "b_km"] {
         row.push((format!("impact_{k}"), real(&o["impact"][k])));
+    }
+    for k in ["t_s", "speed_mps", "angle_deg"] {
+        row.push((
+            format!("impact_at_output_{k}"),
+            real(&o["impact_at_output"][k]),
+        ));
     }
     row.push((
         "n_fragments".into(),

@@ -241,3 +241,41 @@ fn presets_set_resolution_and_gravity_knobs() {
     assert_eq!(knobs(&s), (2000, 0.7, 16));
     assert_eq!(s.run.preset.as_deref(), Some("interactive"));
 }
+
+/// `shatter run` on the paper's head-on scene writes both contact records:
+/// the first contact, and the first output time in contact (the paper's
+/// protocol), which follows it within one output interval, on an output
+/// time, at a higher speed (the bodies still fall together).
+#[test]
+fn outcome_holds_first_contact_and_contact_at_an_output_time() {
+    let root = tempfile::tempdir().unwrap();
+    let out = root.path().join("D");
+    let o = shatter(&[
+        "run",
+        repo("scenarios/maindl2015/base.toml").to_str().unwrap(),
+        "--set",
+        "impact.v0_mps=1000",
+        "--set",
+        "impact.b0_km=0",
+        "--particles",
+        "2000",
+        "--t-end-s",
+        "3900",
+        "--no-rrd",
+        "-q",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("outcome.json")).unwrap()).unwrap();
+    let (first, at) = (&v["impact"], &v["impact_at_output"]);
+    let t = |r: &serde_json::Value| r["t_s"].as_f64().expect("contact");
+    let speed = |r: &serde_json::Value| r["speed_mps"].as_f64().unwrap();
+    eprintln!("first {first}\nat output {at}");
+    assert!(t(first) <= t(at) && t(at) < t(first) + 30.0);
+    assert_eq!((t(at) / 30.0).fract(), 0.0, "not an output time: {}", t(at));
+    assert!(speed(at) >= speed(first));
+    // Table 4 (hydro, v0 = 1 km/s): 1096 m/s; 2000 particles are within 2 %.
+    assert!((speed(at) / 1096.0 - 1.0).abs() < 0.02, "{}", speed(at));
+}

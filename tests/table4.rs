@@ -1,12 +1,14 @@
 //! The paper's head-on scenes (Table 3, b0 = 0) at 5000 particles in both
-//! models: the impact speed at first contact against Table 4.
+//! models: the impact speed at contact against Table 4. As the paper (Sect.
+//! 4.1), contact is looked for at the 30 s output times
+//! (`impact_at_output`); the first contact is printed beside it.
 //! `SHATTER_TABLE4_PARTICLES=20000` runs them at the paper's resolution
 //! (about 100 s per case on one core; docs/validation.md has the figures).
 
 mod common;
 use common::*;
 use shatter::model::Model;
-use shatter::outcome::{detect_impact, escape_speed_mps};
+use shatter::outcome::escape_speed_mps;
 use shatter::sim::Simulation;
 
 /// Steps the paper's scene at `v0` until first contact; the impact speed.
@@ -21,10 +23,10 @@ fn impact_speed(v0: f64, solid: bool) -> f64 {
     );
     if solid {
         let sim = shatter::run::solid_simulation::<3>(&s, &m).unwrap();
-        until_contact(sim, v0)
+        until_contact(sim, v0, s.time.output_interval_s)
     } else {
         let sim = shatter::run::simulation::<3>(&s, &m).unwrap();
-        until_contact(sim, v0)
+        until_contact(sim, v0, s.time.output_interval_s)
     }
 }
 
@@ -35,26 +37,26 @@ fn particles() -> usize {
         .unwrap_or(5000)
 }
 
-fn until_contact<M: Model<3>>(mut sim: Simulation<'_, 3, M>, v0: f64) -> f64 {
+fn until_contact<M: Model<3>>(mut sim: Simulation<'_, 3, M>, v0: f64, every_s: f64) -> f64 {
     let mass: f64 = sim.state.mass.iter().sum();
     // R_P + R_T = 946 km (eq. 12); v_esc only scales the reported ratio.
     let v_esc = escape_speed_mps(mass, 946.0e3);
-    loop {
-        sim.step(f64::INFINITY).unwrap();
-        if let Some(i) = detect_impact(&sim.state, sim.neighbours(), sim.t_s, v_esc) {
-            eprintln!(
-                "{} v0 = {v0} m/s: impact at t = {:.0} s, v = {:.1} m/s = {:.3} v_esc, angle {:.3} deg",
-                sim.model.name(),
-                i.t_s,
-                i.speed_mps,
-                i.speed_vesc,
-                i.angle_deg
-            );
-            assert!(i.angle_deg < 0.5, "head-on impact at {} deg", i.angle_deg);
-            return i.speed_mps;
-        }
-        assert!(sim.t_s < 3.0e4, "no impact by {} s", sim.t_s);
-    }
+    let w = shatter::run::until_contact(&mut sim, v_esc, every_s, 3.0e4)
+        .unwrap()
+        .expect("contact by 30,000 s");
+    let (first, i) = (w.first.unwrap(), w.at_output.unwrap());
+    eprintln!(
+        "{} v0 = {v0} m/s: impact at t = {:.0} s, v = {:.1} m/s = {:.3} v_esc, angle {:.3} deg; first contact {:.0} s earlier at {:.1} m/s",
+        sim.model.name(),
+        i.t_s,
+        i.speed_mps,
+        i.speed_vesc,
+        i.angle_deg,
+        i.t_s - first.t_s,
+        first.speed_mps,
+    );
+    assert!(i.angle_deg < 0.5, "head-on impact at {} deg", i.angle_deg);
+    i.speed_mps
 }
 
 /// Table 4: v0 -> v_0,i [m/s] of the model; bounds as the issue states them.

@@ -3,6 +3,11 @@
 //! contact against the paper's values, within the uncertainty it states for
 //! the angle.
 //!
+//! The paper looked for contact in its 30 s snapshots (Sect. 4.1), so the
+//! values compared are those at the first output time in contact
+//! (`impact_at_output`); the first contact, up to 30 s earlier, is printed
+//! beside them.
+//!
 //! Contact is detected at one smoothing length, so the angle depends on the
 //! resolution: at 5000 particles (h = 113 km instead of 70 km) contact comes
 //! earlier on the inward-bending orbit and the angle is smaller (hydro, v0 =
@@ -10,16 +15,16 @@
 //! therefore runs at 20k particles, about 100 s per case on one core (14
 //! minutes for the eight), too long for CI:
 //! `cargo test --release --test table5 -- --ignored --nocapture`
-//! (`SHATTER_TABLE5_PARTICLES` sets another count; docs/validation.md has
-//! the measured angles).
+//! (`SHATTER_TABLE5_PARTICLES` sets another count, `SHATTER_TABLE5_ONLY=solid/437`
+//! runs one case; docs/validation.md has the measured angles).
 
 mod common;
 use common::*;
 use shatter::model::Model;
-use shatter::outcome::{ImpactRecord, detect_impact, escape_speed_mps};
+use shatter::outcome::{ImpactWatch, escape_speed_mps};
 use shatter::sim::Simulation;
 
-fn impact(v0: f64, b0_km: f64, solid: bool) -> ImpactRecord {
+fn impact(v0: f64, b0_km: f64, solid: bool) -> ImpactWatch {
     let (s, m) = scenario(
         "scenarios/maindl2015/base.toml",
         &[
@@ -28,10 +33,11 @@ fn impact(v0: f64, b0_km: f64, solid: bool) -> ImpactRecord {
             &format!("setup.particles={}", particles()),
         ],
     );
+    let every = s.time.output_interval_s;
     if solid {
-        until_contact(shatter::run::solid_simulation::<3>(&s, &m).unwrap())
+        until_contact(shatter::run::solid_simulation::<3>(&s, &m).unwrap(), every)
     } else {
-        until_contact(shatter::run::simulation::<3>(&s, &m).unwrap())
+        until_contact(shatter::run::simulation::<3>(&s, &m).unwrap(), every)
     }
 }
 
@@ -42,16 +48,12 @@ fn particles() -> usize {
         .unwrap_or(20_000)
 }
 
-fn until_contact<M: Model<3>>(mut sim: Simulation<'_, 3, M>) -> ImpactRecord {
+fn until_contact<M: Model<3>>(mut sim: Simulation<'_, 3, M>, every_s: f64) -> ImpactWatch {
     let mass: f64 = sim.state.mass.iter().sum();
     let v_esc = escape_speed_mps(mass, 946.0e3);
-    loop {
-        sim.step(f64::INFINITY).unwrap();
-        if let Some(i) = detect_impact(&sim.state, sim.neighbours(), sim.t_s, v_esc) {
-            return i;
-        }
-        assert!(sim.t_s < 3.0e4, "no impact by {} s", sim.t_s);
-    }
+    shatter::run::until_contact(&mut sim, v_esc, every_s, 3.0e4)
+        .unwrap()
+        .expect("contact by 30,000 s")
 }
 
 /// (v0, b0 [km], model, paper alpha [deg], its uncertainty, paper v_0,i [m/s]):
@@ -73,18 +75,27 @@ const CASES: [(f64, f64, bool, f64, f64, f64); 8] = [
 #[ignore = "20k particles, too long for CI; run with --ignored"]
 fn inclined_impacts_match_table_5() {
     let mut misses = Vec::new();
+    // `SHATTER_TABLE5_ONLY=solid/437` runs one case.
+    let only = std::env::var("SHATTER_TABLE5_ONLY").ok();
     for (v0, b0, solid, alpha, d_alpha, v_paper) in CASES {
-        let i = impact(v0, b0, solid);
         let model = if solid { "solid" } else { "hydro" };
-        // r_0,i from b_0,i = r_0,i sin(alpha) (the paper's Fig. 1).
-        let r_km = i.b_km / i.angle_deg.to_radians().sin();
+        if only.as_ref().is_some_and(|o| *o != format!("{model}/{b0}")) {
+            continue;
+        }
+        let w = impact(v0, b0, solid);
+        let (first, i) = (w.first.unwrap(), w.at_output.unwrap());
         eprintln!(
-            "{model} v0 = {v0} m/s, b0 = {b0} km: alpha {:.2} deg (paper {alpha} +- {d_alpha}), v {:.1} m/s (paper {v_paper}, {:+.2} %), b {:.1} km, r {r_km:.0} km, t {:.0} s",
+            "{model} v0 = {v0} m/s, b0 = {b0} km: alpha {:.2} deg (paper {alpha} +- {d_alpha}), v {:.1} m/s (paper {v_paper}, {:+.2} %), b {:.1} km, r {:.0} km, t {:.0} s; first contact {:.0} s earlier: alpha {:.2} deg, v {:.1} m/s, r {:.0} km",
             i.angle_deg,
             i.speed_mps,
             100.0 * (i.speed_mps / v_paper - 1.0),
             i.b_km,
-            i.t_s
+            i.r_km,
+            i.t_s,
+            i.t_s - first.t_s,
+            first.angle_deg,
+            first.speed_mps,
+            first.r_km,
         );
         if (i.angle_deg - alpha).abs() > d_alpha {
             misses.push(format!(
