@@ -247,11 +247,36 @@ impl Tree {
         theta: f64,
         g: f64,
     ) -> Vec<(V3, f64)> {
+        self.field::<true>(pos, mass, soft, theta, g)
+    }
+
+    /// The accelerations of [`Self::accelerations`], bit for bit, without the
+    /// potential (0 in its place): what a step needs, the potential being
+    /// only for the energy budget.
+    pub fn accelerations_only(
+        &self,
+        pos: &[V3],
+        mass: &[f64],
+        soft: &Softening,
+        theta: f64,
+        g: f64,
+    ) -> Vec<(V3, f64)> {
+        self.field::<false>(pos, mass, soft, theta, g)
+    }
+
+    fn field<const POTENTIAL: bool>(
+        &self,
+        pos: &[V3],
+        mass: &[f64],
+        soft: &Softening,
+        theta: f64,
+        g: f64,
+    ) -> Vec<(V3, f64)> {
         let mut groups = Vec::new();
         self.collect_groups(0, &mut groups);
         let per_group: Vec<Vec<(V3, f64)>> = groups
             .par_iter()
-            .map(|&k| self.walk_group(k, pos, mass, soft, theta, g))
+            .map(|&k| self.walk_group::<POTENTIAL>(k, pos, mass, soft, theta, g))
             .collect();
         let mut out = vec![([0.0; 3], 0.0); pos.len()];
         for (&k, res) in groups.iter().zip(per_group) {
@@ -278,8 +303,9 @@ impl Tree {
         }
     }
 
-    /// Forces on the members of group node `k`, in the tree's order.
-    fn walk_group(
+    /// Forces on the members of group node `k`, in the tree's order (with
+    /// the potential when `POTENTIAL`).
+    fn walk_group<const POTENTIAL: bool>(
         &self,
         k: u32,
         pos: &[V3],
@@ -367,7 +393,9 @@ impl Tree {
                     a0[k] += g * (d[0] * radial + qd[0] * inv_r5);
                     a1[k] += g * (d[1] * radial + qd[1] * inv_r5);
                     a2[k] += g * (d[2] * radial + qd[2] * inv_r5);
-                    phi[k] += -g * (m * inv_r + 0.5 * dqd * inv_r5);
+                    if POTENTIAL {
+                        phi[k] += -g * (m * inv_r + 0.5 * dqd * inv_r5);
+                    }
                 }
             }
         }
@@ -392,11 +420,12 @@ impl Tree {
                     let outside = r >= eps;
                     inside[k] = !outside;
                     let f = if outside { inv * inv * inv } else { 0.0 };
-                    let pj = if outside { -inv } else { 0.0 };
                     a0[k] -= gm * f * d[0];
                     a1[k] -= gm * f * d[1];
                     a2[k] -= gm * f * d[2];
-                    phi[k] += gm * pj;
+                    if POTENTIAL {
+                        phi[k] += gm * if outside { -inv } else { 0.0 };
+                    }
                 }
                 for k in 0..nm {
                     if !inside[k] || members[k] == *j {
@@ -408,7 +437,9 @@ impl Tree {
                     a0[k] -= gm * f * d[0];
                     a1[k] -= gm * f * d[1];
                     a2[k] -= gm * f * d[2];
-                    phi[k] += gm * pj;
+                    if POTENTIAL {
+                        phi[k] += gm * pj;
+                    }
                 }
             }
         }

@@ -84,8 +84,10 @@ pub struct Simulation<'m, const D: usize, M: Model<D>> {
     pub rejected_steps: u64,
     /// Self-gravity, when the scene asks for it (no tree is built otherwise).
     gravity: Option<(GravityParams, Softening)>,
-    /// Potential energy at the last evaluation [J].
-    e_grav_j: f64,
+    /// Potential energy at the last evaluation [J]; `None` where sub-stepped
+    /// gravity left it out (an interval that does not end at an output
+    /// time: `Self::e_grav_now` computes it if asked).
+    e_grav_j: Option<f64>,
     next: StepLimit,
     /// RK2's proposal for the next step from the error control.
     rk_dt_s: f64,
@@ -95,6 +97,9 @@ pub struct Simulation<'m, const D: usize, M: Model<D>> {
     /// between evaluations) and the open interval `(end_s, span_s)`.
     gravity_acc: Vec<[f64; 3]>,
     interval: Option<(f64, f64)>,
+    /// Whether the open interval ends at the caller's cap (an output time),
+    /// where the potential energy is wanted.
+    interval_at_cap: bool,
     tree_evaluations: u64,
     /// Buffers kept between steps so a step allocates nothing: the state
     /// before the step (restored when it turns non-finite), the leapfrog's
@@ -107,17 +112,24 @@ pub struct Simulation<'m, const D: usize, M: Model<D>> {
 /// Default Verlet skin of the neighbour search, as a fraction of `h`.
 pub const DEFAULT_NEIGHBOUR_SKIN: f64 = 0.2;
 
-/// Tree accelerations (3-vectors) at `pos` and the potential energy.
+/// Tree accelerations (3-vectors) at `pos` and, if asked for, the
+/// potential energy (the accelerations are the same bits either way).
 fn tree_gravity<const D: usize>(
     (params, soft): &(GravityParams, Softening),
     pos: &[Vector<D>],
     mass: &[f64],
-) -> (Vec<[f64; 3]>, f64) {
+    potential: bool,
+) -> (Vec<[f64; 3]>, Option<f64>) {
     let pos: Vec<[f64; 3]> = pos.iter().map(to3).collect();
     let tree = Tree::build(&pos, mass);
-    let g = tree.accelerations(&pos, mass, soft, params.theta, params.constant_si);
-    let e_grav_j = 0.5 * deterministic_sum((0..mass.len()).map(|i| mass[i] * g[i].1));
-    (g.into_iter().map(|(a, _)| a).collect(), e_grav_j)
+    let (theta, g) = (params.theta, params.constant_si);
+    if !potential {
+        let a = tree.accelerations_only(&pos, mass, soft, theta, g);
+        return (a.into_iter().map(|(a, _)| a).collect(), None);
+    }
+    let a = tree.accelerations(&pos, mass, soft, theta, g);
+    let e_grav_j = 0.5 * deterministic_sum((0..mass.len()).map(|i| mass[i] * a[i].1));
+    (a.into_iter().map(|(a, _)| a).collect(), Some(e_grav_j))
 }
 
 impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
@@ -159,12 +171,13 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
                 particle: 0,
             },
             gravity,
-            e_grav_j: 0.0,
+            e_grav_j: Some(0.0),
             rk_dt_s: f64::INFINITY,
             neighbours: NeighbourList::default(),
             search: VerletLists::new(DEFAULT_NEIGHBOUR_SKIN),
             gravity_acc: Vec::new(),
             interval: None,
+            interval_at_cap: false,
             tree_evaluations: 0,
             spare_before: None,
             spare_predicted: None,
@@ -181,7 +194,7 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         self.evaluate(&s, &mut rates);
         self.rates = rates;
         if self.split_gravity() {
-            self.refresh_gravity_field();
+            self.refresh_gravity_field(true);
         }
         self.next = stable_step(&self.state, &self.rates, 0.5 * self.h_m, &self.time_step);
     }
@@ -199,19 +212,33 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         let Some(g) = &self.gravity else {
             return Vec::new();
         };
-        let (acc, e_grav_j) = tree_gravity(g, &s.pos, &s.mass);
+        let (acc, e_grav_j) = tree_gravity(g, &s.pos, &s.mass, true);
         self.e_grav_j = e_grav_j;
         self.tree_evaluations += 1;
         acc
     }
 
-    /// Keeps the tree gravity at the current state (sub-stepped gravity).
-    fn refresh_gravity_field(&mut self) {
+    /// Keeps the tree gravity at the current state (sub-stepped gravity),
+    /// with the potential energy if `potential`.
+    fn refresh_gravity_field(&mut self, potential: bool) {
         if let Some(g) = &self.gravity {
-            let (acc, e_grav_j) = tree_gravity(g, &self.state.pos, &self.state.mass);
+            let (acc, e_grav_j) = tree_gravity(g, &self.state.pos, &self.state.mass, potential);
             self.gravity_acc = acc;
             self.e_grav_j = e_grav_j;
             self.tree_evaluations += 1;
+        }
+    }
+
+    /// The potential energy [J] of the last gravity evaluation, computed
+    /// from the current positions where that evaluation left it out (the
+    /// same positions wherever gravity is synchronised).
+    fn e_grav_now(&self) -> f64 {
+        match (self.e_grav_j, &self.gravity) {
+            (Some(e), _) => e,
+            (None, Some(g)) => tree_gravity(g, &self.state.pos, &self.state.mass, true)
+                .1
+                .expect("asked for"),
+            (None, None) => 0.0,
         }
     }
 
@@ -247,6 +274,7 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         }
         self.gravity_kick(0.5 * span);
         self.interval = Some((self.t_s + span, span));
+        self.interval_at_cap = span == dt_cap_s;
     }
 
     /// Closes the open interval when the SPH steps have reached its end: the
@@ -256,7 +284,7 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
             && end_s - self.t_s <= 1e-9 * span_s
         {
             self.t_s = end_s;
-            self.refresh_gravity_field();
+            self.refresh_gravity_field(self.interval_at_cap);
             self.gravity_kick(0.5 * span_s);
             self.interval = None;
         }
@@ -306,7 +334,7 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
             next_limiter: self.next.limiter.code(),
             next_particle: self.next.particle as u64,
             rk_dt_s: self.rk_dt_s,
-            e_grav_j: self.e_grav_j,
+            e_grav_j: self.e_grav_now(),
             impact,
         }
     }
@@ -325,15 +353,15 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
             particle: p.next_particle as usize,
         };
         self.rk_dt_s = p.rk_dt_s;
-        self.e_grav_j = p.e_grav_j;
+        self.e_grav_j = Some(p.e_grav_j);
         self.neighbours = self.search.neighbours(&self.state.pos, self.h_m);
         // Checkpoints are taken between gravity intervals; the field is a
         // pure function of the positions, so recomputing it continues the
         // run bit for bit.
         self.interval = None;
         if self.split_gravity() {
-            self.refresh_gravity_field();
-            self.e_grav_j = p.e_grav_j;
+            self.refresh_gravity_field(false);
+            self.e_grav_j = Some(p.e_grav_j);
         }
     }
 
@@ -595,7 +623,7 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         Budget {
             e_kin_j,
             e_int_j,
-            e_grav_j: self.e_grav_j,
+            e_grav_j: self.e_grav_now(),
             momentum,
             angular_momentum,
             n_u_negative: (0..n).filter(|&i| s.u[i] < 0.0 && !s.frozen[i]).count(),

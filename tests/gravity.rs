@@ -157,3 +157,18 @@ fn tree_conserves_momentum_to_its_accuracy() {
     println!("net force / sum |F| = {rel:e}");
     assert!(rel < 1e-3, "{rel}");
 }
+
+/// Steps inside a gravity interval skip the potential; their accelerations
+/// must be the very bits of a walk that computes it.
+#[test]
+fn accelerations_without_the_potential_are_the_same_bits() {
+    let (pos, mass) = configuration(3000);
+    let soft = Softening::new(Kernel::CubicSpline, 2.0e4);
+    let tree = Tree::build(&pos, &mass);
+    let with = tree.accelerations(&pos, &mass, &soft, 0.5, 6.674e-11);
+    let without = tree.accelerations_only(&pos, &mass, &soft, 0.5, 6.674e-11);
+    assert!(with.iter().any(|w| w.1 != 0.0));
+    for (i, (w, o)) in with.iter().zip(&without).enumerate() {
+        assert_eq!(w.0.map(f64::to_bits), o.0.map(f64::to_bits), "particle {i}");
+    }
+}
