@@ -3,7 +3,7 @@
 //! 4.1), contact is looked for at the 30 s output times
 //! (`impact_at_output`); the first contact is printed beside it.
 //! `SHATTER_TABLE4_PARTICLES=20000` runs them at the paper's resolution
-//! (about 100 s per case on one core; docs/validation.md has the figures).
+//! (about 5 min per case on one core; docs/validation.md has the figures).
 
 mod common;
 use common::*;

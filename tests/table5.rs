@@ -12,7 +12,7 @@
 //! resolution: at 5000 particles (h = 113 km instead of 70 km) contact comes
 //! earlier on the inward-bending orbit and the angle is smaller (hydro, v0 =
 //! 1000 m/s, b0 = 437 km: 22.6 deg against the paper's 24 +- 1). The test
-//! therefore runs at 20k particles, about 100 s per case on one core (14
+//! therefore runs at 20k particles, about 170 s per case on one core (23
 //! minutes for the eight), too long for CI:
 //! `cargo test --release --test table5 -- --ignored --nocapture`
 //! (`SHATTER_TABLE5_PARTICLES` sets another count, `SHATTER_TABLE5_ONLY=solid/437`
