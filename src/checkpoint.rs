@@ -251,3 +251,84 @@ pub fn decode<const D: usize, F: Fields>(
         impact,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::particles::NewParticle;
+
+    fn state() -> Particles<1> {
+        let mut s = Particles::<1>::empty();
+        for k in 0..3 {
+            s.push(NewParticle {
+                pos: Vector::<1>::from([k as f64]),
+                vel: Vector::<1>::from([0.5]),
+                mass: 1.0,
+                rho: 2.0,
+                u: 3.0,
+                material: 0,
+                body: k % 2,
+                frozen: false,
+            });
+        }
+        s
+    }
+
+    fn progress(impact: [f64; 12]) -> Progress {
+        Progress {
+            t_s: 30.0,
+            steps: 7,
+            evaluations: 8,
+            rejected_steps: 0,
+            output_index: 1,
+            next_dt_s: 1.5,
+            next_limiter: 0,
+            next_particle: 2,
+            rk_dt_s: 0.0,
+            e_grav_j: -1.0,
+            impact,
+        }
+    }
+
+    /// The same bytes in format 2: one impact record of six numbers.
+    fn as_format_2(bytes: &[u8]) -> Vec<u8> {
+        // magic, dimension, count, 4 floats, 6 integers, then the records.
+        let records = 8 + 16 + 32 + 48;
+        let mut old = MAGIC_V2.to_vec();
+        old.extend_from_slice(&bytes[8..records + 48]);
+        old.extend_from_slice(&bytes[records + 96..]);
+        old
+    }
+
+    #[test]
+    fn both_impact_records_round_trip() {
+        let s = state();
+        let r = s.zero_rates();
+        let mut impact = [f64::NAN; 12];
+        impact[..6].copy_from_slice(&[10.0, 1000.0, 1093.0, 2.1, 23.0, 400.0]);
+        impact[6..].copy_from_slice(&[30.0, 990.0, 1095.0, 2.12, 23.7, 398.0]);
+        let bytes = encode(&s, &r, &progress(impact));
+        let (mut s2, mut r2) = (state(), state().zero_rates());
+        let p = decode(&bytes, &mut s2, &mut r2).unwrap();
+        assert_eq!(p.impact.map(f64::to_bits), impact.map(f64::to_bits));
+    }
+
+    /// Format 2 is read where it is complete (before contact) and refused,
+    /// with the reason, after it.
+    #[test]
+    fn format_2_is_read_before_contact_only() {
+        let s = state();
+        let r = s.zero_rates();
+        let before = as_format_2(&encode(&s, &r, &progress([f64::NAN; 12])));
+        let (mut s2, mut r2) = (state(), state().zero_rates());
+        let p = decode(&before, &mut s2, &mut r2).unwrap();
+        assert!(p.impact.iter().all(|x| x.is_nan()));
+        assert_eq!(s2.pos, s.pos);
+        let mut touched = [f64::NAN; 12];
+        touched[..6].copy_from_slice(&[10.0, 1000.0, 1093.0, 2.1, 23.0, 400.0]);
+        let after = as_format_2(&encode(&s, &r, &progress(touched)));
+        let e = decode(&after, &mut s2, &mut r2).unwrap_err();
+        assert!(matches!(e, CheckpointError::OldFormatAfterContact), "{e}");
+        assert!(e.to_string().contains("format 2"));
+    }
+}
