@@ -98,6 +98,19 @@ fn memory_stays_bounded_when_bodies_fly_apart() {
     );
 }
 
+/// The lists are exactly the brute-force ones, in ascending index order.
+fn assert_exact(
+    nl: &shatter::neighbour::NeighbourList,
+    pos: &[SVector<f64, 3>],
+    h: f64,
+    step: usize,
+) {
+    let brute = brute_force_neighbours(pos, h);
+    for i in 0..pos.len() {
+        assert_eq!(nl.of(i), brute[i].as_slice(), "step {step}, particle {i}");
+    }
+}
+
 /// Verlet lists are the exact fixed-radius lists, in ascending index order,
 /// whether or not the candidates were rebuilt since the last call; moving
 /// particles by less than half the skin reuses the candidates.
@@ -119,10 +132,7 @@ fn verlet_lists_stay_exact_while_particles_move() {
     let mut fresh = VerletLists::<3>::new(0.0);
     for step in 0..30 {
         let nl = verlet.neighbours(&pos, h);
-        let brute = brute_force_neighbours(&pos, h);
-        for i in 0..pos.len() {
-            assert_eq!(nl.of(i), brute[i].as_slice(), "step {step}, particle {i}");
-        }
+        assert_exact(&nl, &pos, h, step);
         assert_eq!(fresh.neighbours(&pos, h).indices, nl.indices, "step {step}");
         // Up to 0.0025 per step: half the skin (0.01) after 4 steps.
         for (x, v) in pos.iter_mut().zip(&vel) {
@@ -165,10 +175,7 @@ fn verlet_lists_survive_bulk_motion() {
     let mut verlet = VerletLists::<3>::new(0.2);
     for step in 0..60 {
         let nl = verlet.neighbours(&pos, h);
-        let brute = brute_force_neighbours(&pos, h);
-        for i in 0..pos.len() {
-            assert_eq!(nl.of(i), brute[i].as_slice(), "step {step}, particle {i}");
-        }
+        assert_exact(&nl, &pos, h, step);
         // 0.005 per step: half the skin (0.01) every 2 steps.
         for (x, j) in pos.iter_mut().zip(&jitter) {
             *x += SVector::from([0.005, 0.0, 0.0]) + j;
@@ -207,10 +214,7 @@ fn verlet_lists_stay_exact_when_bodies_collide() {
     let mut verlet = VerletLists::<3>::new(0.2);
     for step in 0..100 {
         let nl = verlet.neighbours(&pos, h);
-        let brute = brute_force_neighbours(&pos, h);
-        for i in 0..pos.len() {
-            assert_eq!(nl.of(i), brute[i].as_slice(), "step {step}, particle {i}");
-        }
+        assert_exact(&nl, &pos, h, step);
         for (x, v) in pos.iter_mut().zip(&vel) {
             *x += v;
         }
