@@ -94,12 +94,11 @@ pub struct Simulation<'m, const D: usize, M: Model<D>> {
     neighbours: NeighbourList,
     search: VerletLists<D>,
     /// Sub-stepped gravity only: the field at the current positions (kept
-    /// between evaluations) and the open interval `(end_s, span_s)`.
+    /// between evaluations) and the open interval `(end_s, span_s, at_cap)`,
+    /// `at_cap` when it ends at the caller's cap (an output time), where the
+    /// potential energy is wanted.
     gravity_acc: Vec<[f64; 3]>,
-    interval: Option<(f64, f64)>,
-    /// Whether the open interval ends at the caller's cap (an output time),
-    /// where the potential energy is wanted.
-    interval_at_cap: bool,
+    interval: Option<(f64, f64, bool)>,
     tree_evaluations: u64,
     /// Buffers kept between steps so a step allocates nothing: the state
     /// before the step (restored when it turns non-finite), the leapfrog's
@@ -177,7 +176,6 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
             search: VerletLists::new(DEFAULT_NEIGHBOUR_SKIN),
             gravity_acc: Vec::new(),
             interval: None,
-            interval_at_cap: false,
             tree_evaluations: 0,
             spare_before: None,
             spare_predicted: None,
@@ -273,18 +271,17 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
             span = span.min(self.time_step.acc_factor * (0.5 * self.h_m / g_max).sqrt());
         }
         self.gravity_kick(0.5 * span);
-        self.interval = Some((self.t_s + span, span));
-        self.interval_at_cap = span == dt_cap_s;
+        self.interval = Some((self.t_s + span, span, span == dt_cap_s));
     }
 
     /// Closes the open interval when the SPH steps have reached its end: the
     /// field at the new positions and the second half kick.
     fn close_gravity_interval(&mut self) {
-        if let Some((end_s, span_s)) = self.interval
+        if let Some((end_s, span_s, at_cap)) = self.interval
             && end_s - self.t_s <= 1e-9 * span_s
         {
             self.t_s = end_s;
-            self.refresh_gravity_field(self.interval_at_cap);
+            self.refresh_gravity_field(at_cap);
             self.gravity_kick(0.5 * span_s);
             self.interval = None;
         }
@@ -440,7 +437,7 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
                 particle: limit.particle,
             };
         }
-        if let Some((end_s, _)) = self.interval {
+        if let Some((end_s, _, _)) = self.interval {
             // The rest of the interval in equal steps no longer than the
             // limit, so no sliver step is left at its end.
             let rest = end_s - self.t_s;
@@ -515,7 +512,7 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
             .unwrap_or_else(|| self.state.clone());
         predicted.copy_from(&self.state);
         predicted.kick(&old_rates, 0.5 * dt);
-        if let Some((end_s, span_s)) = self.interval {
+        if let Some((end_s, span_s, _)) = self.interval {
             // The state's velocities hold the gravity impulse of the whole
             // first half interval; the viscosity and the continuity equation
             // need the velocity the particles have at the end of this step,
