@@ -364,7 +364,8 @@ fn impact_point(particles: usize, extra: &[String]) -> Result<(f64, f64, f64), B
     let v_esc = escape_speed_mps(mass, 946.0e3);
     let e0 = sim.budget();
     let t_max_s = 3.0e4;
-    let Some(w) = crate::run::until_contact(&mut sim, v_esc, s.time.output_interval_s, t_max_s)?
+    let crate::run::Approach::Contact(w) =
+        crate::run::until_contact(&mut sim, v_esc, s.time.output_interval_s, t_max_s)?
     else {
         return Err(BenchError::NoImpact(format!(
             "no contact by t = {t_max_s:.0} s at {particles} particles"

@@ -38,6 +38,19 @@ pub fn body_centre<const D: usize, F: Fields>(
     })
 }
 
+/// Distance of the centres of mass of bodies `a` and `b` [m] and the rate
+/// it grows at times the distance, `r . v` [m^2/s] (positive: receding).
+pub fn separation<const D: usize, F: Fields>(
+    s: &Particles<D, F>,
+    a: u16,
+    b: u16,
+) -> Option<(f64, f64)> {
+    let (ca, cb) = (body_centre(s, a)?, body_centre(s, b)?);
+    let r = ca.position_m - cb.position_m;
+    let v = ca.velocity_mps - cb.velocity_mps;
+    Some((r.norm(), r.dot(&v)))
+}
+
 /// Whether any neighbour pair (closer than the smoothing length) joins
 /// particles of bodies `a` and `b`.
 pub fn in_contact<const D: usize, F: Fields>(

@@ -694,26 +694,69 @@ impl CollisionAnalysis {
     }
 }
 
+/// How an approach ended ([`until_contact`]).
+#[derive(Clone, Copy, Debug)]
+pub enum Approach {
+    /// In contact at an output time, the paper's protocol; both records
+    /// are set.
+    Contact(ImpactWatch),
+    /// The centres of mass passed their closest approach without any
+    /// contact and are receding: a fly-by (Table 5's "-" for b0 = 1892 km
+    /// above v_esc). `closest_km` is the smallest centre distance seen
+    /// after a step, at `closest_t_s`.
+    FlyBy {
+        t_s: f64,
+        closest_km: f64,
+        closest_t_s: f64,
+    },
+    /// Neither by `t_s` (the caller's limit).
+    Undecided { t_s: f64 },
+}
+
 /// Steps `sim` as [`run`] does (landing on every output time, `every_s`
 /// apart from t = 0) until the bodies touch at an output time, the paper's
-/// protocol ([`ImpactWatch`]), recording the first contact on the way.
-/// `None` when they have not touched by `t_max_s`. For the impact tables
-/// (Tables 4 and 5), which need only the approach.
+/// protocol ([`ImpactWatch`]), recording the first contact on the way; or
+/// until, never having touched, they recede (a fly-by); or `t_max_s`. For
+/// the impact tables (Tables 4 and 5), which need only the approach.
+///
+/// Receding means at an output time with the centres moving apart and
+/// already two smoothing lengths beyond their closest distance, so that
+/// tidal bulges turning with the pair cannot still bring particles within
+/// one smoothing length.
 pub fn until_contact<const D: usize, M: Model<D>>(
     sim: &mut Simulation<'_, D, M>,
     v_esc_mps: f64,
     every_s: f64,
     t_max_s: f64,
-) -> Result<Option<ImpactWatch>, SimError> {
+) -> Result<Approach, SimError> {
     let mut watch = ImpactWatch::default();
     let mut k = (sim.t_s / every_s).floor() as u64;
+    let mut closest = (f64::INFINITY, sim.t_s);
+    let mut note_distance = |sim: &Simulation<'_, D, M>| {
+        let (r, rv) = crate::bodies::separation(&sim.state, 0, 1)?;
+        if r < closest.0 {
+            closest = (r, sim.t_s);
+        }
+        Some((r, rv, closest))
+    };
     loop {
         watch.at_output(&sim.state, sim.neighbours(), sim.t_s, v_esc_mps);
         if watch.at_output.is_some() {
-            return Ok(Some(watch));
+            return Ok(Approach::Contact(watch));
+        }
+        if let Some((r, rv, (r_min, t_min))) = note_distance(sim)
+            && watch.first.is_none()
+            && rv > 0.0
+            && r > r_min + 2.0 * sim.h_m
+        {
+            return Ok(Approach::FlyBy {
+                t_s: sim.t_s,
+                closest_km: r_min / 1e3,
+                closest_t_s: t_min,
+            });
         }
         if sim.t_s >= t_max_s {
-            return Ok(None);
+            return Ok(Approach::Undecided { t_s: sim.t_s });
         }
         k += 1;
         let t_out = k as f64 * every_s;
@@ -723,6 +766,7 @@ pub fn until_contact<const D: usize, M: Model<D>>(
                 sim.t_s = t_out;
             }
             watch.after_step(&sim.state, sim.neighbours(), sim.t_s, v_esc_mps);
+            note_distance(sim);
         }
     }
 }

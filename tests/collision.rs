@@ -279,3 +279,44 @@ fn outcome_holds_first_contact_and_contact_at_an_output_time() {
     // Table 4 (hydro, v0 = 1 km/s): 1096 m/s; 2000 particles are within 2 %.
     assert!((speed(at) / 1096.0 - 1.0).abs() < 0.02, "{}", speed(at));
 }
+
+#[test]
+fn a_wide_fast_pass_is_a_fly_by_at_the_two_body_periapsis() {
+    // Table 5, b0 = 1892 km = 2 (R_P + R_T), v0 = 3 km/s: "-", a fly-by.
+    // Two spheres pass as point masses, so the centres' closest distance is
+    // the periapsis of the two-body hyperbola through the start state.
+    let (s, m) = base(&[
+        "impact.v0_mps=3000",
+        "impact.b0_km=1892",
+        "setup.particles=1000",
+    ]);
+    let mut sim = shatter::run::simulation::<3>(&s, &m).unwrap();
+    let (p, t) = (
+        shatter::bodies::body_centre(&sim.state, 0).unwrap(),
+        shatter::bodies::body_centre(&sim.state, 1).unwrap(),
+    );
+    let (r, v) = (p.position_m - t.position_m, p.velocity_mps - t.velocity_mps);
+    let mu = shatter::math::G_SI * (p.mass_kg + t.mass_kg);
+    let e = 0.5 * v.norm_squared() - mu / r.norm();
+    let l = r.cross(&v).norm();
+    let periapsis_km = (-mu + (mu * mu + 2.0 * e * l * l).sqrt()) / (2.0 * e) / 1e3;
+    let v_esc = escape_speed_mps(p.mass_kg + t.mass_kg, 946.0e3);
+    let got =
+        shatter::run::until_contact(&mut sim, v_esc, s.time.output_interval_s, 3.0e4).unwrap();
+    let shatter::run::Approach::FlyBy {
+        t_s,
+        closest_km,
+        closest_t_s,
+    } = got
+    else {
+        panic!("not a fly-by: {got:?}")
+    };
+    eprintln!(
+        "fly-by: closest {closest_km:.3} km at {closest_t_s:.0} s (two-body periapsis {periapsis_km:.3} km), receding at {t_s:.0} s"
+    );
+    // Steps of a few seconds sample the minimum to tens of metres; tides
+    // and the lattice's own quadrupoles move it less than 0.1 %.
+    assert!((closest_km / periapsis_km - 1.0).abs() < 1e-3);
+    // Receding is declared two smoothing lengths past the closest distance.
+    assert!(t_s > closest_t_s);
+}

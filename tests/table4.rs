@@ -9,6 +9,7 @@ mod common;
 use common::*;
 use shatter::model::Model;
 use shatter::outcome::escape_speed_mps;
+use shatter::run::Approach;
 use shatter::sim::Simulation;
 
 /// Steps the paper's scene at `v0` until first contact; the impact speed.
@@ -41,9 +42,11 @@ fn until_contact<M: Model<3>>(mut sim: Simulation<'_, 3, M>, v0: f64, every_s: f
     let mass: f64 = sim.state.mass.iter().sum();
     // R_P + R_T = 946 km (eq. 12); v_esc only scales the reported ratio.
     let v_esc = escape_speed_mps(mass, 946.0e3);
-    let w = shatter::run::until_contact(&mut sim, v_esc, every_s, 3.0e4)
-        .unwrap()
-        .expect("contact by 30,000 s");
+    let Approach::Contact(w) =
+        shatter::run::until_contact(&mut sim, v_esc, every_s, 3.0e4).unwrap()
+    else {
+        panic!("no contact by 30,000 s")
+    };
     let (first, i) = (w.first.unwrap(), w.at_output.unwrap());
     eprintln!(
         "{} v0 = {v0} m/s: impact at t = {:.0} s, v = {:.1} m/s = {:.3} v_esc, angle {:.3} deg; first contact {:.0} s earlier at {:.1} m/s",
