@@ -1,7 +1,8 @@
 //! Inclined impacts of the paper's grid (Table 5) at the paper's resolution
-//! (20,000 particles) in both models, the v0 = 1 and 1.5 km/s rows: the
-//! impact angle and speed at contact against the paper's values, within the
-//! uncertainty it states for the angle.
+//! (20,000 particles) in both models, all seven rows of v0 and all five
+//! columns of b0: the impact angle and speed at contact against the
+//! paper's values, within the uncertainty its table states for the angle,
+//! and a fly-by where the table has none ("-").
 //!
 //! The paper looked for contact in its 30 s snapshots (Sect. 4.1), so the
 //! values compared are those at the first output time in contact
@@ -12,19 +13,22 @@
 //! resolution: at 5000 particles (h = 113 km instead of 70 km) contact comes
 //! earlier on the inward-bending orbit and the angle is smaller (hydro, v0 =
 //! 1000 m/s, b0 = 437 km: 22.6 deg against the paper's 24). The test
-//! therefore runs at 20k particles, about 170 s per case on one core (45
-//! minutes for the sixteen), too long for CI:
+//! therefore runs at 20k particles, 1 to 6 min per case on one core (about
+//! 3 h for the 70), too long for CI:
 //! `cargo test --release --test table5 -- --ignored --nocapture`
-//! (`SHATTER_TABLE5_PARTICLES` sets another count, `SHATTER_TABLE5_ONLY=solid/1000/437`
-//! runs one case; docs/validation.md has the measured angles).
+//! (`SHATTER_TABLE5_PARTICLES` sets another count; `SHATTER_TABLE5_ONLY`
+//! picks cases by `model/v0/b0`, several comma-separated: `solid/1000/437`
+//! one case, `/1500/` a row, `/1892` a column; docs/validation.md has the
+//! measured angles).
 
 mod common;
 use common::*;
 use shatter::model::Model;
-use shatter::outcome::{ImpactWatch, escape_speed_mps};
+use shatter::outcome::escape_speed_mps;
+use shatter::run::Approach;
 use shatter::sim::Simulation;
 
-fn impact(v0: f64, b0_km: f64, solid: bool) -> ImpactWatch {
+fn approach(v0: f64, b0_km: f64, solid: bool) -> Approach {
     let (s, m) = scenario(
         "scenarios/maindl2015/base.toml",
         &[
@@ -48,54 +52,241 @@ fn particles() -> usize {
         .unwrap_or(20_000)
 }
 
-fn until_contact<M: Model<3>>(mut sim: Simulation<'_, 3, M>, every_s: f64) -> ImpactWatch {
+fn until_contact<M: Model<3>>(mut sim: Simulation<'_, 3, M>, every_s: f64) -> Approach {
     let mass: f64 = sim.state.mass.iter().sum();
     let v_esc = escape_speed_mps(mass, 946.0e3);
-    shatter::run::until_contact(&mut sim, v_esc, every_s, 3.0e4)
-        .unwrap()
-        .expect("contact by 30,000 s")
+    shatter::run::until_contact(&mut sim, v_esc, every_s, 3.0e4).unwrap()
 }
 
-/// (v0, b0 [km], model, paper alpha [deg], its stated uncertainty, paper
-/// v_0,i [m/s]): the v0 = 1 and 1.5 km/s rows of Table 5 (b0 = 1892 km is a
-/// fly-by there). The table states an uncertainty only for b0 = 819 and 946
-/// km; it is the paper's `dalpha = (dr / r) tan(alpha)` with `dr / r = 0.05`
-/// (Sect. 4.1) rounded, so where the table states none ([`None`]) the
-/// formula itself is the bound ([`stated_uncertainty_deg`]).
-const CASES: [(f64, f64, bool, f64, Option<f64>, f64); 16] = [
-    (1000.0, 219.0, false, 12.0, None, 1094.0),
-    (1000.0, 437.0, false, 24.0, None, 1095.0),
-    (1000.0, 819.0, false, 48.0, Some(3.0), 1094.0),
-    (1000.0, 946.0, false, 59.0, Some(5.0), 1092.0),
-    (1000.0, 219.0, true, 12.0, None, 1095.0),
-    (1000.0, 437.0, true, 25.0, None, 1096.0),
-    (1000.0, 819.0, true, 50.0, Some(3.0), 1098.0),
-    (1000.0, 946.0, true, 62.0, Some(5.0), 1095.0),
-    (1500.0, 219.0, false, 12.0, None, 1566.0),
-    (1500.0, 437.0, false, 25.0, None, 1565.0),
-    (1500.0, 819.0, false, 51.0, Some(4.0), 1564.0),
-    (1500.0, 946.0, false, 65.0, Some(6.0), 1564.0),
-    (1500.0, 219.0, true, 12.0, None, 1566.0),
-    (1500.0, 437.0, true, 25.0, None, 1566.0),
-    (1500.0, 819.0, true, 53.0, Some(4.0), 1567.0),
-    (1500.0, 946.0, true, 67.0, Some(7.0), 1567.0),
+/// What Table 5 holds for one case.
+#[derive(Clone, Copy, Debug)]
+enum Paper {
+    /// alpha [deg], the uncertainty its cell states (where it states one),
+    /// v_0,i [m/s].
+    Contact(f64, Option<f64>, f64),
+    /// "-": no collision.
+    FlyBy,
+}
+use Paper::{Contact as C, FlyBy as F};
+
+/// Table 5 by row: v0 [m/s], then per model (hydro, solid) the five
+/// columns b0 = 219, 437, 819, 946, 1892 km.
+const B0_KM: [f64; 5] = [219.0, 437.0, 819.0, 946.0, 1892.0];
+const TABLE: [(f64, [[Paper; 5]; 2]); 7] = [
+    (
+        231.0,
+        [
+            [
+                C(6.0, None, 490.0),
+                C(11.0, None, 486.0),
+                C(21.0, Some(1.0), 486.0),
+                C(25.0, Some(1.0), 486.0),
+                C(58.0, None, 488.0),
+            ],
+            [
+                C(14.0, None, 435.0),
+                C(23.0, None, 472.0),
+                C(25.0, Some(1.0), 513.0),
+                C(31.0, Some(2.0), 505.0),
+                C(62.0, None, 509.0),
+            ],
+        ],
+    ),
+    (
+        516.0,
+        [
+            [
+                C(9.0, None, 677.0),
+                C(19.0, None, 676.0),
+                C(37.0, Some(2.0), 675.0),
+                C(44.0, Some(3.0), 675.0),
+                F,
+            ],
+            [
+                C(11.0, None, 686.0),
+                C(21.0, None, 680.0),
+                C(40.0, Some(2.0), 682.0),
+                C(48.0, Some(3.0), 681.0),
+                F,
+            ],
+        ],
+    ),
+    (
+        537.0,
+        [
+            [
+                C(9.0, None, 691.0),
+                C(19.0, None, 690.0),
+                C(38.0, Some(2.0), 690.0),
+                C(45.0, Some(3.0), 690.0),
+                F,
+            ],
+            [
+                C(11.0, None, 704.0),
+                C(20.0, None, 699.0),
+                C(40.0, Some(2.0), 697.0),
+                C(48.0, Some(3.0), 694.0),
+                F,
+            ],
+        ],
+    ),
+    (
+        1000.0,
+        [
+            [
+                C(12.0, None, 1094.0),
+                C(24.0, None, 1095.0),
+                C(48.0, Some(3.0), 1094.0),
+                C(59.0, Some(5.0), 1092.0),
+                F,
+            ],
+            [
+                C(12.0, None, 1095.0),
+                C(25.0, None, 1096.0),
+                C(50.0, Some(3.0), 1098.0),
+                C(62.0, Some(5.0), 1095.0),
+                F,
+            ],
+        ],
+    ),
+    (
+        1500.0,
+        [
+            [
+                C(12.0, None, 1566.0),
+                C(25.0, None, 1565.0),
+                C(51.0, Some(4.0), 1564.0),
+                C(65.0, Some(6.0), 1564.0),
+                F,
+            ],
+            [
+                C(12.0, None, 1566.0),
+                C(25.0, None, 1566.0),
+                C(53.0, Some(4.0), 1567.0),
+                C(67.0, Some(7.0), 1567.0),
+                F,
+            ],
+        ],
+    ),
+    (
+        2000.0,
+        [
+            [
+                C(13.0, None, 2049.0),
+                C(27.0, None, 2050.0),
+                C(55.0, Some(4.0), 2050.0),
+                C(69.0, Some(7.0), 2049.0),
+                F,
+            ],
+            [
+                C(13.0, None, 2050.0),
+                C(27.0, None, 2050.0),
+                C(55.0, Some(4.0), 2049.0),
+                C(72.0, Some(9.0), 2051.0),
+                F,
+            ],
+        ],
+    ),
+    (
+        3000.0,
+        [
+            [
+                C(13.0, None, 3034.0),
+                C(28.0, None, 3031.0),
+                C(58.0, Some(5.0), 3034.0),
+                C(72.0, Some(9.0), 3033.0),
+                F,
+            ],
+            [
+                C(13.0, None, 3033.0),
+                C(28.0, None, 3031.0),
+                C(58.0, Some(5.0), 3033.0),
+                C(72.0, Some(9.0), 3033.0),
+                F,
+            ],
+        ],
+    ),
 ];
 
-/// The angle's uncertainty [deg]: the table's where it states one, else the
-/// paper's formula 0.05 tan(alpha) (in radians).
-fn stated_uncertainty_deg(alpha_deg: f64, table: Option<f64>) -> f64 {
-    table.unwrap_or_else(|| (0.05 * alpha_deg.to_radians().tan()).to_degrees())
+/// The uncertainty Table 5 states for the angle [deg]: its cell's where it
+/// has one (b0 = 819 and 946 km), else its last row's for the column:
+/// "dalpha <~ +-1 deg" under b0 = 219 and 437 km, "+-5 deg" under 1892 km.
+fn stated_uncertainty_deg(b0_km: f64, cell: Option<f64>) -> f64 {
+    cell.unwrap_or_else(|| match b0_km {
+        219.0 | 437.0 => 1.0,
+        1892.0 => 5.0,
+        _ => panic!("Table 5 states an uncertainty in every cell of b0 = {b0_km} km"),
+    })
+}
+
+/// R_P + R_T (eq. 12) and the paper's uncertainty of the measured centre
+/// distance, dr = max(h / 2, v dt / 2) <~ 45 km (Sect. 4.1) [km].
+const RADII_SUM_KM: f64 = 946.0;
+const DR_KM: f64 = 45.0;
+
+/// The centre distance at contact [km] that a Table 5 entry implies: the
+/// orbital angular momentum per reduced mass b0 v0 is conserved on the
+/// approach and equals r v sin(alpha) at contact (Fig. 1), so r = b0 v0 /
+/// (v sin alpha); the largest r allowed by alpha rounded to a degree.
+fn implied_distance_km(v0: f64, b0_km: f64, alpha_deg: f64, v_mps: f64) -> f64 {
+    b0_km * v0 / (v_mps * (alpha_deg - 0.5).to_radians().sin())
+}
+
+/// Whether a Table 5 entry can be a first contact of two bodies that keep
+/// their orbital angular momentum: its implied centre distance is at least
+/// R_P + R_T - dr. An entry that is not is printed beside the measurement
+/// but not compared with it; the measurement is held to the same rule.
+fn is_first_contact(r_km: f64) -> bool {
+    r_km >= RADII_SUM_KM - DR_KM
 }
 
 #[test]
-fn the_formula_reproduces_the_stated_uncertainties() {
-    // Every uncertainty the table states is the formula's value rounded.
-    for (_, _, _, alpha, table, _) in CASES {
-        if let Some(d) = table {
-            let f = stated_uncertainty_deg(alpha, None);
-            assert!((f - d).abs() <= 0.5, "alpha {alpha}: {f} against {d}");
+fn the_table_s_uncertainties_are_the_formula_rounded() {
+    // Every uncertainty a cell states is the paper's formula dalpha = (dr /
+    // r) tan(alpha), dr / r = 0.05 (Sect. 4.1), rounded: a check on the
+    // transcription of the table. (The column-wide "+-1 deg" of b0 = 437 km
+    // is tighter than the formula there, 1.2-1.5 deg; the test holds the
+    // measurement to the table.)
+    for (_, models) in TABLE {
+        for row in models {
+            for (b0, p) in B0_KM.into_iter().zip(row) {
+                if let C(alpha, cell, _) = p {
+                    assert!(stated_uncertainty_deg(b0, cell) >= 1.0);
+                    if let Some(d) = cell {
+                        let f = (0.05 * alpha.to_radians().tan()).to_degrees();
+                        assert!((f - d).abs() <= 0.5, "alpha {alpha}: {f} against {d}");
+                    }
+                }
+            }
         }
     }
+}
+
+#[test]
+fn four_solid_entries_at_231_mps_are_not_first_contacts() {
+    // The rule is the paper's own numbers against each other, fixed before
+    // any of those cases ran here: every entry passes it except the solid
+    // model's at v0 = 231 m/s and b0 <= 946 km, whose implied centre
+    // distances (500-890 km) put the bodies hundreds of km into each other.
+    let mut failing = Vec::new();
+    for (v0, models) in TABLE {
+        for (m, row) in models.iter().enumerate() {
+            for (b0, p) in B0_KM.iter().zip(row) {
+                if let C(alpha, _, v) = *p {
+                    let r = implied_distance_km(v0, *b0, alpha, v);
+                    assert!(r > 0.0 && r < 1200.0, "{v0} {b0}: r = {r}");
+                    if !is_first_contact(r) {
+                        failing.push((v0, m, *b0));
+                    }
+                }
+            }
+        }
+    }
+    assert_eq!(
+        failing,
+        [219.0, 437.0, 819.0, 946.0].map(|b0| (231.0, 1, b0)),
+        "entries whose implied contact distance is below R_P + R_T - dr"
+    );
 }
 
 /// Every case is run and printed before the verdict, so one miss does not
@@ -104,44 +295,87 @@ fn the_formula_reproduces_the_stated_uncertainties() {
 #[ignore = "20k particles, too long for CI; run with --ignored"]
 fn inclined_impacts_match_table_5() {
     let mut misses = Vec::new();
-    // `SHATTER_TABLE5_ONLY=solid/1000/437` runs one case, `/1500/` a row.
     let only = std::env::var("SHATTER_TABLE5_ONLY").ok();
-    for (v0, b0, solid, alpha, table, v_paper) in CASES {
-        let model = if solid { "solid" } else { "hydro" };
-        if only
-            .as_ref()
-            .is_some_and(|o| !format!("{model}/{v0}/{b0}").contains(o.as_str()))
-        {
-            continue;
-        }
-        let d_alpha = stated_uncertainty_deg(alpha, table);
-        let w = impact(v0, b0, solid);
-        let (first, i) = (w.first.unwrap(), w.at_output.unwrap());
-        eprintln!(
-            "{model} v0 = {v0} m/s, b0 = {b0} km: alpha {:.2} deg (paper {alpha} +- {d_alpha:.2}), v {:.1} m/s (paper {v_paper}, {:+.2} %), b {:.1} km, r {:.0} km, t {:.0} s; first contact {:.0} s earlier: alpha {:.2} deg, v {:.1} m/s, r {:.0} km",
-            i.angle_deg,
-            i.speed_mps,
-            100.0 * (i.speed_mps / v_paper - 1.0),
-            i.b_km,
-            i.r_km,
-            i.t_s,
-            i.t_s - first.t_s,
-            first.angle_deg,
-            first.speed_mps,
-            first.r_km,
-        );
-        if (i.angle_deg - alpha).abs() > d_alpha {
-            misses.push(format!(
-                "{model} v0 = {v0}, b0 = {b0}: alpha {:.2} against {alpha} +- {d_alpha:.2}",
-                i.angle_deg
-            ));
-        }
-        if (i.speed_mps / v_paper - 1.0).abs() >= 0.02 {
-            misses.push(format!(
-                "{model} v0 = {v0}, b0 = {b0}: v {:.1} against {v_paper}",
-                i.speed_mps
-            ));
+    for (v0, models) in TABLE {
+        for (solid, row) in [false, true].into_iter().zip(models) {
+            for (b0, paper) in B0_KM.into_iter().zip(row) {
+                let model = if solid { "solid" } else { "hydro" };
+                let name = format!("{model}/{v0}/{b0}");
+                if only
+                    .as_ref()
+                    .is_some_and(|o| !o.split(',').any(|o| name.contains(o)))
+                {
+                    continue;
+                }
+                if let Some(miss) = compare(&name, v0, b0, paper, approach(v0, b0, solid)) {
+                    misses.push(miss);
+                }
+            }
         }
     }
     assert!(misses.is_empty(), "{}", misses.join("; "));
+}
+
+/// Prints one case and returns what misses the paper, if anything.
+fn compare(name: &str, v0: f64, b0: f64, paper: Paper, got: Approach) -> Option<String> {
+    let w = match got {
+        Approach::Contact(w) => w,
+        Approach::FlyBy {
+            t_s,
+            closest_km,
+            closest_t_s,
+        } => {
+            eprintln!(
+                "{name}: fly-by (receding at {t_s:.0} s), closest centres {closest_km:.0} km at {closest_t_s:.0} s (paper: {paper:?})"
+            );
+            return matches!(paper, C(..))
+                .then(|| format!("{name}: fly-by where the paper has {paper:?}"));
+        }
+        Approach::Undecided { t_s } => {
+            return Some(format!("{name}: neither contact nor fly-by by {t_s:.0} s"));
+        }
+    };
+    let (first, i) = (w.first.unwrap(), w.at_output.unwrap());
+    let C(alpha, cell, v_paper) = paper else {
+        eprintln!(
+            "{name}: contact at {:.0} s, alpha {:.2} deg, v {:.1} m/s, r {:.0} km (paper: fly-by)",
+            i.t_s, i.angle_deg, i.speed_mps, i.r_km
+        );
+        return Some(format!("{name}: contact where the paper has a fly-by"));
+    };
+    let d_alpha = stated_uncertainty_deg(b0, cell);
+    let r_paper = implied_distance_km(v0, b0, alpha, v_paper);
+    eprintln!(
+        "{name}: alpha {:.2} deg (paper {alpha} +- {d_alpha}), v {:.1} m/s (paper {v_paper}, {:+.2} %), b {:.1} km, r {:.0} km (paper's <= {r_paper:.0}), t {:.0} s; first contact {:.0} s earlier: alpha {:.2} deg, v {:.1} m/s, r {:.0} km",
+        i.angle_deg,
+        i.speed_mps,
+        100.0 * (i.speed_mps / v_paper - 1.0),
+        i.b_km,
+        i.r_km,
+        i.t_s,
+        i.t_s - first.t_s,
+        first.angle_deg,
+        first.speed_mps,
+        first.r_km,
+    );
+    if !is_first_contact(first.r_km) {
+        return Some(format!("{name}: first contact at r = {:.0} km", first.r_km));
+    }
+    if !is_first_contact(r_paper) {
+        eprintln!(
+            "{name}: the paper's entry implies r = {r_paper:.0} km, not a first contact; not compared"
+        );
+        return None;
+    }
+    let mut miss = Vec::new();
+    if (i.angle_deg - alpha).abs() > d_alpha {
+        miss.push(format!(
+            "alpha {:.2} against {alpha} +- {d_alpha}",
+            i.angle_deg
+        ));
+    }
+    if (i.speed_mps / v_paper - 1.0).abs() >= 0.02 {
+        miss.push(format!("v {:.1} against {v_paper}", i.speed_mps));
+    }
+    (!miss.is_empty()).then(|| format!("{name}: {}", miss.join(", ")))
 }
