@@ -13,8 +13,8 @@
 //! resolution: at 5000 particles (h = 113 km instead of 70 km) contact comes
 //! earlier on the inward-bending orbit and the angle is smaller (hydro, v0 =
 //! 1000 m/s, b0 = 437 km: 22.6 deg against the paper's 24). The test
-//! therefore runs at 20k particles, 1 to 6 min per case on one core (about
-//! 3 h for the 70), too long for CI:
+//! therefore runs at 20k particles, 1 to 8 min per case on one core (about
+//! 4 h for the 70), too long for CI:
 //! `cargo test --release --test table5 -- --ignored --nocapture`
 //! (`SHATTER_TABLE5_PARTICLES` sets another count; `SHATTER_TABLE5_ONLY`
 //! picks cases by `model/v0/b0`, several comma-separated: `solid/1000/437`
