@@ -39,8 +39,9 @@ pub trait Fields: Clone + Send + Sync {
     fn copy_from(&mut self, src: &Self) {
         *self = src.clone();
     }
-    /// Mass-weighted mean damage (Fig. 2 of the paper), where damage is modelled.
-    fn mean_damage(&self, _mass: &[f64]) -> Option<f64> {
+    /// Mean damage per SPH particle, as Fig. 2 of the paper averages it
+    /// ("average damage per SPH particle"), where damage is modelled.
+    fn mean_damage(&self) -> Option<f64> {
         None
     }
 }

@@ -335,7 +335,7 @@ fn run_dim<const D: usize, M: Model<D>>(
         impact = ImpactWatch::from_array(progress.impact);
         resumed_at = Some(progress.output_index as usize);
     }
-    let has_damage = sim.state.fields.mean_damage(&sim.state.mass).is_some();
+    let has_damage = sim.state.fields.mean_damage().is_some();
     let names: Vec<String> = materials.iter().map(|m| m.name.clone()).collect();
     let summary_path = out.join("summary.csv");
     let summary = match resumed_at {
@@ -581,7 +581,7 @@ pub(crate) fn frame_of<const D: usize, M: Model<D>>(
                 }
                 _ => None,
             },
-            mean_damage: sim.state.fields.mean_damage(&sim.state.mass),
+            mean_damage: sim.state.fields.mean_damage(),
         },
         particles: particles.then(|| particle_frame(sim, materials, frag, has_damage)),
     }

@@ -7,7 +7,7 @@ use nalgebra::SVector;
 use shatter::fragments::{brute_force_fragments, find_fragments};
 use shatter::neighbour::CellGrid;
 use shatter::outcome::{detect_impact, escape_speed_mps};
-use shatter::particles::{NewParticle, Particles};
+use shatter::particles::{Fields, NewParticle, Particles};
 use shatter::scenario::setup::Setup;
 
 fn base(
@@ -319,4 +319,30 @@ fn a_wide_fast_pass_is_a_fly_by_at_the_two_body_periapsis() {
     assert!((closest_km / periapsis_km - 1.0).abs() < 1e-3);
     // Receding is declared two smoothing lengths past the closest distance.
     assert!(t_s > closest_t_s);
+}
+
+#[test]
+fn the_mean_damage_per_particle_levels_off_near_fig_2_s_one_half() {
+    // Fig. 2: the "average damage per SPH particle" rises as soon as the
+    // run starts (the unrelaxed bodies settle under self-gravity) and "levels
+    // off at around 0.5 during the approach". At the paper's resolution the
+    // settling is over within 20 minutes; "about 0.5" read to its one digit
+    // is 0.45-0.55. (The ice shell breaks through and the core much more
+    // than the projectile, so a mass-weighted mean would be far lower, 0.39.)
+    let (s, m) = base(&["impact.v0_mps=516", "impact.b0_km=219"]);
+    let mut sim = shatter::run::solid_simulation::<3>(&s, &m).unwrap();
+    let mut at = |t_s: f64| {
+        while sim.t_s < t_s {
+            sim.step(t_s - sim.t_s).unwrap();
+            if t_s - sim.t_s < 1e-12 * t_s {
+                sim.t_s = t_s;
+            }
+        }
+        sim.state.fields.mean_damage().unwrap()
+    };
+    let (d20, d30) = (at(1200.0), at(1800.0));
+    eprintln!("mean damage per particle: {d20:.4} at 20 min, {d30:.4} at 30 min");
+    assert!((d20 - 0.5).abs() <= 0.05 && (d30 - 0.5).abs() <= 0.05);
+    // Levelled off: the approach's tides add nothing measurable yet.
+    assert!((d30 - d20).abs() < 0.01);
 }

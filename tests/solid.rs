@@ -363,7 +363,7 @@ fn tension_rod_breaks() {
             advance(&mut sim, k as f64 * 1.0e-5);
             loads.push(rod_load(&sim, &m));
         }
-        let md = sim.state.fields.mean_damage(&sim.state.mass);
+        let md = sim.state.fields.mean_damage();
         (loads, md)
     };
     let (broken, md) = history(true);

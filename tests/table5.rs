@@ -18,7 +18,8 @@
 //! `cargo test --release --test table5 -- --ignored --nocapture`
 //! (`SHATTER_TABLE5_PARTICLES` sets another count; `SHATTER_TABLE5_ONLY`
 //! picks cases by `model/v0/b0`, several comma-separated: `solid/1000/437`
-//! one case, `/1500/` a row, `/1892` a column; docs/validation.md has the
+//! one case, `/1500/` a row, `/1892` a column; `SHATTER_TABLE5_SET` adds
+//! scenario overrides, e.g. `solid.damage=false`; docs/validation.md has the
 //! measured angles).
 
 mod common;
@@ -29,20 +30,33 @@ use shatter::run::Approach;
 use shatter::sim::Simulation;
 
 fn approach(v0: f64, b0_km: f64, solid: bool) -> Approach {
-    let (s, m) = scenario(
-        "scenarios/maindl2015/base.toml",
-        &[
-            &format!("impact.v0_mps={v0}"),
-            &format!("impact.b0_km={b0_km}"),
-            &format!("setup.particles={}", particles()),
-        ],
-    );
+    let mut overrides = vec![
+        format!("impact.v0_mps={v0}"),
+        format!("impact.b0_km={b0_km}"),
+        format!("setup.particles={}", particles()),
+    ];
+    overrides.extend(extra_overrides());
+    let overrides: Vec<&str> = overrides.iter().map(String::as_str).collect();
+    let (s, m) = scenario("scenarios/maindl2015/base.toml", &overrides);
     let every = s.time.output_interval_s;
     if solid {
         until_contact(shatter::run::solid_simulation::<3>(&s, &m).unwrap(), every)
     } else {
         until_contact(shatter::run::simulation::<3>(&s, &m).unwrap(), every)
     }
+}
+
+/// `SHATTER_TABLE5_SET`: further `--set` overrides, comma-separated
+/// (`solid.damage=false` runs the table without brittle failure).
+fn extra_overrides() -> Vec<String> {
+    std::env::var("SHATTER_TABLE5_SET")
+        .map(|v| {
+            v.split(',')
+                .filter(|o| !o.is_empty())
+                .map(String::from)
+                .collect()
+        })
+        .unwrap_or_default()
 }
 
 fn particles() -> usize {

@@ -166,7 +166,7 @@ fn drive<const D: usize, M: Model<D>>(
     let mut sim =
         simulation_with::<D, M>(s, materials, model, &s.run.name).map_err(|e| e.to_string())?;
     let analysis = CollisionAnalysis::new(s, materials, &sim.state);
-    let has_damage = sim.state.fields.mean_damage(&sim.state.mass).is_some();
+    let has_damage = sim.state.fields.mean_damage().is_some();
     let mut impact = None;
     let mut recorder: Option<Box<dyn Sink>> = None;
     let mut speed: Option<f64> = None;

@@ -327,13 +327,12 @@ impl<const D: usize> Fields for SolidFields<D> {
         cols
     }
 
-    fn mean_damage(&self, mass: &[f64]) -> Option<f64> {
+    fn mean_damage(&self) -> Option<f64> {
         if self.damage_root.is_empty() {
             return None;
         }
-        let md = crate::math::deterministic_sum((0..mass.len()).map(|i| mass[i] * self.damage(i)));
-        let m = crate::math::deterministic_sum(mass.iter().copied());
-        Some(md / m)
+        let n = self.damage_root.len();
+        Some(crate::math::deterministic_sum((0..n).map(|i| self.damage(i))) / n as f64)
     }
 }
 
