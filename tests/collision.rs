@@ -332,12 +332,7 @@ fn the_mean_damage_per_particle_levels_off_near_fig_2_s_one_half() {
     let (s, m) = base(&["impact.v0_mps=516", "impact.b0_km=219"]);
     let mut sim = shatter::run::solid_simulation::<3>(&s, &m).unwrap();
     let mut at = |t_s: f64| {
-        while sim.t_s < t_s {
-            sim.step(t_s - sim.t_s).unwrap();
-            if t_s - sim.t_s < 1e-12 * t_s {
-                sim.t_s = t_s;
-            }
-        }
+        advance(&mut sim, t_s);
         sim.state.fields.mean_damage().unwrap()
     };
     let (d20, d30) = (at(1200.0), at(1800.0));

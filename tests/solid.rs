@@ -17,16 +17,6 @@ use shatter::solid::flaws::{Part, seed_flaws, threshold};
 use shatter::solid::tensor::deviator_norm2;
 use shatter::solid::{CRACK_SPEED_FRACTION, Solid, longitudinal_speed_mps, young_modulus_pa};
 
-/// Steps `sim` to exactly `t_s`.
-fn advance<const D: usize, M: Model<D>>(sim: &mut Simulation<'_, D, M>, t_s: f64) {
-    while sim.t_s < t_s {
-        sim.step(t_s - sim.t_s).expect("stable step");
-        if t_s - sim.t_s < 1e-12 * t_s {
-            sim.t_s = t_s;
-        }
-    }
-}
-
 /// Position of the right-going pulse's peak (parabola through the largest
 /// `v_x` at `x > x_min` and its neighbours; the bar's lattice is ordered).
 fn pulse_peak(sim: &Simulation<'_, 1, Solid>, x_min: f64) -> f64 {

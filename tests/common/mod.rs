@@ -18,6 +18,19 @@ pub fn repo(path: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
 }
 
+/// Steps `sim` to exactly `t_s`.
+pub fn advance<const D: usize, M: shatter::model::Model<D>>(
+    sim: &mut shatter::sim::Simulation<'_, D, M>,
+    t_s: f64,
+) {
+    while sim.t_s < t_s {
+        sim.step(t_s - sim.t_s).expect("stable step");
+        if t_s - sim.t_s < 1e-12 * t_s {
+            sim.t_s = t_s;
+        }
+    }
+}
+
 /// Loads a shipped scenario with overrides.
 pub fn scenario(
     path: &str,
