@@ -50,6 +50,8 @@ pub enum BenchError {
     Plot(#[from] PlotError),
     #[error("reference run {dir}: {message}")]
     Reference { dir: PathBuf, message: String },
+    #[error("tree state {path}: {message}")]
+    State { path: PathBuf, message: String },
 }
 
 /// The paper's impact speed for the head-on v0 = 1000 m/s scene (Table 4,
@@ -422,6 +424,252 @@ fn tree_points(particles: usize, thetas: &[f64]) -> Result<Vec<(f64, f64, f64)>,
         out.push((theta, (sum2 / pos.len() as f64).sqrt(), walls[1]));
     }
     Ok(out)
+}
+
+/// One measurement of the tree against direct summation
+/// (`shatter bench tree`).
+#[derive(Clone, Debug, Serialize)]
+pub struct TreeRow {
+    /// Where the particles came from.
+    pub state: String,
+    pub particles: usize,
+    pub theta: f64,
+    pub rms_error: f64,
+    pub max_error: f64,
+    pub walk: crate::gravity::WalkStats,
+    /// One tree build and walk, the median of 5 [s].
+    pub wall_s: f64,
+}
+
+/// Particles to measure the tree on, with the softening and the
+/// gravitational constant of their scene.
+struct TreeState {
+    label: String,
+    pos: Vec<[f64; 3]>,
+    mass: Vec<f64>,
+    soft: Softening,
+    g: f64,
+}
+
+/// The paper's scene at its start (head-on, v0 = 1 km/s).
+fn paper_start(particles: usize) -> Result<TreeState, BenchError> {
+    let (s, m) = paper_scene(particles, &[])?;
+    let sim = crate::run::simulation::<3>(&s, &m)?;
+    let gravity = s.gravity.clone().ok_or_else(|| BenchError::State {
+        path: "maindl2015".into(),
+        message: "the embedded scene has no self-gravity".into(),
+    })?;
+    Ok(TreeState {
+        label: format!("maindl2015 start ({} particles)", sim.state.mass.len()),
+        pos: sim.state.pos.iter().map(|p| [p[0], p[1], p[2]]).collect(),
+        mass: sim.state.mass.clone(),
+        soft: Softening::new(sim.kernel, gravity.softening_length_m.unwrap_or(sim.h_m)),
+        g: gravity.constant_si,
+    })
+}
+
+/// A snapshot of a run: `path` is the snapshot CSV, or a run folder (its
+/// last snapshot); the softening comes from the run's `run.json`.
+fn snapshot_state(path: &Path) -> Result<TreeState, BenchError> {
+    let bad = |message: String| BenchError::State {
+        path: path.to_path_buf(),
+        message,
+    };
+    let (run_dir, file) = if path.is_dir() {
+        let files = crate::figures::snapshot_files(path)?;
+        let Some((_, last)) = files.last() else {
+            return Err(bad("no snapshots/*.csv in this run folder".into()));
+        };
+        (path.to_path_buf(), last.clone())
+    } else {
+        // DIR/snapshots/NNNNNN.csv
+        let dir = path
+            .parent()
+            .and_then(Path::parent)
+            .ok_or_else(|| bad("expected DIR/snapshots/NNNNNN.csv".into()))?;
+        (dir.to_path_buf(), path.to_path_buf())
+    };
+    let run_path = run_dir.join("run.json");
+    let run: serde_json::Value = std::fs::read(&run_path)
+        .map_err(|e| bad(format!("{}: {e}", run_path.display())))
+        .and_then(|b| {
+            serde_json::from_slice(&b).map_err(|e| bad(format!("{}: {e}", run_path.display())))
+        })?;
+    let toml = run["scenario_toml"]
+        .as_str()
+        .ok_or_else(|| bad(format!("{}: no scenario_toml", run_path.display())))?;
+    let (s, m) = parse_scenario(toml, &run_path.display().to_string(), &[], None)?;
+    let Some(gravity) = s.gravity.clone() else {
+        return Err(bad("the run's scene has no self-gravity ([gravity])".into()));
+    };
+    let h_m = run["smoothing_length_m"]
+        .as_f64()
+        .unwrap_or_else(|| crate::run::smoothing_length_m(&s, &m));
+    let text =
+        std::fs::read_to_string(&file).map_err(|e| bad(format!("{}: {e}", file.display())))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    let col = |name: &str| {
+        header.iter().position(|h| *h == name).ok_or_else(|| {
+            bad(format!(
+                "{}: no `{name}` column (columns: {})",
+                file.display(),
+                header.join(",")
+            ))
+        })
+    };
+    let cols = [col("x")?, col("y")?, col("z")?, col("mass")?];
+    let (mut pos, mut mass) = (Vec::new(), Vec::new());
+    for (k, line) in lines.enumerate() {
+        let f: Vec<&str> = line.split(',').collect();
+        let mut v = [0.0; 4];
+        for (slot, &c) in v.iter_mut().zip(&cols) {
+            *slot = f
+                .get(c)
+                .and_then(|x| x.parse::<f64>().ok())
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| {
+                    bad(format!(
+                        "{}: line {}: `{}` is not a finite number",
+                        file.display(),
+                        k + 2,
+                        header[c]
+                    ))
+                })?;
+        }
+        pos.push([v[0], v[1], v[2]]);
+        mass.push(v[3]);
+    }
+    if pos.len() < 2 {
+        return Err(bad(format!("{}: fewer than two particles", file.display())));
+    }
+    Ok(TreeState {
+        label: format!("{} (t = {} s)", file.display(), t_of(&file, &run_dir)),
+        pos,
+        mass,
+        soft: Softening::new(s.sph.kernel, gravity.softening_length_m.unwrap_or(h_m)),
+        g: gravity.constant_si,
+    })
+}
+
+/// The simulated time of a snapshot, from its run's summary.csv (its row
+/// of the same index), or "?" where that cannot be read.
+fn t_of(file: &Path, run_dir: &Path) -> String {
+    let index: Option<usize> = file
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .and_then(|s| s.parse().ok());
+    let t = index.and_then(|k| {
+        let data = crate::figures::RunData::load(run_dir).ok()?;
+        data.column("t_s")?.get(k).copied()
+    });
+    t.map_or("?".into(), |t| format!("{t}"))
+}
+
+/// The tree against direct summation (same softening) on each state, at
+/// each `theta`: RMS and largest relative force error, the walk's work
+/// ([`crate::gravity::WalkStats`]) and the wall time of one build and walk
+/// on `threads`. `states`: snapshot files or run folders; none measures
+/// the paper's scene at its start with `particles`.
+pub fn tree(
+    states: &[PathBuf],
+    particles: usize,
+    thetas: &[f64],
+    threads: usize,
+    progress: &mut dyn FnMut(&TreeRow),
+) -> Result<Vec<TreeRow>, BenchError> {
+    let pool = pool(threads)?;
+    let loaded: Vec<TreeState> = if states.is_empty() {
+        vec![pool.install(|| paper_start(particles))?]
+    } else {
+        states
+            .iter()
+            .map(|p| snapshot_state(p))
+            .collect::<Result<_, _>>()?
+    };
+    let norm = |a: &[f64; 3]| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+    let mut rows = Vec::new();
+    for st in &loaded {
+        let exact = pool.install(|| direct_accelerations(&st.pos, &st.mass, &st.soft, st.g));
+        for &theta in thetas {
+            let mut walls = Vec::new();
+            let mut approx = Vec::new();
+            for _ in 0..5 {
+                let start = Instant::now();
+                approx = pool.install(|| {
+                    Tree::build(&st.pos, &st.mass)
+                        .accelerations_only(&st.pos, &st.mass, &st.soft, theta, st.g)
+                });
+                walls.push(start.elapsed().as_secs_f64());
+            }
+            walls.sort_by(f64::total_cmp);
+            let errs: Vec<f64> = approx
+                .iter()
+                .zip(&exact)
+                .map(|(a, e)| {
+                    let d = [a.0[0] - e.0[0], a.0[1] - e.0[1], a.0[2] - e.0[2]];
+                    norm(&d) / norm(&e.0)
+                })
+                .collect();
+            let walk = pool
+                .install(|| Tree::build(&st.pos, &st.mass).walk_stats(&st.pos, &st.soft, theta));
+            let r = TreeRow {
+                state: st.label.clone(),
+                particles: st.pos.len(),
+                theta,
+                rms_error: (errs.iter().map(|e| e * e).sum::<f64>() / errs.len() as f64).sqrt(),
+                max_error: errs.iter().copied().fold(0.0, f64::max),
+                walk,
+                wall_s: walls[2],
+            };
+            progress(&r);
+            rows.push(r);
+        }
+    }
+    Ok(rows)
+}
+
+pub fn tree_csv(rows: &[TreeRow]) -> String {
+    let mut s = String::from(
+        "state,particles,theta,rms_error,max_error,groups,members_per_group,multipole_terms_per_particle,pair_terms_per_particle,wall_s\n",
+    );
+    for r in rows {
+        s += &format!(
+            "\"{}\",{},{},{:.4e},{:.4e},{},{:.2},{:.1},{:.1},{:.5}\n",
+            r.state.replace('"', "'"),
+            r.particles,
+            r.theta,
+            r.rms_error,
+            r.max_error,
+            r.walk.groups,
+            r.walk.members_per_group,
+            r.walk.multipole_terms_per_particle,
+            r.walk.pair_terms_per_particle,
+            r.wall_s
+        );
+    }
+    s
+}
+
+pub fn tree_markdown(rows: &[TreeRow]) -> String {
+    let mut s = String::from(
+        "| state | particles | theta | RMS rel. force error | max rel. force error | members per group | multipole terms per particle | pair terms per particle | build + walk [ms] |\n|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in rows {
+        s += &format!(
+            "| {} | {} | {} | {:.2e} | {:.2e} | {:.1} | {:.0} | {:.0} | {:.1} |\n",
+            r.state,
+            r.particles,
+            r.theta,
+            r.rms_error,
+            r.max_error,
+            r.walk.members_per_group,
+            r.walk.multipole_terms_per_particle,
+            r.walk.pair_terms_per_particle,
+            r.wall_s * 1e3
+        );
+    }
+    s
 }
 
 /// Runs the sweeps of `plan` on a pool of `threads`, reporting each point

@@ -172,6 +172,18 @@ struct Node {
     children: Vec<u32>,
 }
 
+/// The work of one tree walk ([`Tree::walk_stats`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct WalkStats {
+    /// Groups that share one walk each.
+    pub groups: usize,
+    pub members_per_group: f64,
+    /// Nodes used whole (monopole + quadrupole), per particle.
+    pub multipole_terms_per_particle: f64,
+    /// Particles summed directly (the self-pair included), per particle.
+    pub pair_terms_per_particle: f64,
+}
+
 /// An octree over a set of particles.
 pub struct Tree {
     nodes: Vec<Node>,
@@ -303,19 +315,21 @@ impl Tree {
         }
     }
 
-    /// Forces on the members of group node `k`, in the tree's order (with
-    /// the potential when `POTENTIAL`).
-    fn walk_group<const POTENTIAL: bool>(
+    /// The particles of node `k`, in the tree's order.
+    fn members(&self, k: u32) -> &[u32] {
+        let node = &self.nodes[k as usize];
+        &self.order[node.start as usize..node.end as usize]
+    }
+
+    /// The interaction lists of a group: the nodes used whole (far) and
+    /// the particles summed directly (near), each in Morton order.
+    fn interaction_lists(
         &self,
-        k: u32,
+        members: &[u32],
         pos: &[V3],
-        mass: &[f64],
         soft: &Softening,
         theta: f64,
-        g: f64,
-    ) -> Vec<(V3, f64)> {
-        let group = &self.nodes[k as usize];
-        let members = &self.order[group.start as usize..group.end as usize];
+    ) -> (Vec<u32>, Vec<u32>) {
         let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
         for &i in members {
             for a in 0..3 {
@@ -323,7 +337,6 @@ impl Tree {
                 hi[a] = hi[a].max(pos[i as usize][a]);
             }
         }
-        // Interaction lists: nodes used whole, particles summed directly.
         let (mut far, mut near) = (Vec::new(), Vec::new());
         let mut stack = vec![0u32];
         while let Some(n) = stack.pop() {
@@ -344,6 +357,47 @@ impl Tree {
                 stack.extend(node.children.iter().rev());
             }
         }
+        (far, near)
+    }
+
+    /// What a walk at `theta` does, without the arithmetic: the work that
+    /// sets the tree's cost (`shatter bench tree`).
+    pub fn walk_stats(&self, pos: &[V3], soft: &Softening, theta: f64) -> WalkStats {
+        let mut groups = Vec::new();
+        self.collect_groups(0, &mut groups);
+        let counts: Vec<(usize, usize, usize)> = groups
+            .par_iter()
+            .map(|&k| {
+                let members = self.members(k);
+                let (far, near) = self.interaction_lists(members, pos, soft, theta);
+                (members.len(), far.len(), near.len())
+            })
+            .collect();
+        let particles: usize = counts.iter().map(|c| c.0).sum();
+        let per_particle = |f: fn(&(usize, usize, usize)) -> usize| {
+            counts.iter().map(|c| c.0 * f(c)).sum::<usize>() as f64 / particles.max(1) as f64
+        };
+        WalkStats {
+            groups: groups.len(),
+            members_per_group: particles as f64 / groups.len().max(1) as f64,
+            multipole_terms_per_particle: per_particle(|c| c.1),
+            pair_terms_per_particle: per_particle(|c| c.2),
+        }
+    }
+
+    /// Forces on the members of group node `k`, in the tree's order (with
+    /// the potential when `POTENTIAL`).
+    fn walk_group<const POTENTIAL: bool>(
+        &self,
+        k: u32,
+        pos: &[V3],
+        mass: &[f64],
+        soft: &Softening,
+        theta: f64,
+        g: f64,
+    ) -> Vec<(V3, f64)> {
+        let members = self.members(k);
+        let (far, near) = self.interaction_lists(members, pos, soft, theta);
         // Gather the lists into contiguous arrays once per group, so the
         // loops over them stream through memory.
         let far: Vec<(V3, f64, [f64; 6])> = far

@@ -128,8 +128,9 @@ enum Command {
         quiet: bool,
     },
     /// Measure speed: whole solver steps of the paper's scene (throughput),
-    /// error against wall time for each accuracy knob (accuracy), or the
-    /// largest fragment's mass against a high-resolution run (fragments);
+    /// error against wall time for each accuracy knob (accuracy), the
+    /// largest fragment's mass against a high-resolution run (fragments), or
+    /// the gravity tree against direct summation on a run's state (tree);
     /// tables as CSV and markdown, trade-off plots as PNG.
     Bench {
         #[arg(value_enum, default_value_t = BenchWhat::Throughput)]
@@ -165,6 +166,14 @@ enum Command {
         /// Override a key of the throughput or fragments scene, e.g. --set gravity.substeps=1 (repeatable).
         #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
         overrides: Vec<String>,
+        /// Tree: the states to measure, snapshot files (DIR/snapshots/NNNNNN.csv)
+        /// or run folders (their last snapshot); default: the paper's scene at
+        /// its start with --particles (default 20000).
+        #[arg(long, value_delimiter = ',', value_name = "PATH")]
+        state: Vec<PathBuf>,
+        /// Tree: the opening angles.
+        #[arg(long, value_delimiter = ',', default_values_t = [0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 1.0])]
+        thetas: Vec<f64>,
     },
     /// Print a sweep's outcome catalog as a table, or export it as CSV.
     Catalog {
@@ -290,9 +299,14 @@ fn validate(
 
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
 enum BenchWhat {
+    /// Whole solver steps of the paper's scene.
     Throughput,
+    /// Error against wall time for each accuracy knob.
     Accuracy,
+    /// The largest fragment's mass against a high-resolution run.
     Fragments,
+    /// The gravity tree against direct summation, with the walk's work.
+    Tree,
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -307,10 +321,14 @@ fn bench(
     warmup: u64,
     (quick, replot): (bool, Option<&std::path::Path>),
     overrides: &[String],
+    (states, thetas): (&[PathBuf], &[f64]),
 ) -> anyhow::Result<()> {
     use shatter::bench;
     if threads.contains(&0) || particles.contains(&0) {
         return Err(InputError("--threads and --particles must be positive".into()).into());
+    }
+    if let Some(t) = thetas.iter().find(|t| !(t.is_finite() && **t > 0.0)) {
+        return Err(InputError(format!("--thetas: {t} is not a positive number")).into());
     }
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let write = |name: &str, text: &str| -> anyhow::Result<()> {
@@ -322,6 +340,7 @@ fn bench(
     let particles = match (particles.is_empty(), what) {
         (false, _) => particles.to_vec(),
         (true, BenchWhat::Fragments) => vec![2000, 5000, 10000],
+        (true, BenchWhat::Tree) => vec![20000],
         (true, _) => vec![5000, 20000, 100000],
     };
     let print_row = |r: &bench::AccuracyRow| {
@@ -365,6 +384,21 @@ fn bench(
             for p in bench::accuracy_figures(out, &rows)? {
                 println!("wrote {}", p.display());
             }
+        }
+        BenchWhat::Tree => {
+            let t = threads.iter().copied().max().unwrap_or(1);
+            let rows = bench::tree(states, particles[0], thetas, t, &mut |r| {
+                println!(
+                    "{} theta {}: RMS rel. force error {:.3e}, max {:.3e}, {:.1} ms",
+                    r.state,
+                    r.theta,
+                    r.rms_error,
+                    r.max_error,
+                    r.wall_s * 1e3
+                )
+            })?;
+            write("tree.csv", &bench::tree_csv(&rows))?;
+            write("tree.md", &bench::tree_markdown(&rows))?;
         }
         BenchWhat::Fragments => {
             let Some(reference) = reference else {
@@ -692,6 +726,8 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
             replot,
             overrides,
             reference,
+            state,
+            thetas,
         } => bench(
             what,
             &out,
@@ -703,6 +739,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
             warmup,
             (quick, replot.as_deref()),
             &overrides,
+            (&state, &thetas),
         ),
         Command::Sweep {
             grid,

@@ -179,3 +179,126 @@ fn fragments_against_a_reference_run() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("--reference"));
 }
+
+/// `bench tree` on a run's snapshots: at a tiny opening angle the walk
+/// opens every node, so each particle sums all others directly and the
+/// tree equals direct summation to round-off; the error grows with theta
+/// while the walk's work shrinks; bad states are clear errors.
+#[test]
+fn tree_against_direct_summation_on_a_run_s_state() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    let o = shatter(&[
+        "run",
+        "maindl2015",
+        "--particles",
+        "600",
+        "--t-end-s",
+        "60",
+        "--snapshots",
+        "--no-rrd",
+        "-q",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = dir.path().join("bench");
+    let first = run.join("snapshots").join("000000.csv");
+    let o = shatter(&[
+        "bench",
+        "tree",
+        "--state",
+        &format!("{},{}", first.display(), run.display()),
+        "--thetas",
+        "0.01,0.5,1.0",
+        "--threads",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(out.join("tree.csv")).unwrap();
+    // The state label is quoted and holds no comma; split after it.
+    let r: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let rest = &l[l.rfind('"').unwrap() + 2..];
+            rest.split(',').map(|v| v.parse().unwrap()).collect()
+        })
+        .collect();
+    assert_eq!(r.len(), 6, "{text}");
+    assert!(
+        text.contains("t = 0 s") && text.contains("t = 60 s"),
+        "{text}"
+    );
+    for state in r.chunks(3) {
+        let n = state[0][0];
+        // particles, theta, rms, max, groups, members/group, multipole, pair, wall
+        let (tiny, mid, wide) = (&state[0], &state[1], &state[2]);
+        assert_eq!(tiny[6], 0.0, "theta 0.01 uses no node whole");
+        assert_eq!(tiny[7], n, "theta 0.01 sums every particle directly");
+        assert!(tiny[2] < 1e-12, "theta 0.01: RMS error {}", tiny[2]);
+        assert!(
+            mid[2] > tiny[2] && wide[2] > mid[2],
+            "error grows with theta: {state:?}"
+        );
+        assert!(mid[2] < 2e-3 && wide[2] < 5e-2, "{state:?}");
+        assert!(
+            wide[6] + wide[7] < mid[6] + mid[7],
+            "work shrinks with theta"
+        );
+        assert!(
+            mid[5] > 1.0 && mid[5] <= 32.0,
+            "members per group {}",
+            mid[5]
+        );
+    }
+    assert!(out.join("tree.md").exists());
+
+    // A folder without snapshots, and a scene without gravity.
+    let empty = dir.path().join("empty");
+    std::fs::create_dir_all(empty.join("snapshots")).unwrap();
+    let o = shatter(&[
+        "bench",
+        "tree",
+        "--state",
+        empty.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("empty") && e.contains("no snapshots"), "{e}");
+    let sod = dir.path().join("sod");
+    let o = shatter(&[
+        "run",
+        "sod",
+        "--snapshots",
+        "-q",
+        "--out",
+        sod.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = shatter(&[
+        "bench",
+        "tree",
+        "--state",
+        sod.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("no self-gravity"), "{e}");
+    let o = shatter(&[
+        "bench",
+        "tree",
+        "--thetas",
+        "0",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--thetas"));
+}
