@@ -389,41 +389,14 @@ fn impact_point(particles: usize, extra: &[String]) -> Result<(f64, f64, f64), B
 }
 
 /// Relative tree force errors against direct summation on the paper's
-/// scene: (RMS, wall time of one tree build and walk, median of 3) per theta.
+/// scene at its start: (theta, RMS, wall time of one tree build and walk)
+/// per theta, on the current pool.
 fn tree_points(particles: usize, thetas: &[f64]) -> Result<Vec<(f64, f64, f64)>, BenchError> {
-    let (s, m) = paper_scene(particles, &[])?;
-    let sim = crate::run::simulation::<3>(&s, &m)?;
-    let pos: Vec<[f64; 3]> = sim.state.pos.iter().map(|p| [p[0], p[1], p[2]]).collect();
-    let mass = &sim.state.mass;
-    let g = s
-        .gravity
-        .as_ref()
-        .map_or(crate::math::G_SI, |g| g.constant_si);
-    let soft = Softening::new(sim.kernel, sim.h_m);
-    let exact = direct_accelerations(&pos, mass, &soft, g);
-    let norm = |a: &[f64; 3]| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
-    let mut out = Vec::new();
-    for &theta in thetas {
-        let mut walls = Vec::new();
-        let mut approx = Vec::new();
-        for _ in 0..3 {
-            let start = Instant::now();
-            let tree = Tree::build(&pos, mass);
-            approx = tree.accelerations(&pos, mass, &soft, theta, g);
-            walls.push(start.elapsed().as_secs_f64());
-        }
-        walls.sort_by(f64::total_cmp);
-        let sum2: f64 = approx
-            .iter()
-            .zip(&exact)
-            .map(|(a, e)| {
-                let d = [a.0[0] - e.0[0], a.0[1] - e.0[1], a.0[2] - e.0[2]];
-                (norm(&d) / norm(&e.0)).powi(2)
-            })
-            .sum();
-        out.push((theta, (sum2 / pos.len() as f64).sqrt(), walls[1]));
-    }
-    Ok(out)
+    let rows = tree_rows(&paper_start(particles)?, thetas, &mut |_| {});
+    Ok(rows
+        .into_iter()
+        .map(|r| (r.theta, r.rms_error, r.wall_s))
+        .collect())
 }
 
 /// One measurement of the tree against direct summation
@@ -576,57 +549,60 @@ pub fn tree(
     particles: usize,
     thetas: &[f64],
     threads: usize,
-    progress: &mut dyn FnMut(&TreeRow),
+    progress: &mut (dyn FnMut(&TreeRow) + Send),
 ) -> Result<Vec<TreeRow>, BenchError> {
-    let pool = pool(threads)?;
-    let loaded: Vec<TreeState> = if states.is_empty() {
-        vec![pool.install(|| paper_start(particles))?]
-    } else {
-        states
-            .iter()
-            .map(|p| snapshot_state(p))
-            .collect::<Result<_, _>>()?
-    };
-    let norm = |a: &[f64; 3]| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
-    let mut rows = Vec::new();
-    for st in &loaded {
-        let exact = pool.install(|| direct_accelerations(&st.pos, &st.mass, &st.soft, st.g));
-        for &theta in thetas {
-            let mut walls = Vec::new();
-            let mut approx = Vec::new();
-            for _ in 0..5 {
-                let start = Instant::now();
-                approx = pool.install(|| {
-                    Tree::build(&st.pos, &st.mass)
-                        .accelerations_only(&st.pos, &st.mass, &st.soft, theta, st.g)
-                });
-                walls.push(start.elapsed().as_secs_f64());
-            }
-            walls.sort_by(f64::total_cmp);
-            let errs: Vec<f64> = approx
+    pool(threads)?.install(|| {
+        let loaded: Vec<TreeState> = if states.is_empty() {
+            vec![paper_start(particles)?]
+        } else {
+            states
                 .iter()
-                .zip(&exact)
-                .map(|(a, e)| {
-                    let d = [a.0[0] - e.0[0], a.0[1] - e.0[1], a.0[2] - e.0[2]];
-                    norm(&d) / norm(&e.0)
-                })
-                .collect();
-            let walk = pool
-                .install(|| Tree::build(&st.pos, &st.mass).walk_stats(&st.pos, &st.soft, theta));
-            let r = TreeRow {
-                state: st.label.clone(),
-                particles: st.pos.len(),
-                theta,
-                rms_error: (errs.iter().map(|e| e * e).sum::<f64>() / errs.len() as f64).sqrt(),
-                max_error: errs.iter().copied().fold(0.0, f64::max),
-                walk,
-                wall_s: walls[2],
-            };
-            progress(&r);
-            rows.push(r);
+                .map(|p| snapshot_state(p))
+                .collect::<Result<_, _>>()?
+        };
+        Ok(loaded
+            .iter()
+            .flat_map(|st| tree_rows(st, thetas, progress))
+            .collect())
+    })
+}
+
+/// The rows of [`tree`] for one state, on the current pool.
+fn tree_rows(st: &TreeState, thetas: &[f64], progress: &mut dyn FnMut(&TreeRow)) -> Vec<TreeRow> {
+    let norm = |a: &[f64; 3]| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+    let exact = direct_accelerations(&st.pos, &st.mass, &st.soft, st.g);
+    let mut rows = Vec::new();
+    for &theta in thetas {
+        let mut walls = Vec::new();
+        let mut approx = Vec::new();
+        for _ in 0..5 {
+            let start = Instant::now();
+            approx = Tree::build(&st.pos, &st.mass)
+                .accelerations_only(&st.pos, &st.mass, &st.soft, theta, st.g);
+            walls.push(start.elapsed().as_secs_f64());
         }
+        walls.sort_by(f64::total_cmp);
+        let errs: Vec<f64> = approx
+            .iter()
+            .zip(&exact)
+            .map(|(a, e)| {
+                let d = [a.0[0] - e.0[0], a.0[1] - e.0[1], a.0[2] - e.0[2]];
+                norm(&d) / norm(&e.0)
+            })
+            .collect();
+        let r = TreeRow {
+            state: st.label.clone(),
+            particles: st.pos.len(),
+            theta,
+            rms_error: (errs.iter().map(|e| e * e).sum::<f64>() / errs.len() as f64).sqrt(),
+            max_error: errs.iter().copied().fold(0.0, f64::max),
+            walk: Tree::build(&st.pos, &st.mass).walk_stats(&st.pos, &st.soft, theta),
+            wall_s: walls[2],
+        };
+        progress(&r);
+        rows.push(r);
     }
-    Ok(rows)
+    rows
 }
 
 pub fn tree_csv(rows: &[TreeRow]) -> String {
