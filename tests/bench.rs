@@ -256,20 +256,24 @@ fn tree_against_direct_summation_on_a_run_s_state() {
     }
     assert!(out.join("tree.md").exists());
 
-    // A folder without snapshots, and a scene without gravity.
+    // A folder without snapshots, a scene without gravity, a bad theta:
+    // each fails with a message that names what is wrong.
+    let fails_with = |args: &[&str], needles: &[&str]| {
+        let mut all = vec!["bench", "tree", "--out", out.to_str().unwrap()];
+        all.extend_from_slice(args);
+        let o = shatter(&all);
+        assert!(!o.status.success(), "{args:?} must fail");
+        let e = String::from_utf8_lossy(&o.stderr);
+        for n in needles {
+            assert!(e.contains(n), "{args:?}: `{n}` not in: {e}");
+        }
+    };
     let empty = dir.path().join("empty");
     std::fs::create_dir_all(empty.join("snapshots")).unwrap();
-    let o = shatter(&[
-        "bench",
-        "tree",
-        "--state",
-        empty.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(!o.status.success());
-    let e = String::from_utf8_lossy(&o.stderr);
-    assert!(e.contains("empty") && e.contains("no snapshots"), "{e}");
+    fails_with(
+        &["--state", empty.to_str().unwrap()],
+        &["empty", "no snapshots"],
+    );
     let sod = dir.path().join("sod");
     let o = shatter(&[
         "run",
@@ -280,25 +284,15 @@ fn tree_against_direct_summation_on_a_run_s_state() {
         sod.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let o = shatter(&[
-        "bench",
-        "tree",
-        "--state",
-        sod.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(!o.status.success());
-    let e = String::from_utf8_lossy(&o.stderr);
-    assert!(e.contains("no self-gravity"), "{e}");
-    let o = shatter(&[
-        "bench",
-        "tree",
-        "--thetas",
-        "0",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--thetas"));
+    fails_with(&["--state", sod.to_str().unwrap()], &["no self-gravity"]);
+    fails_with(&["--thetas", "0"], &["--thetas"]);
+    let bad = dir.path().join("bad");
+    std::fs::create_dir_all(bad.join("snapshots")).unwrap();
+    std::fs::copy(run.join("run.json"), bad.join("run.json")).unwrap();
+    let snap = bad.join("snapshots").join("000000.csv");
+    std::fs::write(&snap, "id,x,y,z,mass\n0,1,2,3,4\n1,1,2,oops,4\n").unwrap();
+    fails_with(
+        &["--state", snap.to_str().unwrap()],
+        &["000000.csv", "line 3", "`z`"],
+    );
 }
