@@ -341,3 +341,23 @@ fn the_mean_damage_per_particle_levels_off_near_fig_2_s_one_half() {
     // Levelled off: the approach's tides add nothing measurable yet.
     assert!((d30 - d20).abs() < 0.01);
 }
+
+#[test]
+fn after_a_head_on_impact_the_mean_damage_saturates_near_one() {
+    // Fig. 2: "At the instance of the impact and shortly after, the overall
+    // damage quickly rises and gets saturated at a level very close to 1".
+    // Head-on at v0 = 1 km/s the bodies touch at 61 min; 14 minutes later
+    // all but a few particles are broken (measured 0.9973; the grazing
+    // hit-and-run at b0 = 946 km keeps a third of its projectile intact and
+    // stays near 0.78, docs/validation.md).
+    let (s, m) = base(&["impact.v0_mps=1000", "impact.b0_km=0"]);
+    let mut sim = shatter::run::solid_simulation::<3>(&s, &m).unwrap();
+    let mut at = |t_s: f64| {
+        advance(&mut sim, t_s);
+        sim.state.fields.mean_damage().unwrap()
+    };
+    let (before, after) = (at(3600.0), at(4500.0));
+    eprintln!("mean damage per particle: {before:.4} at 60 min, {after:.4} at 75 min");
+    assert!((before - 0.5).abs() <= 0.05, "before contact: {before}");
+    assert!(after > 0.99, "15 min after contact: {after}");
+}
