@@ -478,37 +478,25 @@ fn snapshot_state(path: &Path) -> Result<TreeState, BenchError> {
     let h_m = run["smoothing_length_m"]
         .as_f64()
         .unwrap_or_else(|| crate::run::smoothing_length_m(&s, &m));
-    let text =
-        std::fs::read_to_string(&file).map_err(|e| bad(format!("{}: {e}", file.display())))?;
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
-    let col = |name: &str| {
-        header.iter().position(|h| *h == name).ok_or_else(|| {
-            bad(format!(
-                "{}: no `{name}` column (columns: {})",
-                file.display(),
-                header.join(",")
-            ))
-        })
-    };
-    let cols = [col("x")?, col("y")?, col("z")?, col("mass")?];
+    let csv = crate::plot::SnapshotCsv::read(&file)?;
+    let cols = [
+        csv.column("x")?,
+        csv.column("y")?,
+        csv.column("z")?,
+        csv.column("mass")?,
+    ];
     let (mut pos, mut mass) = (Vec::new(), Vec::new());
-    for (k, line) in lines.enumerate() {
-        let f: Vec<&str> = line.split(',').collect();
+    for k in 0..csv.len() {
         let mut v = [0.0; 4];
         for (slot, &c) in v.iter_mut().zip(&cols) {
-            *slot = f
-                .get(c)
-                .and_then(|x| x.parse::<f64>().ok())
-                .filter(|x| x.is_finite())
-                .ok_or_else(|| {
-                    bad(format!(
-                        "{}: line {}: `{}` is not a finite number",
-                        file.display(),
-                        k + 2,
-                        header[c]
-                    ))
-                })?;
+            *slot = csv.number(k, c)?;
+            if !slot.is_finite() {
+                return Err(bad(format!(
+                    "{}: line {}: not finite: {slot}",
+                    file.display(),
+                    k + 2
+                )));
+            }
         }
         pos.push([v[0], v[1], v[2]]);
         mass.push(v[3]);

@@ -68,46 +68,95 @@ fn damage_colour(d: f64) -> [u8; 3] {
 
 /// Reads a snapshot CSV into a panel coloured as asked.
 pub fn snapshot_panel(path: &Path, title: String, color: ColorBy) -> Result<Panel, PlotError> {
-    let shown = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| PlotError::Io {
-        path: shown.clone(),
-        source,
-    })?;
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
-    let col = |name: &str| {
-        header
-            .iter()
-            .position(|h| *h == name)
-            .ok_or_else(|| PlotError::Format {
-                path: shown.clone(),
-                message: format!("no `{name}` column (columns: {})", header.join(",")),
-            })
-    };
-    let (cx, cy) = (col("x")?, col("y")?);
+    let csv = SnapshotCsv::read(path)?;
+    let (cx, cy) = (csv.column("x")?, csv.column("y")?);
     let cc = match color {
-        ColorBy::Material => col("material")?,
-        ColorBy::Damage => col("damage")?,
+        ColorBy::Material => csv.column("material")?,
+        ColorBy::Damage => csv.column("damage")?,
     };
     let mut others = Vec::new();
     let mut points = Vec::new();
-    for (k, line) in lines.enumerate() {
-        let f: Vec<&str> = line.split(',').collect();
-        let num = |c: usize| {
-            f.get(c)
-                .and_then(|v| v.parse::<f64>().ok())
-                .ok_or_else(|| PlotError::Format {
-                    path: shown.clone(),
-                    message: format!("line {}: bad number in column {}", k + 2, header[c]),
-                })
-        };
+    for k in 0..csv.len() {
         let rgb = match color {
-            ColorBy::Material => material_colour(f.get(cc).copied().unwrap_or(""), &mut others),
-            ColorBy::Damage => damage_colour(num(cc)?),
+            ColorBy::Material => material_colour(csv.text(k, cc), &mut others),
+            ColorBy::Damage => damage_colour(csv.number(k, cc)?),
         };
-        points.push((num(cx)?, num(cy)?, rgb));
+        points.push((csv.number(k, cx)?, csv.number(k, cy)?, rgb));
     }
     Ok(Panel { title, points })
+}
+
+/// A snapshot CSV (`DIR/snapshots/NNNNNN.csv`) read whole, its columns found
+/// by name; errors name the file, the line and the column.
+pub struct SnapshotCsv {
+    path: String,
+    header: Vec<String>,
+    rows: Vec<Vec<String>>,
+}
+
+impl SnapshotCsv {
+    pub fn read(path: &Path) -> Result<Self, PlotError> {
+        let shown = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| PlotError::Io {
+            path: shown.clone(),
+            source,
+        })?;
+        let mut lines = text.lines();
+        let header = lines
+            .next()
+            .unwrap_or("")
+            .split(',')
+            .map(String::from)
+            .collect();
+        let rows = lines
+            .map(|l| l.split(',').map(String::from).collect())
+            .collect();
+        Ok(Self {
+            path: shown,
+            header,
+            rows,
+        })
+    }
+
+    /// Particles (data lines).
+    pub fn len(&self) -> usize {
+        self.rows.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+
+    /// The index of column `name`.
+    pub fn column(&self, name: &str) -> Result<usize, PlotError> {
+        self.header
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| PlotError::Format {
+                path: self.path.clone(),
+                message: format!("no `{name}` column (columns: {})", self.header.join(",")),
+            })
+    }
+
+    /// Column `c` of particle `k` as text ("" where the line is short).
+    pub fn text(&self, k: usize, c: usize) -> &str {
+        self.rows[k].get(c).map_or("", String::as_str)
+    }
+
+    /// Column `c` of particle `k` as a number.
+    pub fn number(&self, k: usize, c: usize) -> Result<f64, PlotError> {
+        self.text(k, c)
+            .parse::<f64>()
+            .map_err(|_| PlotError::Format {
+                path: self.path.clone(),
+                message: format!(
+                    "line {}: `{}` is not a number: {:?}",
+                    k + 2,
+                    self.header[c],
+                    self.text(k, c)
+                ),
+            })
+    }
 }
 
 /// Panels side by side on one common scale (equal aspect), as SVG text.

@@ -321,6 +321,17 @@ fn a_wide_fast_pass_is_a_fly_by_at_the_two_body_periapsis() {
     assert!(t_s > closest_t_s);
 }
 
+/// The solid model's mean damage per particle (Fig. 2's quantity) of the
+/// paper's scene with `overrides`, at each of `times_s` (ascending).
+fn solid_mean_damage_at<const N: usize>(overrides: &[&str], times_s: [f64; N]) -> [f64; N] {
+    let (s, m) = base(overrides);
+    let mut sim = shatter::run::solid_simulation::<3>(&s, &m).unwrap();
+    times_s.map(|t_s| {
+        advance(&mut sim, t_s);
+        sim.state.fields.mean_damage().unwrap()
+    })
+}
+
 #[test]
 fn the_mean_damage_per_particle_levels_off_near_fig_2_s_one_half() {
     // Fig. 2: the "average damage per SPH particle" rises as soon as the
@@ -329,13 +340,8 @@ fn the_mean_damage_per_particle_levels_off_near_fig_2_s_one_half() {
     // settling is over within 20 minutes; "about 0.5" read to its one digit
     // is 0.45-0.55. (The ice shell breaks through and the core much more
     // than the projectile, so a mass-weighted mean would be far lower, 0.39.)
-    let (s, m) = base(&["impact.v0_mps=516", "impact.b0_km=219"]);
-    let mut sim = shatter::run::solid_simulation::<3>(&s, &m).unwrap();
-    let mut at = |t_s: f64| {
-        advance(&mut sim, t_s);
-        sim.state.fields.mean_damage().unwrap()
-    };
-    let (d20, d30) = (at(1200.0), at(1800.0));
+    let [d20, d30] =
+        solid_mean_damage_at(&["impact.v0_mps=516", "impact.b0_km=219"], [1200.0, 1800.0]);
     eprintln!("mean damage per particle: {d20:.4} at 20 min, {d30:.4} at 30 min");
     assert!((d20 - 0.5).abs() <= 0.05 && (d30 - 0.5).abs() <= 0.05);
     // Levelled off: the approach's tides add nothing measurable yet.
@@ -350,13 +356,8 @@ fn after_a_head_on_impact_the_mean_damage_saturates_near_one() {
     // all but a few particles are broken (measured 0.9973; the grazing
     // hit-and-run at b0 = 946 km keeps a third of its projectile intact and
     // stays near 0.78, docs/validation.md).
-    let (s, m) = base(&["impact.v0_mps=1000", "impact.b0_km=0"]);
-    let mut sim = shatter::run::solid_simulation::<3>(&s, &m).unwrap();
-    let mut at = |t_s: f64| {
-        advance(&mut sim, t_s);
-        sim.state.fields.mean_damage().unwrap()
-    };
-    let (before, after) = (at(3600.0), at(4500.0));
+    let [before, after] =
+        solid_mean_damage_at(&["impact.v0_mps=1000", "impact.b0_km=0"], [3600.0, 4500.0]);
     eprintln!("mean damage per particle: {before:.4} at 60 min, {after:.4} at 75 min");
     assert!((before - 0.5).abs() <= 0.05, "before contact: {before}");
     assert!(after > 0.99, "15 min after contact: {after}");
