@@ -319,7 +319,7 @@ impl AccuracyPlan {
             thetas: vec![0.3, 0.7],
             impact_particles: vec![400],
             impact_base_particles: 400,
-            substeps: vec![1, 8],
+            substeps: vec![1, 32],
             cfls: vec![0.3],
         }
     }

@@ -12,8 +12,11 @@
 use crate::math::Vector;
 use crate::particles::{Fields, Particles, Rates};
 
-const MAGIC: &[u8; 8] = b"SHATCKP3";
-/// The previous format: one impact record (the first contact) instead of two.
+const MAGIC: &[u8; 8] = b"SHATCKP4";
+/// Format 3: without the previous gravity evaluation (a run resumed from
+/// it starts its gravity history afresh).
+const MAGIC_V3: &[u8; 8] = b"SHATCKP3";
+/// Format 2: one impact record (the first contact) instead of two.
 const MAGIC_V2: &[u8; 8] = b"SHATCKP2";
 
 #[derive(Debug, thiserror::Error)]
@@ -39,8 +42,8 @@ pub enum CheckpointError {
     },
 }
 
-/// Scalars of the run's progress.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// The run's progress: scalars, and the gravity evaluation before the last.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Progress {
     pub t_s: f64,
     pub steps: u64,
@@ -57,6 +60,10 @@ pub struct Progress {
     /// contact, then contact at an output time), each t, r_km, speed,
     /// speed_vesc, angle, b_km, NaN-filled when none.
     pub impact: [f64; 12],
+    /// Sub-stepped gravity: the evaluation before the last, `(t_s, field)`
+    /// ([`crate::integrate::GravityHistory`]; the last is recomputed from
+    /// the positions).
+    pub gravity_prev: Option<(f64, Vec<[f64; 3]>)>,
 }
 
 struct Writer(Vec<u8>);
@@ -157,6 +164,16 @@ pub fn encode<const D: usize, F: Fields>(
     F::write_rate_f64s(&r.fields, &mut extra);
     w.u(extra.len() as u64);
     w.fs(&extra);
+    match &p.gravity_prev {
+        Some((t_s, acc)) => {
+            w.u(acc.len() as u64 + 1);
+            w.f(*t_s);
+            for a in acc {
+                w.fs(a);
+            }
+        }
+        None => w.u(0),
+    }
     w.0
 }
 
@@ -165,7 +182,7 @@ pub fn encode<const D: usize, F: Fields>(
 pub fn peek_t_s(bytes: &[u8]) -> Result<f64, CheckpointError> {
     let mut rd = Reader(bytes);
     let magic = rd.bytes::<8>()?;
-    if &magic != MAGIC && &magic != MAGIC_V2 {
+    if &magic != MAGIC && &magic != MAGIC_V3 && &magic != MAGIC_V2 {
         return Err(CheckpointError::Magic);
     }
     let _dim_and_count = (rd.u()?, rd.u()?);
@@ -181,9 +198,10 @@ pub fn decode<const D: usize, F: Fields>(
 ) -> Result<Progress, CheckpointError> {
     let mut rd = Reader(bytes);
     let magic = rd.bytes::<8>()?;
-    let impact_records = match &magic {
-        m if m == MAGIC => 2,
-        m if m == MAGIC_V2 => 1,
+    let (impact_records, has_gravity_prev) = match &magic {
+        m if m == MAGIC => (2, true),
+        m if m == MAGIC_V3 => (2, false),
+        m if m == MAGIC_V2 => (1, false),
         _ => return Err(CheckpointError::Magic),
     };
     let (dim, n) = (rd.u()? as usize, rd.u()? as usize);
@@ -237,6 +255,17 @@ pub fn decode<const D: usize, F: Fields>(
     if it.next().is_some() {
         return Err(CheckpointError::ModelMismatch);
     }
+    let gravity_prev = match has_gravity_prev.then(|| rd.u()).transpose()? {
+        None | Some(0) => None,
+        Some(k) if k == n as u64 + 1 => {
+            let t_s = rd.f()?;
+            let acc = (0..n)
+                .map(|_| Ok([rd.f()?, rd.f()?, rd.f()?]))
+                .collect::<Result<Vec<_>, CheckpointError>>()?;
+            Some((t_s, acc))
+        }
+        Some(_) => return Err(CheckpointError::Truncated),
+    };
     Ok(Progress {
         t_s,
         steps,
@@ -249,6 +278,7 @@ pub fn decode<const D: usize, F: Fields>(
         rk_dt_s,
         e_grav_j,
         impact,
+        gravity_prev,
     })
 }
 
@@ -287,6 +317,7 @@ mod tests {
             rk_dt_s: 0.0,
             e_grav_j: -1.0,
             impact,
+            gravity_prev: None,
         }
     }
 
@@ -311,6 +342,27 @@ mod tests {
         let (mut s2, mut r2) = (state(), state().zero_rates());
         let p = decode(&bytes, &mut s2, &mut r2).unwrap();
         assert_eq!(p.impact.map(f64::to_bits), impact.map(f64::to_bits));
+    }
+
+    /// The previous gravity evaluation comes back bit for bit, and a format-3
+    /// checkpoint (which has none) reads as having none.
+    #[test]
+    fn gravity_history_round_trips() {
+        let s = state();
+        let r = s.zero_rates();
+        let mut p = progress([f64::NAN; 12]);
+        let field = vec![[0.1, -0.2, 1.0 / 3.0], [4.0, 5.0, 6.0], [-7.0, 8.5, 9.25]];
+        p.gravity_prev = Some((12.5, field.clone()));
+        let bytes = encode(&s, &r, &p);
+        let (mut s2, mut r2) = (state(), state().zero_rates());
+        let back = decode(&bytes, &mut s2, &mut r2).unwrap();
+        assert_eq!(back.gravity_prev, Some((12.5, field)));
+        let mut v3 = encode(&s, &r, &progress([f64::NAN; 12]));
+        v3[..8].copy_from_slice(MAGIC_V3);
+        v3.truncate(v3.len() - 8);
+        let back = decode(&v3, &mut s2, &mut r2).unwrap();
+        assert_eq!(back.gravity_prev, None);
+        assert_eq!(s2.pos, s.pos);
     }
 
     /// Format 2 is read where it is complete (before contact) and refused,

@@ -50,12 +50,13 @@ pub struct GravityParams {
     /// The gravitational constant [m^3 kg^-1 s^-2].
     #[serde(default = "default_g")]
     pub constant_si: f64,
-    /// SPH steps per gravity evaluation (leapfrog only). 1 evaluates the tree
-    /// at every step; `n > 1` splits the forces as r-RESPA (Tuckerman, Berne
-    /// & Martyna 1992): gravity kicks half an interval at both ends of an
-    /// interval of about `n` SPH steps, inside which the leapfrog integrates
-    /// the SPH forces alone. It stays second order and symplectic in the
-    /// gravity; its cost and error against `n` are in docs/speed-vs-error.md.
+    /// Most SPH steps per gravity evaluation (leapfrog only). 1 evaluates
+    /// the tree at every step; `n > 1` evaluates it once per interval of at
+    /// most `n` SPH steps (and never across an output time), inside which
+    /// each step takes the field extrapolated from the last two evaluations
+    /// and the interval's end a third-order correction
+    /// ([`crate::integrate::GravityHistory`]). Its cost and error against `n`
+    /// are in docs/speed-vs-error.md.
     #[serde(default = "default_substeps")]
     pub substeps: u32,
 }

@@ -203,3 +203,202 @@ pub fn scaled_error<const D: usize, F: Fields>(
     }
     err.max(a.fields.max_error(&b.fields, rtol))
 }
+
+/// Self-gravity between tree evaluations (`gravity.substeps > 1`): the
+/// field of the last two evaluations, from which the SPH steps of the next
+/// interval take a predicted field and its end takes a correction.
+///
+/// Gravity changes on the orbital and free-fall time (tens of minutes),
+/// the pressure forces on the sound-crossing time of a smoothing length
+/// (seconds), so the tree need not be evaluated at every SPH step. Inside an
+/// interval `[t0, t1]` each SPH step adds the linear extrapolation of the
+/// last two evaluations, `a0 + (t - t0) (a0 - a_-1) / (t0 - t_-1)`; at `t1`
+/// the tree gives `a1` and the velocities are corrected by the integral of
+/// the difference between the quadratic through the three evaluations and
+/// that prediction ([`interval_correction`]). Gravity is thereby integrated
+/// to third order in the interval (the three-point Adams-Moulton rule),
+/// where the impulse splitting of r-RESPA (half kicks at both ends) is the
+/// trapezoidal rule: at one tree evaluation per 30-s output the drift of
+/// the total energy to contact equals that of a tree at every step
+/// (docs/validation.md). Velocities stay synchronised with positions
+/// throughout, so the SPH forces see no advance impulse.
+#[derive(Clone, Debug, Default)]
+pub struct GravityHistory {
+    /// Time of the last evaluation [s].
+    pub t_s: f64,
+    /// The field then [m/s^2].
+    pub acc: Vec<[f64; 3]>,
+    /// The evaluation before it, once there is one.
+    pub prev: Option<(f64, Vec<[f64; 3]>)>,
+    /// Chord rate of change `(acc - prev) / (t - t_prev)` [m/s^3]; zero
+    /// without `prev`.
+    pub rate: Vec<[f64; 3]>,
+}
+
+impl GravityHistory {
+    /// The first evaluation, `acc` at `t_s` (no rate of change yet).
+    pub fn start(t_s: f64, acc: Vec<[f64; 3]>) -> Self {
+        let rate = vec![[0.0; 3]; acc.len()];
+        Self {
+            t_s,
+            acc,
+            prev: None,
+            rate,
+        }
+    }
+
+    /// The history resumed from a checkpoint: the field `acc` at `t_s`
+    /// (recomputed from the positions) and the stored previous evaluation.
+    pub fn resume(t_s: f64, acc: Vec<[f64; 3]>, prev: Option<(f64, Vec<[f64; 3]>)>) -> Self {
+        let rate = match &prev {
+            Some((tp, ap)) => chord(&acc, ap, t_s - tp),
+            None => vec![[0.0; 3]; acc.len()],
+        };
+        Self {
+            t_s,
+            acc,
+            prev,
+            rate,
+        }
+    }
+
+    /// The predicted field of particle `i` at time `t_s`.
+    #[inline]
+    pub fn predicted(&self, i: usize, t_s: f64) -> [f64; 3] {
+        let dt = t_s - self.t_s;
+        let (a, r) = (&self.acc[i], &self.rate[i]);
+        [a[0] + dt * r[0], a[1] + dt * r[1], a[2] + dt * r[2]]
+    }
+
+    /// Takes the evaluation `acc1` at `t1_s` (the end of the interval that
+    /// began at `self.t_s`): returns per particle the velocity correction
+    /// and the change of the field at `t1_s` from predicted to evaluated,
+    /// and moves the history on.
+    pub fn advance(&mut self, t1_s: f64, acc1: Vec<[f64; 3]>) -> Vec<([f64; 3], [f64; 3])> {
+        let tau = t1_s - self.t_s;
+        let sigma = self.prev.as_ref().map(|(tp, _)| self.t_s - tp);
+        let out = (0..acc1.len())
+            .map(|i| {
+                let mut dv = [0.0; 3];
+                let mut da = [0.0; 3];
+                for d in 0..3 {
+                    (dv[d], da[d]) = interval_correction(
+                        self.acc[i][d],
+                        self.rate[i][d],
+                        acc1[i][d],
+                        tau,
+                        sigma,
+                    );
+                }
+                (dv, da)
+            })
+            .collect();
+        self.rate = chord(&acc1, &self.acc, tau);
+        let acc0 = std::mem::replace(&mut self.acc, acc1);
+        self.prev = Some((self.t_s, acc0));
+        self.t_s = t1_s;
+        out
+    }
+}
+
+/// `(a - b) / dt` per particle and component.
+fn chord(a: &[[f64; 3]], b: &[[f64; 3]], dt: f64) -> Vec<[f64; 3]> {
+    a.iter()
+        .zip(b)
+        .map(|(a, b)| [(a[0] - b[0]) / dt, (a[1] - b[1]) / dt, (a[2] - b[2]) / dt])
+        .collect()
+}
+
+/// One component's correction at the end of a gravity interval of length
+/// `tau` that was integrated with the prediction `a0 + t rate0`, given the
+/// evaluation `a1` at its end and, where there is one, the spacing `sigma`
+/// to the evaluation before `a0` (from which `rate0` was formed):
+/// `(dv, da)`, the velocity change `int_0^tau (q - p) dt` with `q` the
+/// quadratic through the three evaluations (the straight line through `a0`
+/// and `a1` without an earlier one) and `p` the prediction, and the change
+/// `a1 - p(tau)` of the field at the end.
+///
+/// With `q - p = delta t / tau + c t (t - tau)`, `delta = a1 - p(tau)` and
+/// `c` the second divided difference, `int_0^tau = delta tau / 2 - c tau^3
+/// / 6`; since `delta = c tau (tau + sigma)` this is `c tau^2 (2 tau + 3
+/// sigma) / 6`, for equal spacing the Adams-Moulton term `5 tau (a1 - 2 a0
+/// + a_-1) / 12`.
+#[inline]
+pub fn interval_correction(
+    a0: f64,
+    rate0: f64,
+    a1: f64,
+    tau: f64,
+    sigma: Option<f64>,
+) -> (f64, f64) {
+    let delta = a1 - (a0 + tau * rate0);
+    let dv = match sigma {
+        Some(sigma) => {
+            let c = ((a1 - a0) / tau - rate0) / (tau + sigma);
+            delta * 0.5 * tau - c * tau * tau * tau / 6.0
+        }
+        None => delta * 0.5 * tau,
+    };
+    (dv, delta)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A field quadratic in time, sampled at unequal spacings: the
+    /// prediction plus the correction integrate it exactly over the
+    /// interval (third order), and the field at its end becomes the
+    /// evaluated one.
+    #[test]
+    fn correction_integrates_a_quadratic_field_exactly() {
+        let a = |t: f64| 0.3 - 2.0e-3 * t + 4.0e-5 * t * t;
+        let (tm, t0, t1) = (-17.0, 0.0, 29.0);
+        let mut h = GravityHistory::start(tm, vec![[a(tm), 0.0, 1.0]]);
+        h.advance(t0, vec![[a(t0), 0.0, 1.0]]);
+        // Inside the interval the SPH steps integrate the straight
+        // prediction; its integral over [t0, t1] is exact for the
+        // leapfrog's trapezoidal kicks.
+        let p0 = h.predicted(0, t0)[0];
+        let p1 = h.predicted(0, t1)[0];
+        let predicted_impulse = 0.5 * (p0 + p1) * (t1 - t0);
+        let exact_impulse = {
+            let f = |t: f64| 0.3 * t - 1.0e-3 * t * t + 4.0e-5 * t * t * t / 3.0;
+            f(t1) - f(t0)
+        };
+        let c = h.advance(t1, vec![[a(t1), 0.0, 1.0]]);
+        let (dv, da) = c[0];
+        assert!(
+            (predicted_impulse + dv[0] - exact_impulse).abs() < 1e-12 * exact_impulse.abs(),
+            "{predicted_impulse} + {} against {exact_impulse}",
+            dv[0]
+        );
+        assert!((p1 + da[0] - a(t1)).abs() < 1e-15);
+        // A constant component needs no correction.
+        assert_eq!((dv[1], dv[2], da[2]), (0.0, 0.0, 0.0));
+        // The history moved on: the chord of the last two evaluations.
+        assert_eq!(h.t_s, t1);
+        assert!((h.rate[0][0] - (a(t1) - a(t0)) / (t1 - t0)).abs() < 1e-15);
+    }
+
+    /// Without an earlier evaluation the interval is integrated as the
+    /// straight line between its ends (the trapezoidal rule).
+    #[test]
+    fn first_interval_is_trapezoidal() {
+        let mut h = GravityHistory::start(0.0, vec![[1.0, 0.0, 0.0]]);
+        let c = h.advance(10.0, vec![[3.0, 0.0, 0.0]]);
+        // Predicted: 1.0 for 10 s; trapezoid: 20; correction 10.
+        assert_eq!(c[0].0[0], 10.0);
+        assert_eq!(c[0].1[0], 2.0);
+    }
+
+    /// A resumed history has the rate of change an uninterrupted one has.
+    #[test]
+    fn resumed_history_has_the_same_rate() {
+        let mut h = GravityHistory::start(0.0, vec![[1.0, 2.0, 3.0]]);
+        h.advance(7.0, vec![[1.5, 2.5, 2.0]]);
+        let r = GravityHistory::resume(h.t_s, h.acc.clone(), h.prev.clone());
+        assert_eq!(r.rate, h.rate);
+        assert_eq!(r.predicted(0, 9.0), h.predicted(0, 9.0));
+    }
+}

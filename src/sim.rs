@@ -2,7 +2,9 @@
 //! Pure computation: no I/O and no threads of its own (rayon inside loops).
 
 use crate::gravity::{GravityParams, Softening, Tree};
-use crate::integrate::{Integrator, Limiter, StepLimit, TimeStepParams, scaled_error, stable_step};
+use crate::integrate::{
+    GravityHistory, Integrator, Limiter, StepLimit, TimeStepParams, scaled_error, stable_step,
+};
 use crate::kernel::{Kernel, KernelEval};
 use crate::material::Material;
 use crate::math::{Vector, deterministic_sum};
@@ -93,12 +95,12 @@ pub struct Simulation<'m, const D: usize, M: Model<D>> {
     rk_dt_s: f64,
     neighbours: NeighbourList,
     search: VerletLists<D>,
-    /// Sub-stepped gravity only: the field at the current positions (kept
-    /// between evaluations) and the open interval `(end_s, span_s, at_cap)`,
-    /// `at_cap` when it ends at the caller's cap (an output time), where the
+    /// Sub-stepped gravity only: the last evaluations of the field
+    /// ([`GravityHistory`]) and the open interval `(end_s, at_cap)`, `at_cap`
+    /// when it ends at the caller's cap (an output time), where the
     /// potential energy is wanted.
-    gravity_acc: Vec<[f64; 3]>,
-    interval: Option<(f64, f64, bool)>,
+    gravity_history: GravityHistory,
+    interval: Option<(f64, bool)>,
     tree_evaluations: u64,
     /// Buffers kept between steps so a step allocates nothing: the state
     /// before the step (restored when it turns non-finite), the leapfrog's
@@ -174,7 +176,7 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
             rk_dt_s: f64::INFINITY,
             neighbours: NeighbourList::default(),
             search: VerletLists::new(DEFAULT_NEIGHBOUR_SKIN),
-            gravity_acc: Vec::new(),
+            gravity_history: GravityHistory::default(),
             interval: None,
             tree_evaluations: 0,
             spare_before: None,
@@ -192,13 +194,15 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         self.evaluate(&s, &mut rates);
         self.rates = rates;
         if self.split_gravity() {
-            self.refresh_gravity_field(true);
+            let acc = self.gravity_field_now(true);
+            self.gravity_history = GravityHistory::start(self.t_s, acc);
+            self.add_predicted_gravity(self.t_s, None);
         }
         self.next = stable_step(&self.state, &self.rates, 0.5 * self.h_m, &self.time_step);
     }
 
-    /// Whether gravity is sub-stepped (r-RESPA) rather than part of every
-    /// evaluation.
+    /// Whether gravity is sub-stepped ([`GravityHistory`]) rather than part
+    /// of every evaluation.
     fn split_gravity(&self) -> bool {
         self.integrator == Integrator::Leapfrog
             && self.gravity.as_ref().is_some_and(|(g, _)| g.substeps > 1)
@@ -216,15 +220,16 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         acc
     }
 
-    /// Keeps the tree gravity at the current state (sub-stepped gravity),
-    /// with the potential energy if `potential`.
-    fn refresh_gravity_field(&mut self, potential: bool) {
-        if let Some(g) = &self.gravity {
-            let (acc, e_grav_j) = tree_gravity(g, &self.state.pos, &self.state.mass, potential);
-            self.gravity_acc = acc;
-            self.e_grav_j = e_grav_j;
-            self.tree_evaluations += 1;
-        }
+    /// Tree gravity at the current positions (sub-stepped gravity), with
+    /// the potential energy if `potential`.
+    fn gravity_field_now(&mut self, potential: bool) -> Vec<[f64; 3]> {
+        let Some(g) = &self.gravity else {
+            return Vec::new();
+        };
+        let (acc, e_grav_j) = tree_gravity(g, &self.state.pos, &self.state.mass, potential);
+        self.e_grav_j = e_grav_j;
+        self.tree_evaluations += 1;
+        acc
     }
 
     /// The potential energy [J] of the last gravity evaluation, computed
@@ -240,49 +245,74 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         }
     }
 
-    /// Velocities by the kept gravity field times `dt`.
-    fn gravity_kick(&mut self, dt: f64) {
-        let s = &mut self.state;
-        for (i, g) in self.gravity_acc.iter().enumerate() {
-            if !s.frozen[i] {
+    /// Adds the predicted gravity at `t_s` to the accelerations of `rates`
+    /// (the state's when `None`).
+    fn add_predicted_gravity(
+        &mut self,
+        t_s: f64,
+        rates: Option<&mut Rates<D, <M::Fields as Fields>::Rates>>,
+    ) {
+        let h = &self.gravity_history;
+        let acc = match rates {
+            Some(r) => &mut r.acc,
+            None => &mut self.rates.acc,
+        };
+        for (i, a) in acc.iter_mut().enumerate() {
+            if !self.state.frozen[i] {
+                let g = h.predicted(i, t_s);
                 for d in 0..D.min(3) {
-                    s.vel[i][d] += g[d] * dt;
+                    a[d] += g[d];
                 }
             }
         }
     }
 
-    /// Opens a gravity interval of about `substeps` SPH steps (never past
-    /// `dt_cap_s` or `dt_max_s`, and short enough for the acceleration
-    /// criterion on the gravity alone) with its first half kick.
+    /// Opens a gravity interval of at most `substeps` SPH steps, never past
+    /// `dt_cap_s` or `dt_max_s` and short enough for the acceleration
+    /// criterion on the gravity alone; the time to the cap is split into
+    /// equal intervals, so that none is a sliver.
     fn open_gravity_interval(&mut self, dt_cap_s: f64) {
         let n = self.gravity.as_ref().map_or(1, |(g, _)| g.substeps);
         let g_max = self
-            .gravity_acc
+            .gravity_history
+            .acc
             .iter()
             .map(|g| (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt())
             .fold(0.0, f64::max);
         // A tenth of a step short of n steps, so that the interval still
         // takes n equal steps when the limit shrinks a little inside it.
-        let mut span = (self.next.dt_s * (f64::from(n) - 0.1))
-            .min(dt_cap_s)
-            .min(self.time_step.dt_max_s);
+        let mut span = (self.next.dt_s * (f64::from(n) - 0.1)).min(self.time_step.dt_max_s);
         if g_max > 0.0 {
             span = span.min(self.time_step.acc_factor * (0.5 * self.h_m / g_max).sqrt());
         }
-        self.gravity_kick(0.5 * span);
-        self.interval = Some((self.t_s + span, span, span == dt_cap_s));
+        let at_cap = dt_cap_s.is_finite() && {
+            let k = (dt_cap_s / span).ceil().max(1.0);
+            span = dt_cap_s / k;
+            k == 1.0
+        };
+        self.interval = Some((self.t_s + span, at_cap));
     }
 
-    /// Closes the open interval when the SPH steps have reached its end: the
-    /// field at the new positions and the second half kick.
+    /// Closes the open interval when the SPH steps have reached its end:
+    /// the field at the new positions, and the velocities and the state's
+    /// rates corrected from the predicted field to it
+    /// ([`GravityHistory::advance`]).
     fn close_gravity_interval(&mut self) {
-        if let Some((end_s, span_s, at_cap)) = self.interval
-            && end_s - self.t_s <= 1e-9 * span_s
+        if let Some((end_s, at_cap)) = self.interval
+            && end_s - self.t_s <= 1e-9 * (end_s - self.gravity_history.t_s)
         {
             self.t_s = end_s;
-            self.refresh_gravity_field(at_cap);
-            self.gravity_kick(0.5 * span_s);
+            let acc = self.gravity_field_now(at_cap);
+            let corrections = self.gravity_history.advance(end_s, acc);
+            let s = &mut self.state;
+            for (i, (dv, da)) in corrections.iter().enumerate() {
+                if !s.frozen[i] {
+                    for d in 0..D.min(3) {
+                        s.vel[i][d] += dv[d];
+                        self.rates.acc[i][d] += da[d];
+                    }
+                }
+            }
             self.interval = None;
         }
     }
@@ -333,6 +363,7 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
             rk_dt_s: self.rk_dt_s,
             e_grav_j: self.e_grav_now(),
             impact,
+            gravity_prev: self.gravity_history.prev.clone(),
         }
     }
 
@@ -353,18 +384,19 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         self.e_grav_j = Some(p.e_grav_j);
         self.neighbours = self.search.neighbours(&self.state.pos, self.h_m);
         // Checkpoints are taken between gravity intervals; the field is a
-        // pure function of the positions, so recomputing it continues the
-        // run bit for bit.
+        // pure function of the positions and the earlier one is stored, so
+        // the run continues bit for bit.
         self.interval = None;
         if self.split_gravity() {
-            self.refresh_gravity_field(false);
+            let acc = self.gravity_field_now(false);
+            self.gravity_history = GravityHistory::resume(self.t_s, acc, p.gravity_prev.clone());
             self.e_grav_j = Some(p.e_grav_j);
         }
     }
 
     /// False inside a gravity interval of sub-stepped gravity, where the
-    /// velocities hold half an interval's gravity impulse in advance and the
-    /// potential energy is that of the interval's start.
+    /// velocities still lack the interval's correction and the potential
+    /// energy is that of the interval's start.
     pub fn gravity_synchronised(&self) -> bool {
         self.interval.is_none()
     }
@@ -437,7 +469,7 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
                 particle: limit.particle,
             };
         }
-        if let Some((end_s, _, _)) = self.interval {
+        if let Some((end_s, _)) = self.interval {
             // The rest of the interval in equal steps no longer than the
             // limit, so no sliver step is left at its end.
             let rest = end_s - self.t_s;
@@ -512,25 +544,11 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
             .unwrap_or_else(|| self.state.clone());
         predicted.copy_from(&self.state);
         predicted.kick(&old_rates, 0.5 * dt);
-        if let Some((end_s, span_s, _)) = self.interval {
-            // The state's velocities hold the gravity impulse of the whole
-            // first half interval; the viscosity and the continuity equation
-            // need the velocity the particles have at the end of this step,
-            // which has gained gravity only for the time elapsed since the
-            // interval began. Without this the velocity divergence is biased
-            // wherever gravity balances pressure (every body at rest) and
-            // bodies contract secularly.
-            let shift = self.t_s + dt - (end_s - span_s) - 0.5 * span_s;
-            for (i, g) in self.gravity_acc.iter().enumerate() {
-                if !predicted.frozen[i] {
-                    for d in 0..D.min(3) {
-                        predicted.vel[i][d] += g[d] * shift;
-                    }
-                }
-            }
-        }
         let mut new_rates = old_rates;
         self.evaluate(&predicted, &mut new_rates);
+        if self.interval.is_some() {
+            self.add_predicted_gravity(self.t_s + dt, Some(&mut new_rates));
+        }
         self.spare_predicted = Some(predicted);
         self.state.kick(&new_rates, 0.5 * dt);
         self.model.project(self.materials, &mut self.state);

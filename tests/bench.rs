@@ -87,15 +87,15 @@ fn accuracy_sweep_errors_behave() {
     assert!(error("sod", "particles", "400") < 0.6 * error("sod", "particles", "100"));
     assert!(error("tree", "theta", "0.7") > 5.0 * error("tree", "theta", "0.3"));
     // Sub-stepped gravity keeps the impact speed of every-step gravity.
-    let (v1, v8) = (
+    let (v1, v32) = (
         error("table4", "gravity.substeps", "1"),
-        error("table4", "gravity.substeps", "8"),
+        error("table4", "gravity.substeps", "32"),
     );
     assert!(
-        v1 < 0.02 && v8 < 0.02 && (v8 - v1).abs() < 2e-3,
-        "{v1} {v8}"
+        v1 < 0.02 && v32 < 0.02 && (v32 - v1).abs() < 2e-3,
+        "{v1} {v32}"
     );
-    assert!(error("energy", "gravity.substeps", "8") < 1e-3);
+    assert!(error("energy", "gravity.substeps", "32") < 1e-3);
     // The saved table redraws to the same table.
     let again = tempfile::tempdir().unwrap();
     let csv = dir.path().join("accuracy.csv");

@@ -227,18 +227,18 @@ fn presets_set_resolution_and_gravity_knobs() {
         (s.setup.particle_count(3), g.theta, g.substeps)
     };
     let (s, _) = base(&[]);
-    assert_eq!(knobs(&s), (20000, 0.5, 8));
+    assert_eq!(knobs(&s), (20000, 0.5, 32));
     let (s, _) = base(&["run.preset=interactive"]);
-    assert_eq!(knobs(&s), (2000, 0.7, 16));
+    assert_eq!(knobs(&s), (2000, 0.7, 32));
     let (s, _) = base(&["run.preset=survey", "setup.particles=3000"]);
-    assert_eq!(knobs(&s), (3000, 0.5, 8));
+    assert_eq!(knobs(&s), (3000, 0.5, 32));
     let (s, _) = base(&["gravity.theta=0.9", "run.preset=publication"]);
-    assert_eq!(knobs(&s), (20000, 0.9, 8), "--set wins over the preset");
+    assert_eq!(knobs(&s), (20000, 0.9, 32), "--set wins over the preset");
     let text = std::fs::read_to_string(repo("scenarios/maindl2015/base.toml"))
         .unwrap()
         .replace("seed = 0", "seed = 0\npreset = \"interactive\"");
     let (s, _) = shatter::scenario::parse_scenario(&text, "test", &[], None).unwrap();
-    assert_eq!(knobs(&s), (2000, 0.7, 16));
+    assert_eq!(knobs(&s), (2000, 0.7, 32));
     assert_eq!(s.run.preset.as_deref(), Some("interactive"));
 }
 

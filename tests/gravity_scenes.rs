@@ -32,31 +32,38 @@ fn uniform_sphere_binding_energy() {
 
 #[test]
 fn two_bodies_meet_at_the_energy_conserving_speed() {
-    let (excess, evaluations) = two_body_fall(&[]);
-    // Sub-stepped gravity (r-RESPA, 8 SPH steps per tree evaluation) meets
-    // the same bounds with an eighth of the tree evaluations, and the same
-    // excess over the energy-conserving speed at contact to 2e-4.
-    let (excess8, evaluations8) = two_body_fall(&["gravity.substeps=8"]);
+    let (excess, evaluations, drift) = two_body_fall(&[]);
+    // Sub-stepped gravity (at most 32 SPH steps per tree evaluation, never
+    // across an output) meets the same bounds with a tenth of the tree
+    // evaluations: the same excess over the energy-conserving speed at
+    // contact to 2e-4, and the same energy drift.
+    let (excess32, evaluations32, drift32) = two_body_fall(&["gravity.substeps=32"]);
     eprintln!(
-        "substeps 8: contact speed excess {:+.4} % against {:+.4} %, tree evaluations {evaluations8} against {evaluations}",
-        100.0 * excess8,
+        "substeps 32: contact speed excess {:+.4} % against {:+.4} %, energy drift {drift32:.3e} against {drift:.3e}, tree evaluations {evaluations32} against {evaluations}",
+        100.0 * excess32,
         100.0 * excess
     );
     assert!(
-        (excess8 - excess).abs() < 2e-4,
-        "substeps 8: excess {excess8} against {excess}"
+        (excess32 - excess).abs() < 2e-4,
+        "substeps 32: excess {excess32} against {excess}"
+    );
+    // Third order in the gravity (`GravityHistory`): the energy drift of a
+    // tree at every step, to a tenth of it.
+    assert!(
+        (drift32 - drift).abs() < 0.1 * drift.abs(),
+        "substeps 32: energy drift {drift32:e} against {drift:e}"
     );
     assert!(
-        8 * evaluations8 < evaluations + 8 * 40,
-        "substeps 8 evaluated the tree {evaluations8} times against {evaluations}"
+        10 * evaluations32 < evaluations,
+        "substeps 32 evaluated the tree {evaluations32} times against {evaluations}"
     );
 }
 
 /// The two-body approach to contact with the given overrides; asserts the
 /// energy-conservation bounds and returns the relative excess of the
-/// contact speed over energy conservation and the number of tree
-/// evaluations.
-fn two_body_fall(overrides: &[&str]) -> (f64, u64) {
+/// contact speed over energy conservation, the number of tree evaluations
+/// and the energy drift to contact as a fraction of |E_grav|.
+fn two_body_fall(overrides: &[&str]) -> (f64, u64, f64) {
     let (s, m) = scenario("scenarios/validation/two_body_fall.toml", overrides);
     let mut sim = shatter::run::simulation::<3>(&s, &m).unwrap();
     let c0 = (
@@ -80,10 +87,20 @@ fn two_body_fall(overrides: &[&str]) -> (f64, u64) {
             (v0 * v0 + 2.0 * G_SI * m_tot * (1.0 / r - 1.0 / r0)).sqrt(),
         )
     };
+    // Both are looked at every 30 s of simulated time, as the paper looked
+    // for contact (Sect. 4.1); sub-stepped gravity ends its intervals there.
+    let every_s = 30.0;
+    let to_next_output = |sim: &mut shatter::sim::Simulation<'_, 3, shatter::hydro::Hydro>| {
+        let next = ((sim.t_s / every_s).round() + 1.0) * every_s;
+        while next - sim.t_s > 1e-9 * next {
+            sim.step(next - sim.t_s).unwrap();
+        }
+        sim.t_s = next;
+        assert!(sim.gravity_synchronised());
+    };
     // Far apart (R/r < 0.2): point masses.
-    // Velocities and potential are consistent between gravity intervals.
-    while speed_check(&sim).0 > 0.5 * r0 || !sim.gravity_synchronised() {
-        sim.step(f64::INFINITY).unwrap();
+    while speed_check(&sim).0 > 0.5 * r0 {
+        to_next_output(&mut sim);
     }
     let (r_far, v_far, pred_far) = speed_check(&sim);
     eprintln!(
@@ -96,10 +113,7 @@ fn two_body_fall(overrides: &[&str]) -> (f64, u64) {
     );
     while !in_contact(&sim.state, sim.neighbours(), 0, 1) {
         assert!(sim.t_s < s.time.t_end_s, "no contact by t = {} s", sim.t_s);
-        sim.step(f64::INFINITY).unwrap();
-    }
-    while !sim.gravity_synchronised() {
-        sim.step(f64::INFINITY).unwrap();
+        to_next_output(&mut sim);
     }
     let (a, b) = (
         body_centre(&sim.state, 0).unwrap(),
@@ -127,5 +141,5 @@ fn two_body_fall(overrides: &[&str]) -> (f64, u64) {
     let p: f64 = e1.momentum.iter().map(|x| x * x).sum::<f64>().sqrt();
     assert!(p < 1e-4 * m_tot * v, "net momentum {p:e}");
     assert!(drift.abs() < 0.01, "energy drift {drift}");
-    (v / predicted - 1.0, sim.tree_evaluations())
+    (v / predicted - 1.0, sim.tree_evaluations(), drift)
 }

@@ -282,11 +282,11 @@ fn accuracy_preset_reaches_both_runs() {
     for model in [ModelKind::Hydro, ModelKind::Solid] {
         let (s, _) = h.state().scenario(model).unwrap();
         let g = s.gravity.as_ref().unwrap();
-        assert_eq!((g.theta, g.substeps), (0.7, 16), "{model:?}");
+        assert_eq!((g.theta, g.substeps), (0.7, 32), "{model:?}");
         assert_eq!(s.run.preset.as_deref(), Some("interactive"));
     }
     let (s, _) = harness(false).state().scenario(ModelKind::Hydro).unwrap();
-    assert_eq!(s.gravity.as_ref().unwrap().substeps, 8, "the scene's own");
+    assert_eq!(s.gravity.as_ref().unwrap().theta, 0.5, "the scene's own");
 }
 
 #[test]

@@ -205,7 +205,7 @@ pub const PRESETS: &[(&str, &[(&str, &str)])] = &[
         &[
             ("setup.particles", "2000"),
             ("gravity.theta", "0.7"),
-            ("gravity.substeps", "16"),
+            ("gravity.substeps", "32"),
         ],
     ),
     (
@@ -213,7 +213,7 @@ pub const PRESETS: &[(&str, &[(&str, &str)])] = &[
         &[
             ("setup.particles", "5000"),
             ("gravity.theta", "0.5"),
-            ("gravity.substeps", "8"),
+            ("gravity.substeps", "32"),
         ],
     ),
     (
@@ -221,7 +221,7 @@ pub const PRESETS: &[(&str, &[(&str, &str)])] = &[
         &[
             ("setup.particles", "20000"),
             ("gravity.theta", "0.5"),
-            ("gravity.substeps", "8"),
+            ("gravity.substeps", "32"),
         ],
     ),
 ];
