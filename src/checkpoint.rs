@@ -13,8 +13,9 @@ use crate::math::Vector;
 use crate::particles::{Fields, Particles, Rates};
 
 const MAGIC: &[u8; 8] = b"SHATCKP4";
-/// Format 3: without the previous gravity evaluation (a run resumed from
-/// it starts its gravity history afresh).
+/// Format 3: without the previous gravity evaluation, and (sub-stepped
+/// gravity before the third-order scheme) with rates that leave gravity
+/// out; a run resumed from it adds the field and starts its history afresh.
 const MAGIC_V3: &[u8; 8] = b"SHATCKP3";
 /// Format 2: one impact record (the first contact) instead of two.
 const MAGIC_V2: &[u8; 8] = b"SHATCKP2";
@@ -64,6 +65,9 @@ pub struct Progress {
     /// ([`crate::integrate::GravityHistory`]; the last is recomputed from
     /// the positions).
     pub gravity_prev: Option<(f64, Vec<[f64; 3]>)>,
+    /// Whether the stored rates include sub-stepped gravity's field (format
+    /// 4); format 3 kept it out of them.
+    pub rates_hold_gravity: bool,
 }
 
 struct Writer(Vec<u8>);
@@ -279,6 +283,7 @@ pub fn decode<const D: usize, F: Fields>(
         e_grav_j,
         impact,
         gravity_prev,
+        rates_hold_gravity: has_gravity_prev,
     })
 }
 
@@ -318,6 +323,7 @@ mod tests {
             e_grav_j: -1.0,
             impact,
             gravity_prev: None,
+            rates_hold_gravity: true,
         }
     }
 
@@ -357,11 +363,16 @@ mod tests {
         let (mut s2, mut r2) = (state(), state().zero_rates());
         let back = decode(&bytes, &mut s2, &mut r2).unwrap();
         assert_eq!(back.gravity_prev, Some((12.5, field)));
+        assert!(back.rates_hold_gravity);
         let mut v3 = encode(&s, &r, &progress([f64::NAN; 12]));
         v3[..8].copy_from_slice(MAGIC_V3);
         v3.truncate(v3.len() - 8);
         let back = decode(&v3, &mut s2, &mut r2).unwrap();
         assert_eq!(back.gravity_prev, None);
+        assert!(
+            !back.rates_hold_gravity,
+            "format 3 kept gravity out of the rates"
+        );
         assert_eq!(s2.pos, s.pos);
     }
 

@@ -364,6 +364,7 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
             e_grav_j: self.e_grav_now(),
             impact,
             gravity_prev: self.gravity_history.prev.clone(),
+            rates_hold_gravity: true,
         }
     }
 
@@ -390,6 +391,11 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         if self.split_gravity() {
             let acc = self.gravity_field_now(false);
             self.gravity_history = GravityHistory::resume(self.t_s, acc, p.gravity_prev.clone());
+            if !p.rates_hold_gravity {
+                // A format-3 checkpoint (impulse splitting): its rates are
+                // the SPH forces alone and its velocities complete.
+                self.add_predicted_gravity(self.t_s, None);
+            }
             self.e_grav_j = Some(p.e_grav_j);
         }
     }
