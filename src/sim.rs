@@ -194,7 +194,7 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         self.evaluate(&s, &mut rates);
         self.rates = rates;
         if self.split_gravity() {
-            let acc = self.gravity_field_now(true);
+            let acc = self.gravity_field(None, true);
             self.gravity_history = GravityHistory::start(self.t_s, acc);
             self.add_predicted_gravity(self.t_s, None);
         }
@@ -208,25 +208,18 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
             && self.gravity.as_ref().is_some_and(|(g, _)| g.substeps > 1)
     }
 
-    /// Tree gravity at `s` (accelerations, 3-vectors); records the potential
-    /// energy.
-    fn gravity_field(&mut self, s: &Particles<D, M::Fields>) -> Vec<[f64; 3]> {
+    /// Tree gravity (accelerations, 3-vectors) at `s`, or at the current
+    /// state when `None`; records the potential energy if `potential`.
+    fn gravity_field(
+        &mut self,
+        s: Option<&Particles<D, M::Fields>>,
+        potential: bool,
+    ) -> Vec<[f64; 3]> {
         let Some(g) = &self.gravity else {
             return Vec::new();
         };
-        let (acc, e_grav_j) = tree_gravity(g, &s.pos, &s.mass, true);
-        self.e_grav_j = e_grav_j;
-        self.tree_evaluations += 1;
-        acc
-    }
-
-    /// Tree gravity at the current positions (sub-stepped gravity), with
-    /// the potential energy if `potential`.
-    fn gravity_field_now(&mut self, potential: bool) -> Vec<[f64; 3]> {
-        let Some(g) = &self.gravity else {
-            return Vec::new();
-        };
-        let (acc, e_grav_j) = tree_gravity(g, &self.state.pos, &self.state.mass, potential);
+        let s = s.unwrap_or(&self.state);
+        let (acc, e_grav_j) = tree_gravity(g, &s.pos, &s.mass, potential);
         self.e_grav_j = e_grav_j;
         self.tree_evaluations += 1;
         acc
@@ -302,7 +295,7 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
             && end_s - self.t_s <= 1e-9 * (end_s - self.gravity_history.t_s)
         {
             self.t_s = end_s;
-            let acc = self.gravity_field_now(at_cap);
+            let acc = self.gravity_field(None, at_cap);
             let corrections = self.gravity_history.advance(end_s, acc);
             let s = &mut self.state;
             for (i, (dv, da)) in corrections.iter().enumerate() {
@@ -336,7 +329,7 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         let ctx = self.ctx();
         self.model.rates(&ctx, s, &self.neighbours, out);
         if self.gravity.is_some() && !self.split_gravity() {
-            let g = self.gravity_field(s);
+            let g = self.gravity_field(Some(s), true);
             for i in 0..s.len() {
                 if !s.frozen[i] {
                     for d in 0..D.min(3) {
@@ -389,7 +382,7 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         // the run continues bit for bit.
         self.interval = None;
         if self.split_gravity() {
-            let acc = self.gravity_field_now(false);
+            let acc = self.gravity_field(None, false);
             self.gravity_history = GravityHistory::resume(self.t_s, acc, p.gravity_prev.clone());
             if !p.rates_hold_gravity {
                 // A format-3 checkpoint (impulse splitting): its rates are
