@@ -12,7 +12,10 @@
 use crate::math::Vector;
 use crate::particles::{Fields, Particles, Rates};
 
-const MAGIC: &[u8; 8] = b"SHATCKP4";
+const MAGIC: &[u8; 8] = b"SHATCKP5";
+/// Format 4: without the last gravity evaluation, which is recomputed from
+/// the positions (the interval's end then left them as the tree saw them).
+const MAGIC_V4: &[u8; 8] = b"SHATCKP4";
 /// Format 3: without the previous gravity evaluation, and (sub-stepped
 /// gravity before the third-order scheme) with rates that leave gravity
 /// out; a run resumed from it adds the field and starts its history afresh.
@@ -62,9 +65,13 @@ pub struct Progress {
     /// speed_vesc, angle, b_km, NaN-filled when none.
     pub impact: [f64; 12],
     /// Sub-stepped gravity: the evaluation before the last, `(t_s, field)`
-    /// ([`crate::integrate::GravityHistory`]; the last is recomputed from
-    /// the positions).
+    /// ([`crate::integrate::GravityHistory`]).
     pub gravity_prev: Option<(f64, Vec<[f64; 3]>)>,
+    /// Sub-stepped gravity: the last evaluation's field, taken at the
+    /// positions before its interval's position correction, so not
+    /// recomputable from the stored ones (format 5; `None` from format 4,
+    /// whose positions are those the tree saw).
+    pub gravity_last: Option<Vec<[f64; 3]>>,
     /// Whether the stored rates include sub-stepped gravity's field (format
     /// 4); format 3 kept it out of them.
     pub rates_hold_gravity: bool,
@@ -178,6 +185,15 @@ pub fn encode<const D: usize, F: Fields>(
         }
         None => w.u(0),
     }
+    match &p.gravity_last {
+        Some(acc) => {
+            w.u(acc.len() as u64);
+            for a in acc {
+                w.fs(a);
+            }
+        }
+        None => w.u(0),
+    }
     w.0
 }
 
@@ -186,7 +202,7 @@ pub fn encode<const D: usize, F: Fields>(
 pub fn peek_t_s(bytes: &[u8]) -> Result<f64, CheckpointError> {
     let mut rd = Reader(bytes);
     let magic = rd.bytes::<8>()?;
-    if &magic != MAGIC && &magic != MAGIC_V3 && &magic != MAGIC_V2 {
+    if ![MAGIC, MAGIC_V4, MAGIC_V3, MAGIC_V2].contains(&&magic) {
         return Err(CheckpointError::Magic);
     }
     let _dim_and_count = (rd.u()?, rd.u()?);
@@ -202,10 +218,11 @@ pub fn decode<const D: usize, F: Fields>(
 ) -> Result<Progress, CheckpointError> {
     let mut rd = Reader(bytes);
     let magic = rd.bytes::<8>()?;
-    let (impact_records, has_gravity_prev) = match &magic {
-        m if m == MAGIC => (2, true),
-        m if m == MAGIC_V3 => (2, false),
-        m if m == MAGIC_V2 => (1, false),
+    let (impact_records, has_gravity_prev, has_gravity_last) = match &magic {
+        m if m == MAGIC => (2, true, true),
+        m if m == MAGIC_V4 => (2, true, false),
+        m if m == MAGIC_V3 => (2, false, false),
+        m if m == MAGIC_V2 => (1, false, false),
         _ => return Err(CheckpointError::Magic),
     };
     let (dim, n) = (rd.u()? as usize, rd.u()? as usize);
@@ -270,6 +287,15 @@ pub fn decode<const D: usize, F: Fields>(
         }
         Some(_) => return Err(CheckpointError::Truncated),
     };
+    let gravity_last = match has_gravity_last.then(|| rd.u()).transpose()? {
+        None | Some(0) => None,
+        Some(k) if k == n as u64 => Some(
+            (0..n)
+                .map(|_| Ok([rd.f()?, rd.f()?, rd.f()?]))
+                .collect::<Result<Vec<_>, CheckpointError>>()?,
+        ),
+        Some(_) => return Err(CheckpointError::Truncated),
+    };
     Ok(Progress {
         t_s,
         steps,
@@ -283,6 +309,7 @@ pub fn decode<const D: usize, F: Fields>(
         e_grav_j,
         impact,
         gravity_prev,
+        gravity_last,
         rates_hold_gravity: has_gravity_prev,
     })
 }
@@ -323,6 +350,7 @@ mod tests {
             e_grav_j: -1.0,
             impact,
             gravity_prev: None,
+            gravity_last: None,
             rates_hold_gravity: true,
         }
     }
@@ -350,25 +378,38 @@ mod tests {
         assert_eq!(p.impact.map(f64::to_bits), impact.map(f64::to_bits));
     }
 
-    /// The previous gravity evaluation comes back bit for bit, and a format-3
-    /// checkpoint (which has none) reads as having none.
+    /// The last two gravity evaluations come back bit for bit; a format-4
+    /// checkpoint (without the last) and a format-3 one (without either)
+    /// read as having none.
     #[test]
     fn gravity_history_round_trips() {
         let s = state();
         let r = s.zero_rates();
         let mut p = progress([f64::NAN; 12]);
         let field = vec![[0.1, -0.2, 1.0 / 3.0], [4.0, 5.0, 6.0], [-7.0, 8.5, 9.25]];
+        let last = vec![[0.2, -0.1, 2.0 / 3.0], [4.5, 5.5, 6.5], [-7.5, 8.0, 9.0]];
         p.gravity_prev = Some((12.5, field.clone()));
+        p.gravity_last = Some(last.clone());
         let bytes = encode(&s, &r, &p);
         let (mut s2, mut r2) = (state(), state().zero_rates());
         let back = decode(&bytes, &mut s2, &mut r2).unwrap();
+        assert_eq!(back.gravity_prev, Some((12.5, field.clone())));
+        assert_eq!(back.gravity_last, Some(last));
+        assert!(back.rates_hold_gravity);
+        // Format 4: the same bytes without the last evaluation's block.
+        p.gravity_last = None;
+        let mut v4 = encode(&s, &r, &p);
+        v4[..8].copy_from_slice(MAGIC_V4);
+        v4.truncate(v4.len() - 8);
+        let back = decode(&v4, &mut s2, &mut r2).unwrap();
         assert_eq!(back.gravity_prev, Some((12.5, field)));
+        assert_eq!(back.gravity_last, None);
         assert!(back.rates_hold_gravity);
         let mut v3 = encode(&s, &r, &progress([f64::NAN; 12]));
         v3[..8].copy_from_slice(MAGIC_V3);
-        v3.truncate(v3.len() - 8);
+        v3.truncate(v3.len() - 16);
         let back = decode(&v3, &mut s2, &mut r2).unwrap();
-        assert_eq!(back.gravity_prev, None);
+        assert_eq!((back.gravity_prev, back.gravity_last), (None, None));
         assert!(
             !back.rates_hold_gravity,
             "format 3 kept gravity out of the rates"

@@ -213,9 +213,10 @@ pub fn scaled_error<const D: usize, F: Fields>(
 /// (seconds), so the tree need not be evaluated at every SPH step. Inside an
 /// interval `[t0, t1]` each SPH step adds the linear extrapolation of the
 /// last two evaluations, `a0 + (t - t0) (a0 - a_-1) / (t0 - t_-1)`; at `t1`
-/// the tree gives `a1` and the velocities are corrected by the integral of
-/// the difference between the quadratic through the three evaluations and
-/// that prediction ([`interval_correction`]). Gravity is thereby integrated
+/// the tree gives `a1` and the velocities and positions are corrected by
+/// the single and double integrals of the difference between the quadratic
+/// through the three evaluations and that prediction
+/// ([`interval_correction`]). Gravity is thereby integrated
 /// to third order in the interval (the three-point Adams-Moulton rule),
 /// where the impulse splitting of r-RESPA (half kicks at both ends) is the
 /// trapezoidal rule: at one tree evaluation per 30-s output the drift of
@@ -271,18 +272,17 @@ impl GravityHistory {
     }
 
     /// Takes the evaluation `acc1` at `t1_s` (the end of the interval that
-    /// began at `self.t_s`): returns per particle the velocity correction
-    /// and the change of the field at `t1_s` from predicted to evaluated,
-    /// and moves the history on.
-    pub fn advance(&mut self, t1_s: f64, acc1: Vec<[f64; 3]>) -> Vec<([f64; 3], [f64; 3])> {
+    /// began at `self.t_s`): returns per particle the corrections of the
+    /// velocity, the position and the field at `t1_s` from the predicted
+    /// gravity to the interpolated one, and moves the history on.
+    pub fn advance(&mut self, t1_s: f64, acc1: Vec<[f64; 3]>) -> Vec<IntervalCorrection> {
         let tau = t1_s - self.t_s;
         let sigma = self.prev.as_ref().map(|(tp, _)| self.t_s - tp);
         let out = (0..acc1.len())
             .map(|i| {
-                let mut dv = [0.0; 3];
-                let mut da = [0.0; 3];
+                let mut c = IntervalCorrection::default();
                 for d in 0..3 {
-                    (dv[d], da[d]) = interval_correction(
+                    (c.dv_mps[d], c.dx_m[d], c.da_mps2[d]) = interval_correction(
                         self.acc[i][d],
                         self.rate[i][d],
                         acc1[i][d],
@@ -290,7 +290,7 @@ impl GravityHistory {
                         sigma,
                     );
                 }
-                (dv, da)
+                c
             })
             .collect();
         self.rate = chord(&acc1, &self.acc, tau);
@@ -299,6 +299,18 @@ impl GravityHistory {
         self.t_s = t1_s;
         out
     }
+}
+
+/// What the end of a gravity interval changes for one particle
+/// ([`GravityHistory::advance`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct IntervalCorrection {
+    /// Velocity [m/s].
+    pub dv_mps: [f64; 3],
+    /// Position [m].
+    pub dx_m: [f64; 3],
+    /// The field at the interval's end, from predicted to evaluated [m/s^2].
+    pub da_mps2: [f64; 3],
 }
 
 /// `(a - b) / dt` per particle and component.
@@ -313,16 +325,21 @@ fn chord(a: &[[f64; 3]], b: &[[f64; 3]], dt: f64) -> Vec<[f64; 3]> {
 /// `tau` that was integrated with the prediction `a0 + t rate0`, given the
 /// evaluation `a1` at its end and, where there is one, the spacing `sigma`
 /// to the evaluation before `a0` (from which `rate0` was formed):
-/// `(dv, da)`, the velocity change `int_0^tau (q - p) dt` with `q` the
+/// `(dv, dx, da)`, the velocity change `int_0^tau (q - p) dt` and the
+/// position change `int_0^tau int_0^t (q - p) dt' dt`, with `q` the
 /// quadratic through the three evaluations (the straight line through `a0`
 /// and `a1` without an earlier one) and `p` the prediction, and the change
 /// `a1 - p(tau)` of the field at the end.
 ///
 /// With `q - p = delta t / tau + c t (t - tau)`, `delta = a1 - p(tau)` and
-/// `c` the second divided difference, `int_0^tau = delta tau / 2 - c tau^3
-/// / 6`; since `delta = c tau (tau + sigma)` this is `c tau^2 (2 tau + 3
-/// sigma) / 6`, for equal spacing the Adams-Moulton term `5 tau (a1 - 2 a0
-/// + a_-1) / 12`.
+/// `c` the second divided difference, `dv = delta tau / 2 - c tau^3 / 6`
+/// (since `delta = c tau (tau + sigma)`, for equal spacing the
+/// Adams-Moulton term `5 tau (a1 - 2 a0 + a_-1) / 12`) and `dx = delta
+/// tau^2 / 6 - c tau^4 / 12`. Without `dx` the positions would keep the
+/// prediction's error, `c tau^4 / 4` for equal spacing: where the field
+/// turns along a particle's path (`c` about `-omega^2 a / 2` on an orbit
+/// of angular frequency `omega`) that error points against the field in
+/// every interval and drains energy at the rate `m omega^2 a^2 tau^3 / 8`.
 #[inline]
 pub fn interval_correction(
     a0: f64,
@@ -330,16 +347,20 @@ pub fn interval_correction(
     a1: f64,
     tau: f64,
     sigma: Option<f64>,
-) -> (f64, f64) {
+) -> (f64, f64, f64) {
     let delta = a1 - (a0 + tau * rate0);
-    let dv = match sigma {
+    let tau2 = tau * tau;
+    let (dv, dx) = match sigma {
         Some(sigma) => {
             let c = ((a1 - a0) / tau - rate0) / (tau + sigma);
-            delta * 0.5 * tau - c * tau * tau * tau / 6.0
+            (
+                delta * 0.5 * tau - c * tau2 * tau / 6.0,
+                delta * tau2 / 6.0 - c * tau2 * tau2 / 12.0,
+            )
         }
-        None => delta * 0.5 * tau,
+        None => (delta * 0.5 * tau, delta * tau2 / 6.0),
     };
-    (dv, delta)
+    (dv, dx, delta)
 }
 
 #[cfg(test)]
@@ -366,16 +387,31 @@ mod tests {
             let f = |t: f64| 0.3 * t - 1.0e-3 * t * t + 4.0e-5 * t * t * t / 3.0;
             f(t1) - f(t0)
         };
+        // The displacement from rest of the prediction and of the field:
+        // int_0^tau int_0^t over [t0, t1] (t0 = 0).
+        let tau = t1 - t0;
+        let predicted_shift = p0 * tau * tau / 2.0 + (p1 - p0) / tau * tau * tau * tau / 6.0;
+        let exact_shift =
+            0.3 * tau * tau / 2.0 - 2.0e-3 * tau.powi(3) / 6.0 + 4.0e-5 * tau.powi(4) / 12.0;
         let c = h.advance(t1, vec![[a(t1), 0.0, 1.0]]);
-        let (dv, da) = c[0];
+        let IntervalCorrection {
+            dv_mps: dv,
+            dx_m: dx,
+            da_mps2: da,
+        } = c[0];
         assert!(
             (predicted_impulse + dv[0] - exact_impulse).abs() < 1e-12 * exact_impulse.abs(),
             "{predicted_impulse} + {} against {exact_impulse}",
             dv[0]
         );
+        assert!(
+            (predicted_shift + dx[0] - exact_shift).abs() < 1e-12 * exact_shift.abs(),
+            "{predicted_shift} + {} against {exact_shift}",
+            dx[0]
+        );
         assert!((p1 + da[0] - a(t1)).abs() < 1e-15);
         // A constant component needs no correction.
-        assert_eq!((dv[1], dv[2], da[2]), (0.0, 0.0, 0.0));
+        assert_eq!((dv[1], dv[2], dx[2], da[2]), (0.0, 0.0, 0.0, 0.0));
         // The history moved on: the chord of the last two evaluations.
         assert_eq!(h.t_s, t1);
         assert!((h.rate[0][0] - (a(t1) - a(t0)) / (t1 - t0)).abs() < 1e-15);
@@ -387,9 +423,63 @@ mod tests {
     fn first_interval_is_trapezoidal() {
         let mut h = GravityHistory::start(0.0, vec![[1.0, 0.0, 0.0]]);
         let c = h.advance(10.0, vec![[3.0, 0.0, 0.0]]);
-        // Predicted: 1.0 for 10 s; trapezoid: 20; correction 10.
-        assert_eq!(c[0].0[0], 10.0);
-        assert_eq!(c[0].1[0], 2.0);
+        // Predicted: 1.0 for 10 s; trapezoid: 20; correction 10. The
+        // displacement from rest: 50 predicted, 50 + 2 * 100 / 6 along the
+        // straight line.
+        assert_eq!(c[0].dv_mps[0], 10.0);
+        assert!((c[0].dx_m[0] - 200.0 / 6.0).abs() < 1e-12);
+        assert_eq!(c[0].da_mps2[0], 2.0);
+    }
+
+    /// A circular orbit about a point mass (`GM = 1`, radius 1) integrated
+    /// as the solver does: leapfrog steps under the predicted field, one
+    /// evaluation per interval of 8 steps, corrected at each interval's
+    /// end. Without the position correction the prediction's error points
+    /// against the field in every interval and drains the orbit's energy
+    /// secularly (`omega^2 a^2 tau^3 / 8` per unit time, 2.1e-4 of it over
+    /// 15 orbits at `omega tau = 2 pi / 260`, about the post-impact orbits
+    /// at 30-s intervals); with it the drift is halved.
+    #[test]
+    fn the_position_correction_halves_an_orbit_s_energy_drift() {
+        fn drift(correct_position: bool) -> f64 {
+            let acc = |x: [f64; 2]| {
+                let r3 = (x[0] * x[0] + x[1] * x[1]).powf(1.5);
+                [-x[0] / r3, -x[1] / r3, 0.0]
+            };
+            let energy = |x: [f64; 2], v: [f64; 2]| {
+                0.5 * (v[0] * v[0] + v[1] * v[1]) - 1.0 / x[0].hypot(x[1])
+            };
+            let (mut x, mut v) = ([1.0, 0.0], [0.0, 1.0]);
+            let e0 = energy(x, v);
+            let (tau, n) = (std::f64::consts::TAU / 260.0, 8);
+            let dt = tau / f64::from(n);
+            let mut h = GravityHistory::start(0.0, vec![acc(x)]);
+            for k in 0..15 * 260 {
+                let t0 = f64::from(k) * tau;
+                for j in 0..n {
+                    let a = h.predicted(0, t0 + f64::from(j) * dt);
+                    for d in 0..2 {
+                        v[d] += 0.5 * dt * a[d];
+                        x[d] += dt * v[d];
+                    }
+                    let a = h.predicted(0, t0 + f64::from(j + 1) * dt);
+                    for d in 0..2 {
+                        v[d] += 0.5 * dt * a[d];
+                    }
+                }
+                let c = h.advance(t0 + tau, vec![acc(x)])[0];
+                for d in 0..2 {
+                    v[d] += c.dv_mps[d];
+                    if correct_position {
+                        x[d] += c.dx_m[d];
+                    }
+                }
+            }
+            (energy(x, v) - e0) / e0.abs()
+        }
+        let (without, with) = (drift(false), drift(true));
+        assert!(without < -1.5e-4, "{without}");
+        assert!(with.abs() < 0.6 * without.abs(), "{with} against {without}");
     }
 
     /// A resumed history has the rate of change an uninterrupted one has.

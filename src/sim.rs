@@ -287,8 +287,8 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
     }
 
     /// Closes the open interval when the SPH steps have reached its end:
-    /// the field at the new positions, and the velocities and the state's
-    /// rates corrected from the predicted field to it
+    /// the field at the new positions, and the positions, velocities and
+    /// the state's rates corrected from the predicted field to it
     /// ([`GravityHistory::advance`]).
     fn close_gravity_interval(&mut self) {
         if let Some((end_s, at_cap)) = self.interval
@@ -298,11 +298,12 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
             let acc = self.gravity_field(None, at_cap);
             let corrections = self.gravity_history.advance(end_s, acc);
             let s = &mut self.state;
-            for (i, (dv, da)) in corrections.iter().enumerate() {
+            for (i, c) in corrections.iter().enumerate() {
                 if !s.frozen[i] {
                     for d in 0..D.min(3) {
-                        s.vel[i][d] += dv[d];
-                        self.rates.acc[i][d] += da[d];
+                        s.pos[i][d] += c.dx_m[d];
+                        s.vel[i][d] += c.dv_mps[d];
+                        self.rates.acc[i][d] += c.da_mps2[d];
                     }
                 }
             }
@@ -357,6 +358,9 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
             e_grav_j: self.e_grav_now(),
             impact,
             gravity_prev: self.gravity_history.prev.clone(),
+            gravity_last: self
+                .split_gravity()
+                .then(|| self.gravity_history.acc.clone()),
             rates_hold_gravity: true,
         }
     }
@@ -377,12 +381,17 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         self.rk_dt_s = p.rk_dt_s;
         self.e_grav_j = Some(p.e_grav_j);
         self.neighbours = self.search.neighbours(&self.state.pos, self.h_m);
-        // Checkpoints are taken between gravity intervals; the field is a
-        // pure function of the positions and the earlier one is stored, so
-        // the run continues bit for bit.
+        // Checkpoints are taken between gravity intervals and store the
+        // last two evaluations (the last was taken before its interval's
+        // position correction, so cannot be recomputed), so the run
+        // continues bit for bit. A format-4 checkpoint lacks the last; its
+        // positions are those its tree saw.
         self.interval = None;
         if self.split_gravity() {
-            let acc = self.gravity_field(None, false);
+            let acc = match &p.gravity_last {
+                Some(acc) if acc.len() == self.state.len() => acc.clone(),
+                _ => self.gravity_field(None, false),
+            };
             self.gravity_history = GravityHistory::resume(self.t_s, acc, p.gravity_prev.clone());
             if !p.rates_hold_gravity {
                 // A format-3 checkpoint (impulse splitting): its rates are
