@@ -99,6 +99,7 @@ pub struct ThroughputRow {
     pub model: String,
     pub particles: usize,
     pub threads: usize,
+    /// Steps timed: at least the asked number, to a gravity interval's end.
     pub steps: u64,
     pub wall_s: f64,
     pub ms_per_step: f64,
@@ -112,20 +113,30 @@ pub struct ThroughputRow {
     pub est_2000_min_wall_min: f64,
 }
 
+/// Times at least `steps` steps after `warmup` untimed ones: (wall [s],
+/// simulated time [s], steps timed). With sub-stepped gravity the window
+/// starts and ends at a gravity interval's end, so that it holds whole
+/// intervals and its share of tree evaluations is the run's, not zero or
+/// one by the chance of where `steps` falls.
 fn time_steps<M: Model<3>>(
     mut sim: Simulation<'_, 3, M>,
     warmup: u64,
     steps: u64,
-) -> Result<(f64, f64), BenchError> {
+) -> Result<(f64, f64, u64), BenchError> {
     for _ in 0..warmup {
+        sim.step(f64::INFINITY)?;
+    }
+    while !sim.gravity_synchronised() {
         sim.step(f64::INFINITY)?;
     }
     let t0 = sim.t_s;
     let start = Instant::now();
-    for _ in 0..steps {
+    let mut timed = 0;
+    while timed < steps || !sim.gravity_synchronised() {
         sim.step(f64::INFINITY)?;
+        timed += 1;
     }
-    Ok((start.elapsed().as_secs_f64(), sim.t_s - t0))
+    Ok((start.elapsed().as_secs_f64(), sim.t_s - t0, timed))
 }
 
 impl std::fmt::Display for ThroughputRow {
@@ -155,15 +166,14 @@ pub fn throughput(
     extra: &[String],
 ) -> Result<ThroughputRow, BenchError> {
     let (s, m) = paper_scene(particles, extra)?;
-    let steps = steps.max(1);
-    let (n, (wall_s, sim_s)) = pool(threads)?.install(|| match model {
+    let (n, (wall_s, sim_s, steps)) = pool(threads)?.install(|| match model {
         "hydro" => {
             let sim = crate::run::simulation::<3>(&s, &m)?;
-            Ok((sim.state.len(), time_steps(sim, warmup, steps)?))
+            Ok((sim.state.len(), time_steps(sim, warmup, steps.max(1))?))
         }
         "solid" => {
             let sim = crate::run::solid_simulation::<3>(&s, &m)?;
-            Ok((sim.state.len(), time_steps(sim, warmup, steps)?))
+            Ok((sim.state.len(), time_steps(sim, warmup, steps.max(1))?))
         }
         other => Err(BenchError::Model(other.to_string())),
     })?;

@@ -152,7 +152,9 @@ enum Command {
         /// Thread counts (throughput), or the one thread count (accuracy: the largest).
         #[arg(long, value_delimiter = ',', default_values_t = [1, 2])]
         threads: Vec<usize>,
-        /// Timed steps per throughput run (after --warmup untimed ones).
+        /// Timed steps per throughput run, at least (after --warmup untimed
+        /// ones; with sub-stepped gravity the window holds whole gravity
+        /// intervals).
         #[arg(long, default_value_t = 20)]
         steps: u64,
         #[arg(long, default_value_t = 3)]
