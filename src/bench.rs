@@ -166,14 +166,15 @@ pub fn throughput(
     extra: &[String],
 ) -> Result<ThroughputRow, BenchError> {
     let (s, m) = paper_scene(particles, extra)?;
+    let steps = steps.max(1);
     let (n, (wall_s, sim_s, steps)) = pool(threads)?.install(|| match model {
         "hydro" => {
             let sim = crate::run::simulation::<3>(&s, &m)?;
-            Ok((sim.state.len(), time_steps(sim, warmup, steps.max(1))?))
+            Ok((sim.state.len(), time_steps(sim, warmup, steps)?))
         }
         "solid" => {
             let sim = crate::run::solid_simulation::<3>(&s, &m)?;
-            Ok((sim.state.len(), time_steps(sim, warmup, steps.max(1))?))
+            Ok((sim.state.len(), time_steps(sim, warmup, steps)?))
         }
         other => Err(BenchError::Model(other.to_string())),
     })?;

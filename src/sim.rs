@@ -389,8 +389,8 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         self.interval = None;
         if self.split_gravity() {
             let acc = match &p.gravity_last {
-                Some(acc) if acc.len() == self.state.len() => acc.clone(),
-                _ => self.gravity_field(None, false),
+                Some(acc) => acc.clone(),
+                None => self.gravity_field(None, false),
             };
             self.gravity_history = GravityHistory::resume(self.t_s, acc, p.gravity_prev.clone());
             if !p.rates_hold_gravity {
