@@ -303,6 +303,89 @@ fn four_solid_entries_at_231_mps_are_not_first_contacts() {
     );
 }
 
+/// G (M_P + M_T) of the paper's bodies [m^3 s^-2] (Sect. 3: two Ceres
+/// masses) and their start distance r0 = 5 (R_P + R_T) (Table 3) [km].
+const GM_M3PS2: f64 = 6.6743e-11 * 2.0 * 9.43e20;
+const R0_KM: f64 = 5.0 * RADII_SUM_KM;
+
+/// The orbital energy per reduced mass the approach lost before contact,
+/// in units of v_esc^2 / 2 = G (M_P + M_T) / (R_P + R_T): the two-body
+/// speed of point masses at the centre distance r, v_c^2 = v0^2 + 2 G M
+/// (1 / r - 1 / r0), against the speed v found there.
+fn energy_lost_vesc2(v0: f64, r_km: f64, v_mps: f64) -> f64 {
+    let vc2 = v0 * v0 + 2.0 * GM_M3PS2 * (1.0 / r_km - 1.0 / R0_KM) / 1e3;
+    (vc2 - v_mps * v_mps) / (2.0 * GM_M3PS2 / (RADII_SUM_KM * 1e3))
+}
+
+/// The least energy loss a Table 5 entry needs ([`energy_lost_vesc2`] at
+/// the centre distance its angle implies), over the box its rounding
+/// allows (alpha +- 0.5 deg, v +- 0.5 m/s).
+fn least_energy_lost_vesc2(v0: f64, b0_km: f64, alpha_deg: f64, v_mps: f64) -> f64 {
+    let mut least = f64::INFINITY;
+    for i in -5..=5 {
+        for j in -5..=5 {
+            let (a, v) = (alpha_deg + 0.1 * f64::from(i), v_mps + 0.1 * f64::from(j));
+            let r_km = b0_km * v0 / (v * a.to_radians().sin());
+            least = least.min(energy_lost_vesc2(v0, r_km, v));
+        }
+    }
+    least
+}
+
+#[test]
+fn slow_solid_entries_need_the_approach_to_lose_energy_no_hydro_entry_needs() {
+    // The angle of an entry gives the centre distance (angular momentum),
+    // its speed then the energy the approach lost (two-body energy). Up to
+    // v0 = 1000 m/s, where the 30 s snapshots fall within 30 km of first
+    // contact, this isolates the approach (faster, the snapshot lies up
+    // to 90 km into contact, where pressure brakes the bodies). Every
+    // hydro entry there is consistent with a loss under 0.5 % of v_esc^2
+    // / 2, though the paper says the fluid loses more to tides than the
+    // solid (Sect. 4.2). Eleven solid entries need more than 2 %: the four
+    // at 231 m/s excluded above, five of the six cases that miss here (not
+    // 231 m/s, b0 = 1892 km, whose speed misses), and the two at b0 = 946
+    // km of 516 and 537 m/s, which pass within their +-3 deg. Our solid
+    // bodies lose 0.3-0.6 % on these approaches (docs/validation.md).
+    let mut hydro_most = f64::NEG_INFINITY;
+    let mut solid_needing = Vec::new();
+    for (v0, models) in TABLE.into_iter().filter(|(v0, _)| *v0 <= 1000.0) {
+        for (m, row) in models.iter().enumerate() {
+            for (b0, p) in B0_KM.into_iter().zip(row) {
+                if let C(alpha, _, v) = *p {
+                    let loss = least_energy_lost_vesc2(v0, b0, alpha, v);
+                    eprintln!(
+                        "{}/{v0}/{b0}: at least {:+.2} %",
+                        ["hydro", "solid"][m],
+                        100.0 * loss
+                    );
+                    if m == 0 {
+                        hydro_most = hydro_most.max(loss);
+                    } else if loss > 0.02 {
+                        solid_needing.push((v0, b0));
+                    }
+                }
+            }
+        }
+    }
+    assert!(hydro_most < 0.005, "a hydro entry needs {hydro_most}");
+    assert_eq!(
+        solid_needing,
+        [
+            (231.0, 219.0),
+            (231.0, 437.0),
+            (231.0, 819.0),
+            (231.0, 946.0),
+            (516.0, 219.0),
+            (516.0, 437.0),
+            (516.0, 819.0),
+            (516.0, 946.0),
+            (537.0, 219.0),
+            (537.0, 946.0),
+            (1000.0, 437.0),
+        ]
+    );
+}
+
 /// Every case is run and printed before the verdict, so one miss does not
 /// hide the others.
 #[test]
@@ -360,12 +443,14 @@ fn compare(name: &str, v0: f64, b0: f64, paper: Paper, got: Approach) -> Option<
     let d_alpha = stated_uncertainty_deg(b0, cell);
     let r_paper = implied_distance_km(v0, b0, alpha, v_paper);
     eprintln!(
-        "{name}: alpha {:.2} deg (paper {alpha} +- {d_alpha}), v {:.1} m/s (paper {v_paper}, {:+.2} %), b {:.1} km, r {:.0} km (paper's <= {r_paper:.0}), t {:.0} s; first contact {:.0} s earlier: alpha {:.2} deg, v {:.1} m/s, r {:.0} km",
+        "{name}: alpha {:.2} deg (paper {alpha} +- {d_alpha}), v {:.1} m/s (paper {v_paper}, {:+.2} %), b {:.1} km, r {:.0} km (paper's <= {r_paper:.0}), energy lost {:.2} % of v_esc^2 / 2 (paper's >= {:.2} %), t {:.0} s; first contact {:.0} s earlier: alpha {:.2} deg, v {:.1} m/s, r {:.0} km",
         i.angle_deg,
         i.speed_mps,
         100.0 * (i.speed_mps / v_paper - 1.0),
         i.b_km,
         i.r_km,
+        100.0 * energy_lost_vesc2(v0, i.r_km, i.speed_mps),
+        100.0 * least_energy_lost_vesc2(v0, b0, alpha, v_paper),
         i.t_s,
         i.t_s - first.t_s,
         first.angle_deg,
