@@ -19,17 +19,18 @@
 //! (`SHATTER_TABLE5_PARTICLES` sets another count; `SHATTER_TABLE5_ONLY`
 //! picks cases by `model/v0/b0`, several comma-separated: `solid/1000/437`
 //! one case, `/1500/` a row, `/1892` a column; `SHATTER_TABLE5_SET` adds
-//! scenario overrides, e.g. `solid.damage=false`; docs/validation.md has the
-//! measured angles).
+//! scenario overrides, e.g. `solid.damage=false`; `SHATTER_TABLE5_FOLLOW=N`
+//! follows each contact N more output intervals and prints when the angle
+//! reaches the paper's; docs/validation.md has the measured angles).
 
 mod common;
 use common::*;
 use shatter::model::Model;
-use shatter::outcome::escape_speed_mps;
+use shatter::outcome::{ImpactRecord, detect_impact, escape_speed_mps};
 use shatter::run::Approach;
 use shatter::sim::Simulation;
 
-fn approach(v0: f64, b0_km: f64, solid: bool) -> Approach {
+fn approach(v0: f64, b0_km: f64, solid: bool) -> (Approach, Vec<ImpactRecord>) {
     let mut overrides = vec![
         format!("impact.v0_mps={v0}"),
         format!("impact.b0_km={b0_km}"),
@@ -66,10 +67,84 @@ fn particles() -> usize {
         .unwrap_or(20_000)
 }
 
-fn until_contact<M: Model<3>>(mut sim: Simulation<'_, 3, M>, every_s: f64) -> Approach {
+/// `SHATTER_TABLE5_FOLLOW`: output intervals to follow a contact for.
+fn follow() -> usize {
+    std::env::var("SHATTER_TABLE5_FOLLOW")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0)
+}
+
+/// The approach, and the centres' conditions at the [`follow`] output
+/// times after the first one in contact (while the bodies still touch).
+fn until_contact<M: Model<3>>(
+    mut sim: Simulation<'_, 3, M>,
+    every_s: f64,
+) -> (Approach, Vec<ImpactRecord>) {
     let mass: f64 = sim.state.mass.iter().sum();
     let v_esc = escape_speed_mps(mass, 946.0e3);
-    shatter::run::until_contact(&mut sim, v_esc, every_s, 3.0e4).unwrap()
+    let got = shatter::run::until_contact(&mut sim, v_esc, every_s, 3.0e4).unwrap();
+    let mut after = Vec::new();
+    if matches!(got, Approach::Contact(_)) {
+        for _ in 0..follow() {
+            let t_s = sim.t_s + every_s;
+            advance(&mut sim, t_s);
+            match detect_impact(&sim.state, sim.neighbours(), t_s, v_esc) {
+                Some(r) => after.push(r),
+                None => break,
+            }
+        }
+    }
+    (got, after)
+}
+
+/// The conditions when the angle first reaches `alpha_deg` on a followed
+/// contact, linearly interpolated between output times.
+fn when_angle_reaches(track: &[ImpactRecord], alpha_deg: f64) -> Option<ImpactRecord> {
+    let at = |a: &ImpactRecord, b: &ImpactRecord, f: f64| ImpactRecord {
+        t_s: a.t_s + f * (b.t_s - a.t_s),
+        r_km: a.r_km + f * (b.r_km - a.r_km),
+        speed_mps: a.speed_mps + f * (b.speed_mps - a.speed_mps),
+        speed_vesc: a.speed_vesc + f * (b.speed_vesc - a.speed_vesc),
+        angle_deg: alpha_deg,
+        b_km: a.b_km + f * (b.b_km - a.b_km),
+    };
+    if track.first()?.angle_deg >= alpha_deg {
+        return track.first().copied();
+    }
+    track.windows(2).find_map(|w| {
+        let (a, b) = (&w[0], &w[1]);
+        (a.angle_deg < alpha_deg && b.angle_deg >= alpha_deg).then(|| {
+            at(
+                a,
+                b,
+                (alpha_deg - a.angle_deg) / (b.angle_deg - a.angle_deg),
+            )
+        })
+    })
+}
+
+#[test]
+fn the_angle_on_a_followed_contact_is_interpolated_between_outputs() {
+    let rec = |t_s: f64, angle_deg: f64, speed_mps: f64| ImpactRecord {
+        t_s,
+        r_km: 1000.0 - t_s,
+        speed_mps,
+        speed_vesc: speed_mps / 516.0,
+        angle_deg,
+        b_km: 0.0,
+    };
+    let track = [
+        rec(0.0, 9.5, 680.0),
+        rec(30.0, 10.0, 684.0),
+        rec(60.0, 11.0, 680.0),
+    ];
+    let hit = when_angle_reaches(&track, 10.5).unwrap();
+    assert!((hit.t_s - 45.0).abs() < 1e-9 && (hit.speed_mps - 682.0).abs() < 1e-9);
+    assert!((hit.r_km - 955.0).abs() < 1e-9);
+    assert_eq!(when_angle_reaches(&track, 9.0).unwrap().t_s, 0.0);
+    assert!(when_angle_reaches(&track, 12.0).is_none());
+    assert!(when_angle_reaches(&[], 10.0).is_none());
 }
 
 /// What Table 5 holds for one case.
@@ -404,7 +479,8 @@ fn inclined_impacts_match_table_5() {
                 {
                     continue;
                 }
-                if let Some(miss) = compare(&name, v0, b0, paper, approach(v0, b0, solid)) {
+                let (got, after) = approach(v0, b0, solid);
+                if let Some(miss) = compare(&name, v0, b0, paper, got, &after) {
                     misses.push(miss);
                 }
             }
@@ -414,7 +490,14 @@ fn inclined_impacts_match_table_5() {
 }
 
 /// Prints one case and returns what misses the paper, if anything.
-fn compare(name: &str, v0: f64, b0: f64, paper: Paper, got: Approach) -> Option<String> {
+fn compare(
+    name: &str,
+    v0: f64,
+    b0: f64,
+    paper: Paper,
+    got: Approach,
+    after: &[ImpactRecord],
+) -> Option<String> {
     let w = match got {
         Approach::Contact(w) => w,
         Approach::FlyBy {
@@ -457,6 +540,26 @@ fn compare(name: &str, v0: f64, b0: f64, paper: Paper, got: Approach) -> Option<
         first.speed_mps,
         first.r_km,
     );
+    if follow() > 0 {
+        let mut track = vec![i];
+        track.extend_from_slice(after);
+        let last = track.last().unwrap();
+        match when_angle_reaches(&track, alpha) {
+            Some(a) => eprintln!(
+                "{name}: followed, alpha reaches the paper's {alpha} deg {:.0} s after the first contact: v {:.1} m/s ({:+.2} % against the paper's), r {:.0} km",
+                a.t_s - first.t_s,
+                a.speed_mps,
+                100.0 * (a.speed_mps / v_paper - 1.0),
+                a.r_km
+            ),
+            None => eprintln!(
+                "{name}: followed {:.0} s after the first contact, alpha stays below the paper's {alpha} deg (last {:.2} deg, v {:.1} m/s)",
+                last.t_s - first.t_s,
+                last.angle_deg,
+                last.speed_mps
+            ),
+        }
+    }
     if !is_first_contact(first.r_km) {
         return Some(format!("{name}: first contact at r = {:.0} km", first.r_km));
     }
