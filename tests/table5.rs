@@ -101,26 +101,25 @@ fn until_contact<M: Model<3>>(
 /// The conditions when the angle first reaches `alpha_deg` on a followed
 /// contact, linearly interpolated between output times.
 fn when_angle_reaches(track: &[ImpactRecord], alpha_deg: f64) -> Option<ImpactRecord> {
-    let at = |a: &ImpactRecord, b: &ImpactRecord, f: f64| ImpactRecord {
-        t_s: a.t_s + f * (b.t_s - a.t_s),
-        r_km: a.r_km + f * (b.r_km - a.r_km),
-        speed_mps: a.speed_mps + f * (b.speed_mps - a.speed_mps),
-        speed_vesc: a.speed_vesc + f * (b.speed_vesc - a.speed_vesc),
-        angle_deg: alpha_deg,
-        b_km: a.b_km + f * (b.b_km - a.b_km),
+    // Every field linearly, through the record's own array form.
+    let at = |a: &ImpactRecord, b: &ImpactRecord, f: f64| {
+        let (x, y) = (a.to_array(), b.to_array());
+        ImpactRecord::from_array(std::array::from_fn(|k| x[k] + f * (y[k] - x[k])))
     };
     if track.first()?.angle_deg >= alpha_deg {
         return track.first().copied();
     }
     track.windows(2).find_map(|w| {
         let (a, b) = (&w[0], &w[1]);
-        (a.angle_deg < alpha_deg && b.angle_deg >= alpha_deg).then(|| {
-            at(
-                a,
-                b,
-                (alpha_deg - a.angle_deg) / (b.angle_deg - a.angle_deg),
-            )
-        })
+        (a.angle_deg < alpha_deg && b.angle_deg >= alpha_deg)
+            .then(|| {
+                at(
+                    a,
+                    b,
+                    (alpha_deg - a.angle_deg) / (b.angle_deg - a.angle_deg),
+                )
+            })
+            .flatten()
     })
 }
 
