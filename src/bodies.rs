@@ -1,11 +1,14 @@
 //! Per-body quantities of a multi-body state: mass, centre of mass and its
-//! velocity, and the first contact between bodies (Maindl et al. 2015,
+//! velocity, the first contact between bodies (Maindl et al. 2015,
 //! Sect. 4.1: a particle of one body within one smoothing length of a
-//! particle of another, i.e. a neighbour pair across bodies).
+//! particle of another, i.e. a neighbour pair across bodies), and the
+//! orbital energy of a pair of bodies with their exact mutual potential.
 
+use crate::gravity::Softening;
 use crate::math::{Vector, deterministic_sum};
 use crate::neighbour::NeighbourList;
 use crate::particles::{Fields, Particles};
+use rayon::prelude::*;
 
 /// Mass, centre of mass and centre-of-mass velocity of one body.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -62,4 +65,170 @@ pub fn in_contact<const D: usize, F: Fields>(
     (0..s.len())
         .filter(|&i| s.body[i] == a)
         .any(|i| nl.of(i).iter().any(|&j| s.body[j as usize] == b))
+}
+
+/// The mutual gravitational potential energy of bodies `a` and `b` [J]:
+/// `-G sum_(i in a, j in b) m_i m_j phi(r_ij)`, summed directly over every
+/// pair with the solver's kernel softening (Newtonian beyond its length).
+///
+/// Two spherically symmetric bodies have `-G M_a M_b / r` of their centres
+/// (the shell theorem); what a deformed pair has beyond that is the
+/// tidal part that a point-mass orbit leaves out. O(N_a N_b): a
+/// diagnostic, not for every step. Deterministic: each particle of `a`
+/// sums its pairs in index order, and those sums are added in index order.
+pub fn mutual_potential_j<const D: usize, F: Fields>(
+    s: &Particles<D, F>,
+    a: u16,
+    b: u16,
+    soft: &Softening,
+    g_si: f64,
+) -> f64 {
+    let of_b: Vec<usize> = (0..s.len()).filter(|&j| s.body[j] == b).collect();
+    let per_particle: Vec<f64> = (0..s.len())
+        .into_par_iter()
+        .filter(|&i| s.body[i] == a)
+        .map(|i| {
+            let sum = deterministic_sum(
+                of_b.iter()
+                    .map(|&j| s.mass[j] * soft.pair((s.pos[i] - s.pos[j]).norm()).1),
+            );
+            s.mass[i] * sum
+        })
+        .collect();
+    g_si * deterministic_sum(per_particle)
+}
+
+/// The energy of the relative motion of two bodies, from their centres of
+/// mass, per unit reduced mass `mu = M_a M_b / (M_a + M_b)` [J/kg].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OrbitEnergy {
+    /// Centre distance [m].
+    pub r_m: f64,
+    /// `|v_a - v_b|^2 / 2`.
+    pub kinetic_j_kg: f64,
+    /// `-G (M_a + M_b) / r`: the bodies as point masses.
+    pub point_mass_j_kg: f64,
+    /// [`mutual_potential_j`] over `mu`: the bodies as they are.
+    pub mutual_j_kg: f64,
+}
+
+impl OrbitEnergy {
+    /// Orbital energy of point masses at the centres; it changes when the
+    /// bodies' deformation adds to their attraction, with no energy
+    /// exchanged.
+    pub fn point_mass_total_j_kg(&self) -> f64 {
+        self.kinetic_j_kg + self.point_mass_j_kg
+    }
+
+    /// Orbital energy with the exact mutual potential; before contact it
+    /// changes only by the work of the tides (and the gravity solver's own
+    /// error), so its fall is the energy the approach gave to the bodies'
+    /// deformation.
+    pub fn total_j_kg(&self) -> f64 {
+        self.kinetic_j_kg + self.mutual_j_kg
+    }
+}
+
+/// [`OrbitEnergy`] of bodies `a` and `b`, if both have mass.
+pub fn orbit_energy<const D: usize, F: Fields>(
+    s: &Particles<D, F>,
+    a: u16,
+    b: u16,
+    soft: &Softening,
+    g_si: f64,
+) -> Option<OrbitEnergy> {
+    let (ca, cb) = (body_centre(s, a)?, body_centre(s, b)?);
+    let m = ca.mass_kg + cb.mass_kg;
+    let mu = ca.mass_kg * cb.mass_kg / m;
+    let r_m = (ca.position_m - cb.position_m).norm();
+    Some(OrbitEnergy {
+        r_m,
+        kinetic_j_kg: 0.5 * (ca.velocity_mps - cb.velocity_mps).norm_squared(),
+        point_mass_j_kg: -g_si * m / r_m,
+        mutual_j_kg: mutual_potential_j(s, a, b, soft, g_si) / mu,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::Kernel;
+    use crate::particles::NewParticle;
+
+    fn particle(pos: [f64; 3], mass: f64, body: u16) -> NewParticle<3> {
+        NewParticle {
+            pos: Vector::<3>::from(pos),
+            vel: Vector::<3>::zeros(),
+            mass,
+            rho: 1.0,
+            u: 0.0,
+            material: 0,
+            body,
+            frozen: false,
+        }
+    }
+
+    /// A cubic lattice cut to a ball of `radius`, stretched by `stretch`
+    /// along x, centred at `centre`.
+    fn ball(p: &mut Particles<3>, centre: f64, radius: f64, stretch: f64, body: u16) {
+        let n = 8;
+        let dx = radius / n as f64;
+        for i in -n..=n {
+            for j in -n..=n {
+                for k in -n..=n {
+                    let x = [i as f64 * dx, j as f64 * dx, k as f64 * dx];
+                    if x[0] * x[0] + x[1] * x[1] + x[2] * x[2] <= radius * radius {
+                        p.push(particle([centre + stretch * x[0], x[1], x[2]], 1.0, body));
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn two_particles_apart_have_the_newtonian_potential() {
+        let mut p = Particles::<3>::empty();
+        p.push(particle([0.0, 0.0, 0.0], 2.0, 0));
+        p.push(particle([3.0, 4.0, 0.0], 5.0, 1));
+        let soft = Softening::new(Kernel::CubicSpline, 1.0);
+        let w = mutual_potential_j(&p, 0, 1, &soft, 1.5);
+        assert!((w - (-1.5 * 2.0 * 5.0 / 5.0)).abs() < 1e-15, "{w}");
+        // Inside the softening length the potential is finite and shallower.
+        p.pos[1] = Vector::<3>::from([0.3, 0.0, 0.0]);
+        let w = mutual_potential_j(&p, 0, 1, &soft, 1.5);
+        assert!(w.is_finite() && w > -1.5 * 10.0 / 0.3, "{w}");
+    }
+
+    /// A lattice ball has no quadrupole (cubic symmetry), so a point mass
+    /// sees it as a point; stretched into a prolate body along the line of
+    /// centres it attracts more, by MacCullagh's formula:
+    /// `W = -G M m / r (1 + Q / (2 M r^2))`, `Q = sum m (2 x^2 - y^2 - z^2)`.
+    #[test]
+    fn a_stretched_body_attracts_by_maccullagh_s_formula() {
+        let r = 20.0;
+        let soft = Softening::new(Kernel::CubicSpline, 0.1);
+        for stretch in [1.0, 1.1] {
+            let mut p = Particles::<3>::empty();
+            ball(&mut p, 0.0, 1.0, stretch, 0);
+            p.push(particle([r, 0.0, 0.0], 3.0, 1));
+            let e = orbit_energy(&p, 0, 1, &soft, 1.0).unwrap();
+            let m: f64 = p.mass[..p.len() - 1].iter().sum();
+            let q: f64 = p.pos[..p.len() - 1]
+                .iter()
+                .map(|x| 2.0 * x[0] * x[0] - x[1] * x[1] - x[2] * x[2])
+                .sum();
+            let excess = e.mutual_j_kg / e.point_mass_j_kg - 1.0;
+            let predicted = q / (2.0 * m * r * r);
+            if stretch == 1.0 {
+                assert!(excess.abs() < 1e-7, "unstretched: {excess:e}");
+            } else {
+                assert!(predicted > 5e-5, "{predicted:e}");
+                assert!(
+                    (excess / predicted - 1.0).abs() < 1e-3,
+                    "{excess:e} against {predicted:e}"
+                );
+            }
+            assert!((e.r_m - r).abs() < 1e-12 * r);
+        }
+    }
 }

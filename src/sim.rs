@@ -409,6 +409,12 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         self.interval.is_none()
     }
 
+    /// The scene's self-gravity settings and the softened pair interaction
+    /// the solver uses; `None` for a scene without gravity.
+    pub fn gravity(&self) -> Option<(&GravityParams, &Softening)> {
+        self.gravity.as_ref().map(|(p, s)| (p, s))
+    }
+
     /// Self-gravity evaluations so far (tree builds and walks).
     pub fn tree_evaluations(&self) -> u64 {
         self.tree_evaluations
