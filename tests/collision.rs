@@ -362,3 +362,83 @@ fn after_a_head_on_impact_the_mean_damage_saturates_near_one() {
     assert!((before - 0.5).abs() <= 0.05, "before contact: {before}");
     assert!(after > 0.99, "15 min after contact: {after}");
 }
+
+/// The orbit of projectile and target at the last output time before
+/// they touch: (orbital energy lost since the start with the exact mutual
+/// potential, the same with the bodies as point masses, how much more the
+/// deformed bodies attract than point masses), energies in units of
+/// `v_esc^2 / 2`.
+fn orbit_before_contact<M: shatter::model::Model<3>>(
+    mut sim: shatter::sim::Simulation<'_, 3, M>,
+    every_s: f64,
+) -> (f64, f64, f64) {
+    let mass: f64 = sim.state.mass.iter().sum();
+    let v_esc = escape_speed_mps(mass, 946.0e3);
+    let (params, soft) = sim.gravity().expect("a scene with gravity");
+    let (soft, g) = (soft.clone(), params.constant_si);
+    let energy = |sim: &shatter::sim::Simulation<'_, 3, M>| {
+        shatter::bodies::orbit_energy(&sim.state, 0, 1, &soft, g).unwrap()
+    };
+    let start = energy(&sim);
+    let mut last = start;
+    while detect_impact(&sim.state, sim.neighbours(), sim.t_s, v_esc).is_none() {
+        last = energy(&sim);
+        assert!(sim.t_s < 3.0e4, "no contact by {} s", sim.t_s);
+        let t_s = sim.t_s + every_s;
+        advance(&mut sim, t_s);
+    }
+    let unit = 0.5 * v_esc * v_esc;
+    (
+        (start.total_j_kg() - last.total_j_kg()) / unit,
+        (start.point_mass_total_j_kg() - last.point_mass_total_j_kg()) / unit,
+        last.mutual_j_kg / last.point_mass_j_kg - 1.0,
+    )
+}
+
+#[test]
+fn the_fluid_bodies_deform_more_and_lose_more_orbit_to_tides_than_the_solid_ones() {
+    // Sect. 4.2: "during the approach of projectile and target, the fluid
+    // experiences larger deformation and therefore higher energy loss due
+    // to tidal interactions". Before contact only gravity joins the
+    // bodies, so the orbital energy with their exact mutual potential
+    // changes only by what the tides take into the bodies (and the tree's
+    // own error, 1e-5 of v_esc^2 / 2 over the first hour). Measured at the
+    // last output before contact (v0 = 516 m/s, b0 = 219 km, 110 min of
+    // approach), hydro against solid: lost 0.297 % against 0.082 %, the
+    // deformed bodies attracting 0.90 % and 0.26 % more than point masses,
+    // so that as point masses the orbit seems to *gain* 0.49 % and 0.15 %
+    // (at 20k particles: lost 0.37 and 0.097 %, attracting 1.07 and 0.28 %
+    // more). A point-mass estimate cannot show the tides' loss.
+    let overrides = [
+        "impact.v0_mps=516",
+        "impact.b0_km=219",
+        "setup.particles=5000",
+    ];
+    let (s, m) = base(&overrides);
+    let every = s.time.output_interval_s;
+    let hydro = orbit_before_contact(shatter::run::simulation::<3>(&s, &m).unwrap(), every);
+    let solid = orbit_before_contact(shatter::run::solid_simulation::<3>(&s, &m).unwrap(), every);
+    eprintln!(
+        "before contact (lost, point-mass lost, excess attraction): hydro {hydro:?}, solid {solid:?}"
+    );
+    for (lost, point_mass_lost, excess) in [hydro, solid] {
+        // Tides take energy from the orbit, but little of it.
+        assert!(lost > 0.0 && lost < 0.01, "lost {lost}");
+        // The bodies are stretched towards each other, so attract more
+        // than point masses, by more than the tides take: counted as point
+        // masses, the orbit seems to gain energy.
+        assert!(excess > 0.0 && point_mass_lost < 0.0);
+    }
+    assert!(
+        hydro.0 > 2.0 * solid.0,
+        "lost: {} against {}",
+        hydro.0,
+        solid.0
+    );
+    assert!(
+        hydro.2 > 2.0 * solid.2,
+        "excess: {} against {}",
+        hydro.2,
+        solid.2
+    );
+}
