@@ -25,12 +25,22 @@
 
 mod common;
 use common::*;
+use shatter::bodies::{OrbitEnergy, orbit_energy};
 use shatter::model::Model;
 use shatter::outcome::{ImpactRecord, detect_impact, escape_speed_mps};
 use shatter::run::Approach;
 use shatter::sim::Simulation;
 
-fn approach(v0: f64, b0_km: f64, solid: bool) -> (Approach, Vec<ImpactRecord>) {
+/// One case: its approach, the followed contact, and the orbit of our
+/// bodies at the start and at the output time in contact.
+struct Case {
+    got: Approach,
+    after: Vec<ImpactRecord>,
+    orbit: [OrbitEnergy; 2],
+    v_esc_mps: f64,
+}
+
+fn approach(v0: f64, b0_km: f64, solid: bool) -> Case {
     let mut overrides = vec![
         format!("impact.v0_mps={v0}"),
         format!("impact.b0_km={b0_km}"),
@@ -77,13 +87,15 @@ fn follow() -> usize {
 
 /// The approach, and the centres' conditions at the [`follow`] output
 /// times after the first one in contact (while the bodies still touch).
-fn until_contact<M: Model<3>>(
-    mut sim: Simulation<'_, 3, M>,
-    every_s: f64,
-) -> (Approach, Vec<ImpactRecord>) {
+fn until_contact<M: Model<3>>(mut sim: Simulation<'_, 3, M>, every_s: f64) -> Case {
     let mass: f64 = sim.state.mass.iter().sum();
     let v_esc = escape_speed_mps(mass, 946.0e3);
+    let (params, soft) = sim.gravity().expect("a scene with gravity");
+    let (soft, g) = (soft.clone(), params.constant_si);
+    let orbit = |sim: &Simulation<'_, 3, M>| orbit_energy(&sim.state, 0, 1, &soft, g).unwrap();
+    let start = orbit(&sim);
     let got = shatter::run::until_contact(&mut sim, v_esc, every_s, 3.0e4).unwrap();
+    let there = orbit(&sim);
     let mut after = Vec::new();
     if matches!(got, Approach::Contact(_)) {
         for _ in 0..follow() {
@@ -95,7 +107,12 @@ fn until_contact<M: Model<3>>(
             }
         }
     }
-    (got, after)
+    Case {
+        got,
+        after,
+        orbit: [start, there],
+        v_esc_mps: v_esc,
+    }
 }
 
 /// The conditions when the angle first reaches `alpha_deg` on a followed
@@ -478,8 +495,7 @@ fn inclined_impacts_match_table_5() {
                 {
                     continue;
                 }
-                let (got, after) = approach(v0, b0, solid);
-                if let Some(miss) = compare(&name, v0, b0, paper, got, &after) {
+                if let Some(miss) = compare(&name, v0, b0, paper, approach(v0, b0, solid)) {
                     misses.push(miss);
                 }
             }
@@ -489,14 +505,13 @@ fn inclined_impacts_match_table_5() {
 }
 
 /// Prints one case and returns what misses the paper, if anything.
-fn compare(
-    name: &str,
-    v0: f64,
-    b0: f64,
-    paper: Paper,
-    got: Approach,
-    after: &[ImpactRecord],
-) -> Option<String> {
+fn compare(name: &str, v0: f64, b0: f64, paper: Paper, case: Case) -> Option<String> {
+    let Case {
+        got,
+        after,
+        orbit: [start, there],
+        v_esc_mps,
+    } = case;
     let w = match got {
         Approach::Contact(w) => w,
         Approach::FlyBy {
@@ -539,9 +554,21 @@ fn compare(
         first.speed_mps,
         first.r_km,
     );
+    // The same loss counted with our bodies' own masses (at 20k particles
+    // 0.8 % below two Ceres masses, which the line above assumes, as it
+    // must for the paper's entries), and with their exact mutual
+    // potential, which also counts what the tides' deformation adds to the
+    // attraction (both at the output time, so with up to 30 s of contact).
+    let unit = 0.5 * v_esc_mps * v_esc_mps;
+    eprintln!(
+        "{name}: orbit energy lost by the output time, our bodies' masses: {:.2} % as point masses, {:.2} % with the exact mutual potential (attracting {:.2} % more than point masses)",
+        100.0 * (start.point_mass_total_j_kg() - there.point_mass_total_j_kg()) / unit,
+        100.0 * (start.total_j_kg() - there.total_j_kg()) / unit,
+        100.0 * (there.mutual_j_kg / there.point_mass_j_kg - 1.0),
+    );
     if follow() > 0 {
         let mut track = vec![i];
-        track.extend_from_slice(after);
+        track.extend_from_slice(&after);
         let last = track.last().unwrap();
         match when_angle_reaches(&track, alpha) {
             Some(a) => eprintln!(
