@@ -113,9 +113,9 @@ pub struct OrbitEnergy {
 }
 
 impl OrbitEnergy {
-    /// Orbital energy of point masses at the centres; it changes when the
-    /// bodies' deformation adds to their attraction, with no energy
-    /// exchanged.
+    /// Orbital energy of point masses at the centres; besides the tides'
+    /// work it also changes by what the bodies' deformation adds to their
+    /// attraction, which exchanges no energy.
     pub fn point_mass_total_j_kg(&self) -> f64 {
         self.kinetic_j_kg + self.point_mass_j_kg
     }
