@@ -409,10 +409,12 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         self.interval.is_none()
     }
 
-    /// The scene's self-gravity settings and the softened pair interaction
-    /// the solver uses; `None` for a scene without gravity.
-    pub fn gravity(&self) -> Option<(&GravityParams, &Softening)> {
-        self.gravity.as_ref().map(|(p, s)| (p, s))
+    /// The orbit of bodies `a` and `b` now, with their exact mutual
+    /// potential under the solver's own softening and constant
+    /// ([`crate::bodies::orbit_energy`]); `None` without gravity or either body.
+    pub fn orbit_energy(&self, a: u16, b: u16) -> Option<crate::bodies::OrbitEnergy> {
+        let (params, soft) = self.gravity.as_ref()?;
+        crate::bodies::orbit_energy(&self.state, a, b, soft, params.constant_si)
     }
 
     /// Self-gravity evaluations so far (tree builds and walks).

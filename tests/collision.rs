@@ -374,15 +374,10 @@ fn orbit_before_contact<M: shatter::model::Model<3>>(
 ) -> (f64, f64, f64) {
     let mass: f64 = sim.state.mass.iter().sum();
     let v_esc = escape_speed_mps(mass, 946.0e3);
-    let (params, soft) = sim.gravity().expect("a scene with gravity");
-    let (soft, g) = (soft.clone(), params.constant_si);
-    let energy = |sim: &shatter::sim::Simulation<'_, 3, M>| {
-        shatter::bodies::orbit_energy(&sim.state, 0, 1, &soft, g).unwrap()
-    };
-    let start = energy(&sim);
+    let start = sim.orbit_energy(0, 1).unwrap();
     let mut last = start;
     while detect_impact(&sim.state, sim.neighbours(), sim.t_s, v_esc).is_none() {
-        last = energy(&sim);
+        last = sim.orbit_energy(0, 1).unwrap();
         assert!(sim.t_s < 3.0e4, "no contact by {} s", sim.t_s);
         let t_s = sim.t_s + every_s;
         advance(&mut sim, t_s);

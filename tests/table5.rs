@@ -25,7 +25,7 @@
 
 mod common;
 use common::*;
-use shatter::bodies::{OrbitEnergy, orbit_energy};
+use shatter::bodies::OrbitEnergy;
 use shatter::model::Model;
 use shatter::outcome::{ImpactRecord, detect_impact, escape_speed_mps};
 use shatter::run::Approach;
@@ -90,12 +90,9 @@ fn follow() -> usize {
 fn until_contact<M: Model<3>>(mut sim: Simulation<'_, 3, M>, every_s: f64) -> Case {
     let mass: f64 = sim.state.mass.iter().sum();
     let v_esc = escape_speed_mps(mass, 946.0e3);
-    let (params, soft) = sim.gravity().expect("a scene with gravity");
-    let (soft, g) = (soft.clone(), params.constant_si);
-    let orbit = |sim: &Simulation<'_, 3, M>| orbit_energy(&sim.state, 0, 1, &soft, g).unwrap();
-    let start = orbit(&sim);
+    let start = sim.orbit_energy(0, 1).unwrap();
     let got = shatter::run::until_contact(&mut sim, v_esc, every_s, 3.0e4).unwrap();
-    let there = orbit(&sim);
+    let there = sim.orbit_energy(0, 1).unwrap();
     let mut after = Vec::new();
     if matches!(got, Approach::Contact(_)) {
         for _ in 0..follow() {
