@@ -1,5 +1,7 @@
-//! Exact solutions for validation: the Riemann problem of an ideal gas and
-//! the Sedov-Taylor point explosion.
+//! Exact solutions for validation: the Riemann problem of an ideal gas, the
+//! Sedov-Taylor point explosion and the hydrostatic equilibrium of layered
+//! self-gravitating spheres.
 
+pub mod hydrostatic;
 pub mod riemann;
 pub mod sedov;
