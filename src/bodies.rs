@@ -1,8 +1,9 @@
 //! Per-body quantities of a multi-body state: mass, centre of mass and its
 //! velocity, the first contact between bodies (Maindl et al. 2015,
 //! Sect. 4.1: a particle of one body within one smoothing length of a
-//! particle of another, i.e. a neighbour pair across bodies), and the
-//! orbital energy of a pair of bodies with their exact mutual potential.
+//! particle of another, i.e. a neighbour pair across bodies), the orbital
+//! energy of a pair of bodies with their exact mutual potential, and the
+//! virial of the self-gravity (hydrostatic equilibrium).
 
 use crate::gravity::Softening;
 use crate::math::{Vector, deterministic_sum};
@@ -149,6 +150,35 @@ pub fn orbit_energy<const D: usize, F: Fields>(
     })
 }
 
+/// The virial of the self-gravity, `W = sum_i m_i x_i . g_i` [J], summed
+/// directly over every pair with the solver's kernel softening: `-(G / 2)
+/// sum_(i != j) m_i m_j r_ij^2 f(r_ij)`, where `f(r) = M(r / eps) / r^3`
+/// is the softened force per unit `G m r`, so it does not depend on the
+/// origin.
+///
+/// A body at rest in hydrostatic equilibrium, with no pressure on its
+/// surface, has `3 int p dV + W = 0` (the scalar virial theorem); with
+/// Newtonian pairs `W` is the potential energy, and the softening makes
+/// the two differ for pairs closer than its length. O(N^2): a diagnostic.
+/// Deterministic as [`mutual_potential_j`].
+pub fn gravity_virial_j<const D: usize, F: Fields>(
+    s: &Particles<D, F>,
+    soft: &Softening,
+    g_si: f64,
+) -> f64 {
+    let per_particle: Vec<f64> = (0..s.len())
+        .into_par_iter()
+        .map(|i| {
+            let sum = deterministic_sum((0..s.len()).filter(|&j| j != i).map(|j| {
+                let r2 = (s.pos[i] - s.pos[j]).norm_squared();
+                s.mass[j] * soft.pair(r2.sqrt()).0 * r2
+            }));
+            s.mass[i] * sum
+        })
+        .collect();
+    -0.5 * g_si * deterministic_sum(per_particle)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -230,5 +260,35 @@ mod tests {
             }
             assert!((e.r_m - r).abs() < 1e-12 * r);
         }
+    }
+
+    #[test]
+    fn the_virial_of_newtonian_pairs_is_their_potential_energy() {
+        let mut p = Particles::<3>::empty();
+        p.push(particle([0.0, 0.0, 0.0], 2.0, 0));
+        p.push(particle([3.0, 4.0, 0.0], 5.0, 0));
+        p.push(particle([-6.0, 0.0, 8.0], 7.0, 1));
+        let soft = Softening::new(Kernel::CubicSpline, 1.0);
+        let pairs = [
+            (2.0 * 5.0, 5.0),
+            (2.0 * 7.0, 10.0),
+            (5.0 * 7.0, 161.0_f64.sqrt()),
+        ];
+        let e: f64 = pairs.iter().map(|(mm, r)| -1.5 * mm / r).sum();
+        let w = gravity_virial_j(&p, &soft, 1.5);
+        assert!((w / e - 1.0).abs() < 1e-14, "{w} against {e}");
+        // Any origin.
+        for x in &mut p.pos {
+            x[0] += 1e3;
+        }
+        assert!((gravity_virial_j(&p, &soft, 1.5) / e - 1.0).abs() < 1e-12);
+        // Within the softening length the force, and so the virial, weakens
+        // faster than the potential: W above E.
+        let mut p = Particles::<3>::empty();
+        p.push(particle([0.0, 0.0, 0.0], 2.0, 0));
+        p.push(particle([0.3, 0.0, 0.0], 5.0, 1));
+        let w = gravity_virial_j(&p, &soft, 1.5);
+        let e = mutual_potential_j(&p, 0, 1, &soft, 1.5);
+        assert!(w.is_finite() && w > e && w < 0.0, "{w} against {e}");
     }
 }

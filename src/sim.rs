@@ -417,6 +417,18 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         crate::bodies::orbit_energy(&self.state, a, b, soft, params.constant_si)
     }
 
+    /// The virial of the self-gravity now, by direct summation with the
+    /// solver's own softening and constant ([`crate::bodies::gravity_virial_j`]);
+    /// `None` without gravity.
+    pub fn gravity_virial_j(&self) -> Option<f64> {
+        let (params, soft) = self.gravity.as_ref()?;
+        Some(crate::bodies::gravity_virial_j(
+            &self.state,
+            soft,
+            params.constant_si,
+        ))
+    }
+
     /// Self-gravity evaluations so far (tree builds and walks).
     pub fn tree_evaluations(&self) -> u64 {
         self.tree_evaluations
