@@ -433,7 +433,9 @@ fn slow_solid_entries_need_the_approach_to_lose_energy_no_hydro_entry_needs() {
     // at 231 m/s excluded above, five of the six cases that miss here (not
     // 231 m/s, b0 = 1892 km, whose speed misses), and the two at b0 = 946
     // km of 516 and 537 m/s, which pass within their +-3 deg. Our solid
-    // bodies lose 0.3-0.6 % on these approaches (docs/validation.md).
+    // bodies, counted the same way, lose 0.3-0.6 % on these approaches;
+    // with their own masses and exact mutual potential the tides take
+    // 0.06-0.34 % (docs/validation.md, "What the tides take").
     let mut hydro_most = f64::NEG_INFINITY;
     let mut solid_needing = Vec::new();
     for (v0, models) in TABLE.into_iter().filter(|(v0, _)| *v0 <= 1000.0) {
