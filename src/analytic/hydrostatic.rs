@@ -292,18 +292,22 @@ mod tests {
         let l = layers();
         let m_core = 4.0 / 3.0 * PI * 2700.0 * 387.7e3_f64.powi(3);
         let m_shell = 4.0 / 3.0 * PI * 917.0 * (509.1e3_f64.powi(3) - 387.7e3_f64.powi(3));
-        let (b, i) = (stiff(&basalt, 1e6), stiff(&ice, 1e6));
-        let cold = [
-            ColdLayer {
-                mass_kg: m_core,
-                eos: &b,
-            },
-            ColdLayer {
-                mass_kg: m_shell,
-                eos: &i,
-            },
-        ];
-        let s = ColdSphere::solve(&cold, G, 250.0).unwrap();
+        // The paper's target with both moduli scaled by `factor`.
+        let target = |factor: f64| {
+            let (b, i) = (stiff(&basalt, factor), stiff(&ice, factor));
+            let layers = [
+                ColdLayer {
+                    mass_kg: m_core,
+                    eos: &b,
+                },
+                ColdLayer {
+                    mass_kg: m_shell,
+                    eos: &i,
+                },
+            ];
+            ColdSphere::solve(&layers, G, 250.0).unwrap()
+        };
+        let s = target(1e6);
         let rel = |a: f64, b: f64| (a / b - 1.0).abs();
         assert!(rel(s.radius_m(), 509.1e3) < 1e-6, "{}", s.radius_m());
         assert!(rel(s.layer_radii_m()[0], 387.7e3) < 1e-6);
@@ -316,21 +320,19 @@ mod tests {
             );
         }
         // The real moduli compress the body: smaller, so more pressure.
-        let (b, i) = (stiff(&basalt, 1.0), stiff(&ice, 1.0));
-        let cold = [
-            ColdLayer {
-                mass_kg: m_core,
-                eos: &b,
-            },
-            ColdLayer {
-                mass_kg: m_shell,
-                eos: &i,
-            },
-        ];
-        let real = ColdSphere::solve(&cold, G, 250.0).unwrap();
+        let real = target(1.0);
         let pc0 = uniform_layers_pressure_pa(&l, 0.0, G);
         assert!(real.radius_m() < 509.1e3 && real.radius_m() > 508e3);
         let excess = real.central_pressure_pa() / pc0 - 1.0;
+        eprintln!(
+            "cold target: p_c = {:.2} MPa ({:+.2} % of the closed form's {:.2}), p(R_core) = {:.2} MPa, R_core = {:.2} km, R = {:.2} km",
+            real.central_pressure_pa() / 1e6,
+            100.0 * excess,
+            pc0 / 1e6,
+            real.pressure_pa(real.layer_radii_m()[0]) / 1e6,
+            real.layer_radii_m()[0] / 1e3,
+            real.radius_m() / 1e3
+        );
         assert!(excess > 0.0 && excess < 0.02, "{excess}");
         assert!(ColdSphere::solve(&[], G, 250.0).is_none());
     }
