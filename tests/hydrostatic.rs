@@ -80,18 +80,10 @@ fn the_settled_target_holds_the_hydrostatic_pressure_of_its_layers() {
     let reference = ColdSphere::solve(&layers, g_si, 250.0).unwrap();
     let r_core = reference.layer_radii_m()[0];
 
-    // Pressure as the hydro model has it; radius from the centre of mass.
-    let total: f64 = deterministic_sum(st.mass.iter().copied());
-    let mut com = [0.0; 3];
-    for (d, c) in com.iter_mut().enumerate() {
-        *c = deterministic_sum((0..st.len()).map(|i| st.mass[i] * st.pos[i][d])) / total;
-    }
-    let radius = |i: usize| {
-        (0..3)
-            .map(|d| (st.pos[i][d] - com[d]).powi(2))
-            .sum::<f64>()
-            .sqrt()
-    };
+    // Pressure as the hydro model has it; radius from the centre of mass
+    // (the target is the scene's only body).
+    let com = shatter::bodies::body_centre(st, 0).unwrap().position_m;
+    let radius = |i: usize| (st.pos[i] - com).norm();
     let pressure = |i: usize| {
         m[st.material[i] as usize]
             .eos
