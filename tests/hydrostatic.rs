@@ -13,6 +13,7 @@ use shatter::analytic::hydrostatic::{ColdLayer, ColdSphere};
 use shatter::eos::Eos;
 use shatter::kernel::Kernel;
 use shatter::math::deterministic_sum;
+use shatter::model::Model;
 
 /// `-sum_j V_j r_ij dW/dr(r_ij)` over a cubic lattice of unit spacing
 /// around one of its points: the discrete form of `-int x . grad W dV = 3`.
@@ -84,12 +85,8 @@ fn the_settled_target_holds_the_hydrostatic_pressure_of_its_layers() {
     // (the target is the scene's only body).
     let com = shatter::bodies::body_centre(st, 0).unwrap().position_m;
     let radius = |i: usize| (st.pos[i] - com).norm();
-    let pressure = |i: usize| {
-        m[st.material[i] as usize]
-            .eos
-            .evaluate_strengthless(st.rho[i], st.u[i])
-            .pressure_pa
-    };
+    let p_pa = sim.model.output_pressure(&m, st);
+    let pressure = |i: usize| p_pa[i];
     // Mass-weighted mean pressure of a set of particles against the
     // reference's at the same particles.
     let compare = |idx: &[usize]| {
