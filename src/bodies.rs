@@ -2,11 +2,12 @@
 //! velocity, the first contact between bodies (Maindl et al. 2015,
 //! Sect. 4.1: a particle of one body within one smoothing length of a
 //! particle of another, i.e. a neighbour pair across bodies), the orbital
-//! energy of a pair of bodies with their exact mutual potential, and the
-//! virial of the self-gravity (hydrostatic equilibrium).
+//! energy of a pair of bodies with their exact mutual potential, the
+//! virial of the self-gravity (hydrostatic equilibrium) and a body's
+//! figure and rotation (Maclaurin spheroids).
 
 use crate::gravity::Softening;
-use crate::math::{Vector, deterministic_sum};
+use crate::math::{Tensor, Vector, deterministic_sum};
 use crate::neighbour::NeighbourList;
 use crate::particles::{Fields, Particles};
 use rayon::prelude::*;
@@ -179,6 +180,68 @@ pub fn gravity_virial_j<const D: usize, F: Fields>(
     -0.5 * g_si * deterministic_sum(per_particle)
 }
 
+/// A body's shape and rotation as one rigid figure: the homogeneous
+/// ellipsoid with its second mass moments and the rigid rotation with its
+/// angular momentum.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyFigure {
+    pub mass_kg: f64,
+    /// Semi-axes of the homogeneous ellipsoid with the body's second
+    /// moments about its centre of mass (`<x_k^2> = a_k^2 / 5` along each
+    /// principal axis), longest first [m].
+    pub semi_axes_m: [f64; 3],
+    /// Spin angular momentum about the centre of mass [kg m^2/s].
+    pub spin_kgm2ps: Vector<3>,
+    /// The angular velocity `I^-1 L` of the rigid rotation that holds the
+    /// spin (`I` the inertia tensor about the centre of mass) [rad/s].
+    pub angular_velocity_radps: Vector<3>,
+    /// Mass-weighted RMS of the velocity left after the centre of mass's
+    /// motion and that rigid rotation [m/s]: zero for a rigid rotator.
+    pub nonrigid_rms_mps: f64,
+}
+
+/// The figure of the particles of `body` (3D; sums in a fixed order, so
+/// deterministic); `None` if it has no mass.
+pub fn body_figure<F: Fields>(s: &Particles<3, F>, body: u16) -> Option<BodyFigure> {
+    let c = body_centre(s, body)?;
+    let idx: Vec<usize> = (0..s.len()).filter(|&i| s.body[i] == body).collect();
+    let rel = |i: usize| (s.pos[i] - c.position_m, s.vel[i] - c.velocity_mps);
+    let mut moments = Tensor::<3>::zeros();
+    let mut spin = Vector::<3>::zeros();
+    for a in 0..3 {
+        spin[a] = deterministic_sum(idx.iter().map(|&i| {
+            let (x, v) = rel(i);
+            s.mass[i] * x.cross(&v)[a]
+        }));
+        for b in 0..3 {
+            moments[(a, b)] = deterministic_sum(idx.iter().map(|&i| {
+                let x = rel(i).0;
+                s.mass[i] * x[a] * x[b]
+            }));
+        }
+    }
+    // I = sum m (|x|^2 1 - x x^T).
+    let inertia = Tensor::<3>::identity() * moments.trace() - moments;
+    let omega = inertia
+        .try_inverse()
+        .map_or(Vector::<3>::zeros(), |inv| inv * spin);
+    let mut lambda = moments.symmetric_eigenvalues() / c.mass_kg;
+    lambda
+        .as_mut_slice()
+        .sort_by(|x, y| y.partial_cmp(x).expect("finite moments"));
+    let residual2 = deterministic_sum(idx.iter().map(|&i| {
+        let (x, v) = rel(i);
+        s.mass[i] * (v - omega.cross(&x)).norm_squared()
+    }));
+    Some(BodyFigure {
+        mass_kg: c.mass_kg,
+        semi_axes_m: [0, 1, 2].map(|k| (5.0 * lambda[k].max(0.0)).sqrt()),
+        spin_kgm2ps: spin,
+        angular_velocity_radps: omega,
+        nonrigid_rms_mps: (residual2 / c.mass_kg).sqrt(),
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -213,6 +276,67 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// A lattice ellipsoid of semi-axes 3:2:1 (30, 20, 10 spacings), turned
+    /// about z, moving and rotating rigidly: the figure recovers the axes
+    /// (to the lattice's surface error), the rotation to round-off, and an
+    /// added non-rigid flow's RMS.
+    #[test]
+    fn a_rigidly_rotating_ellipsoid_has_its_axes_and_angular_velocity() {
+        let (n, dx) = (30_i32, 1.0e3);
+        let (turn, omega) = (0.3_f64, Vector::<3>::new(1e-4, -2e-4, 3e-4));
+        let (drift, centre) = (
+            Vector::<3>::new(5.0, 6.0, 7.0),
+            Vector::<3>::new(1e6, 0.0, 0.0),
+        );
+        let (axes, expand) = ([30.0 * dx, 20.0 * dx, 10.0 * dx], 1e-5);
+        let mut p = Particles::<3>::empty();
+        for i in -n..=n {
+            for j in -n..=n {
+                for k in -n..=n {
+                    let x = Vector::<3>::new(f64::from(i), f64::from(j), f64::from(k)) * dx;
+                    if (0..3).map(|d| (x[d] / axes[d]).powi(2)).sum::<f64>() > 1.0 {
+                        continue;
+                    }
+                    let r = Vector::<3>::new(
+                        x[0] * turn.cos() - x[1] * turn.sin(),
+                        x[0] * turn.sin() + x[1] * turn.cos(),
+                        x[2],
+                    );
+                    let mut q = particle([0.0; 3], 2.0, 4);
+                    q.pos = centre + r;
+                    q.vel = drift + omega.cross(&r);
+                    p.push(q);
+                    let mut moving = particle([0.0; 3], 2.0, 5);
+                    moving.pos = centre + r;
+                    // A uniform vertical stretch: no net spin, not rigid.
+                    moving.vel =
+                        drift + omega.cross(&r) + Vector::<3>::new(0.0, 0.0, expand * r[2]);
+                    p.push(moving);
+                }
+            }
+        }
+        assert!(body_figure(&p, 0).is_none());
+        let f = body_figure(&p, 4).unwrap();
+        for (got, want) in f.semi_axes_m.iter().zip(axes) {
+            assert!(
+                (got / want - 1.0).abs() < 0.01,
+                "{:?} against {axes:?}",
+                f.semi_axes_m
+            );
+        }
+        assert!((f.angular_velocity_radps - omega).norm() < 1e-12 * omega.norm());
+        assert!(f.nonrigid_rms_mps < 1e-9, "{}", f.nonrigid_rms_mps);
+        // The stretch leaves the spin and adds its own RMS, expand <z^2>^1/2.
+        let g = body_figure(&p, 5).unwrap();
+        assert!((g.angular_velocity_radps - omega).norm() < 1e-12 * omega.norm());
+        let rms = expand * g.semi_axes_m[2] / 5.0_f64.sqrt();
+        assert!(
+            (g.nonrigid_rms_mps / rms - 1.0).abs() < 1e-9,
+            "{} against {rms}",
+            g.nonrigid_rms_mps
+        );
     }
 
     #[test]
