@@ -68,7 +68,8 @@ enum Command {
     },
     /// Run a validation scenario and print its errors against the exact solution.
     Validate {
-        /// Scenario file or embedded scene (sod, sedov).
+        /// Scenario file or embedded scene (sod, sedov; a spinning body:
+        /// scenarios/validation/maclaurin_spheroid.toml).
         scenario: String,
         #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
         overrides: Vec<String>,
@@ -557,6 +558,12 @@ fn exit_code(e: &anyhow::Error) -> u8 {
         if let Some(r) = cause.downcast_ref::<RunError>() {
             return match r {
                 RunError::Sim { .. } => 1,
+                _ => 2,
+            };
+        }
+        if let Some(v) = cause.downcast_ref::<shatter::validation::ValidationError>() {
+            return match v {
+                shatter::validation::ValidationError::Run(RunError::Sim { .. }) => 1,
                 _ => 2,
             };
         }

@@ -1,8 +1,11 @@
 //! Error measures of the validation problems against their exact solutions,
 //! shared by the tests, `shatter validate` and the documentation.
 
+use crate::analytic::maclaurin::MaclaurinSpheroid;
 use crate::analytic::riemann::{Primitive, RiemannSolution};
 use crate::analytic::sedov::SedovSolution;
+use crate::bodies::body_figure;
+use crate::math::deterministic_sum;
 use crate::particles::{Fields, Particles};
 use serde::Serialize;
 
@@ -194,6 +197,69 @@ pub fn sedov_report<const D: usize, F: Fields>(
     }
 }
 
+/// A spinning body's figure against the Maclaurin spheroid of its own
+/// angular momentum, mass and mean density (M over the SPH volume, sum m /
+/// rho), at the given G (docs/validation.md, "Rotating bodies").
+#[derive(Clone, Debug, Serialize)]
+pub struct MaclaurinReport {
+    pub t_s: f64,
+    /// Semi-axes of the homogeneous ellipsoid with the body's second
+    /// moments, longest first [m].
+    pub semi_axes_m: [f64; 3],
+    pub mean_density_kgm3: f64,
+    pub angular_momentum_kgm2ps: f64,
+    /// `1 - c / a` with `a` the mean of the two equatorial semi-axes
+    /// (geometric) and `c` the shortest.
+    pub flattening: f64,
+    pub flattening_exact: f64,
+    pub eccentricity_exact: f64,
+    pub flattening_error_rel: f64,
+    /// The rigid rotation `I^-1 L` [rad/s].
+    pub omega_radps: f64,
+    pub omega_exact_radps: f64,
+    pub omega_error_rel: f64,
+    /// RMS of the motion besides the rigid rotation, over `Omega a`.
+    pub nonrigid_rms_rel: f64,
+}
+
+/// The figure of `body` against its Maclaurin spheroid; `None` if the body
+/// has no mass or no spheroid holds its angular momentum.
+pub fn maclaurin_report<F: Fields>(
+    s: &Particles<3, F>,
+    body: u16,
+    g_si: f64,
+    t_s: f64,
+) -> Option<MaclaurinReport> {
+    let fig = body_figure(s, body)?;
+    let volume = deterministic_sum(
+        (0..s.len())
+            .filter(|&i| s.body[i] == body)
+            .map(|i| s.mass[i] / s.rho[i]),
+    );
+    let rho = fig.mass_kg / volume;
+    let l = fig.spin_kgm2ps.norm();
+    let exact = MaclaurinSpheroid::with_angular_momentum(l, fig.mass_kg, rho, g_si)?;
+    let [a1, a2, c] = fig.semi_axes_m;
+    let a = (a1 * a2).sqrt();
+    let flattening = 1.0 - c / a;
+    let flattening_exact = 1.0 - exact.polar_radius_m() / exact.equatorial_radius_m();
+    let omega = fig.angular_velocity_radps.norm();
+    Some(MaclaurinReport {
+        t_s,
+        semi_axes_m: fig.semi_axes_m,
+        mean_density_kgm3: rho,
+        angular_momentum_kgm2ps: l,
+        flattening,
+        flattening_exact,
+        eccentricity_exact: exact.eccentricity,
+        flattening_error_rel: flattening / flattening_exact - 1.0,
+        omega_radps: omega,
+        omega_exact_radps: exact.angular_velocity_radps(),
+        omega_error_rel: omega / exact.angular_velocity_radps() - 1.0,
+        nonrigid_rms_rel: fig.nonrigid_rms_mps / (omega * a),
+    })
+}
+
 /// Why a scene cannot be validated.
 #[derive(Debug, thiserror::Error)]
 pub enum ValidationError {
@@ -203,27 +269,28 @@ pub enum ValidationError {
     Run(#[from] crate::run::RunError),
 }
 
-/// Evolves a validation scene (the 1D shock tube or the 3D Sedov blast) on
-/// the current rayon pool and measures it against its exact solution: the
-/// report's fields plus steps, wall time and the energy drift, as JSON.
+/// Evolves a validation scene (the 1D shock tube, the 3D Sedov blast, or
+/// one spinning self-gravitating body of a 3D `spheres` set-up) on the
+/// current rayon pool and measures it against its exact solution: the
+/// report's fields plus steps, wall time and the energy drift (and, for
+/// the spinning body, the angular momentum's), as JSON.
 pub fn validate_scene(
     s: &crate::scenario::Scenario,
     materials: &[crate::material::Material],
 ) -> Result<serde_json::Value, ValidationError> {
     use crate::eos::Eos;
     use crate::scenario::setup::Setup;
-    let gamma = match materials.first().map(|m| &m.eos) {
-        Some(Eos::IdealGas { gamma }) => *gamma,
-        _ => {
-            return Err(ValidationError::Scene(
-                "validation scenes use one ideal-gas material".into(),
-            ));
-        }
+    let gamma = || match materials.first().map(|m| &m.eos) {
+        Some(Eos::IdealGas { gamma }) => Ok(*gamma),
+        _ => Err(ValidationError::Scene(
+            "the shock tube and the blast use one ideal-gas material".into(),
+        )),
     };
     let drift =
         |i: &crate::sim::Budget, f: &crate::sim::Budget| (f.e_tot_j() - i.e_tot_j()) / i.e_tot_j();
     let out = match (&s.setup, s.run.dimension) {
         (Setup::ShockTube(t), 1) => {
+            let gamma = gamma()?;
             let e = crate::run::evolve::<1>(s, materials)?;
             let exact = riemann_for(
                 gamma,
@@ -246,6 +313,7 @@ pub fn validate_scene(
             v
         }
         (Setup::Sedov(b), 3) => {
+            let gamma = gamma()?;
             let e = crate::run::evolve::<3>(s, materials)?;
             let sol = SedovSolution::new(gamma, 20000);
             let dx = b.box_size_m / b.particles_per_side as f64;
@@ -257,9 +325,33 @@ pub fn validate_scene(
             v["energy_drift_rel"] = drift(&e.initial_budget, &e.final_budget).into();
             v
         }
+        // One homogeneous spinning body: a Maclaurin spheroid to settle into.
+        (Setup::Spheres(sp), 3)
+            if matches!(sp.bodies.as_slice(), [b] if b.spin_radps != 0.0
+                && b.core.is_none() && b.inner_radius_m.is_none()) =>
+        {
+            let g_si =
+                s.gravity.as_ref().map(|g| g.constant_si).ok_or_else(|| {
+                    ValidationError::Scene("a spinning body needs [gravity]".into())
+                })?;
+            let e = crate::run::evolve::<3>(s, materials)?;
+            let r = maclaurin_report(&e.state, 0, g_si, e.t_s).ok_or_else(|| {
+                ValidationError::Scene("no Maclaurin spheroid holds the body's spin".into())
+            })?;
+            let l = |b: &crate::sim::Budget| crate::math::Vector::<3>::from(b.angular_momentum);
+            let (l0, l1) = (l(&e.initial_budget), l(&e.final_budget));
+            let mut v = serde_json::to_value(r).expect("plain numbers");
+            v["steps"] = e.steps.into();
+            v["wall_time_s"] = e.wall_time_s.into();
+            v["energy_drift_rel"] = drift(&e.initial_budget, &e.final_budget).into();
+            v["angular_momentum_drift_rel"] = ((l1 - l0).norm() / l0.norm()).into();
+            v
+        }
         _ => {
             return Err(ValidationError::Scene(
-                "`validate` knows the 1D shock_tube and the 3D sedov set-ups".into(),
+                "`validate` knows the 1D shock_tube, the 3D sedov and the 3D spheres set-up of \
+                 one homogeneous spinning body"
+                    .into(),
             ));
         }
     };

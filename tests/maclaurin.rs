@@ -9,10 +9,10 @@
 
 mod common;
 use common::*;
-use shatter::analytic::maclaurin::MaclaurinSpheroid;
 use shatter::bodies::body_figure;
-use shatter::math::{Tensor, deterministic_sum};
+use shatter::math::Tensor;
 use shatter::particles::Particles;
+use shatter::validation::maclaurin_report;
 
 fn extra_overrides() -> Vec<String> {
     std::env::var("SHATTER_MACLAURIN_SET")
@@ -56,34 +56,19 @@ fn a_spinning_fluid_body_settles_into_its_maclaurin_spheroid() {
     let overrides: Vec<&str> = extra.iter().map(String::as_str).collect();
     let (s, m) = scenario("scenarios/validation/maclaurin_spheroid.toml", &overrides);
     let mut sim = shatter::run::simulation::<3>(&s, &m).unwrap();
-    let start = body_figure(&sim.state, 0).unwrap();
+    let l0 = body_figure(&sim.state, 0).unwrap().spin_kgm2ps;
     advance(&mut sim, s.time.t_end_s);
     let st = &sim.state;
     assert!(st.first_non_finite().is_none());
-    let fig = body_figure(st, 0).unwrap();
-
-    // The reference: the spheroid of the body's mass, mean density (mass
-    // over its SPH volume) and angular momentum, at the solver's G.
-    let volume = deterministic_sum((0..st.len()).map(|i| st.mass[i] / st.rho[i]));
-    let rho = fig.mass_kg / volume;
-    let l = fig.spin_kgm2ps.norm();
     let g_si = s.gravity.as_ref().unwrap().constant_si;
-    let reference = MaclaurinSpheroid::with_angular_momentum(l, fig.mass_kg, rho, g_si).unwrap();
-
-    let [a1, a2, c] = fig.semi_axes_m;
-    let a = (a1 * a2).sqrt();
-    let flattening = 1.0 - c / a;
-    let want = 1.0 - reference.polar_radius_m() / reference.equatorial_radius_m();
-    let e_flat = flattening / want - 1.0;
-    let omega = fig.angular_velocity_radps.norm();
-    let e_omega = omega / reference.angular_velocity_radps() - 1.0;
-    let nonrigid = fig.nonrigid_rms_mps / (omega * a);
+    let r = maclaurin_report(st, 0, g_si, sim.t_s).unwrap();
+    let dl = (body_figure(st, 0).unwrap().spin_kgm2ps - l0).norm() / l0.norm();
     let k = kernel_sum_tensor(st, sim.kernel, sim.h_m);
-    let dl = (fig.spin_kgm2ps - start.spin_kgm2ps).norm() / start.spin_kgm2ps.norm();
+    let [a1, a2, c] = r.semi_axes_m;
     eprintln!(
         "{} particles, h = {:.1} km, {} steps to {:.0} min: semi-axes {:.2}, {:.2}, {:.2} km, flattening {:.4} \
          against the spheroid's {:.4} (e = {:.4}; {:+.2} %); Omega {:.5e} against {:.5e} rad/s ({:+.2} %); \
-         non-rigid RMS {:.3} m/s = {:.4} of Omega a; |dL| / L = {:.1e}; rho {:.1} kg/m^3; \
+         non-rigid RMS {:.4} of Omega a; |dL| / L = {:.1e}; rho {:.1} kg/m^3; \
          kernel sums K_xx, K_yy, K_zz = {:.4}, {:.4}, {:.4}",
         st.len(),
         sim.h_m / 1e3,
@@ -92,37 +77,75 @@ fn a_spinning_fluid_body_settles_into_its_maclaurin_spheroid() {
         a1 / 1e3,
         a2 / 1e3,
         c / 1e3,
-        flattening,
-        want,
-        reference.eccentricity,
-        100.0 * e_flat,
-        omega,
-        reference.angular_velocity_radps(),
-        100.0 * e_omega,
-        fig.nonrigid_rms_mps,
-        nonrigid,
+        r.flattening,
+        r.flattening_exact,
+        r.eccentricity_exact,
+        100.0 * r.flattening_error_rel,
+        r.omega_radps,
+        r.omega_exact_radps,
+        100.0 * r.omega_error_rel,
+        r.nonrigid_rms_rel,
         dl,
-        rho,
+        r.mean_density_kgm3,
         k[(0, 0)],
         k[(1, 1)],
         k[(2, 2)],
     );
     // The shape: 5 % of the flattening (a 10 % error in G moves it by 7-9 %;
     // the sphere it started as is 100 % off).
-    assert!(
-        e_flat.abs() < 0.05,
-        "flattening {flattening} against {want}"
-    );
+    assert!(r.flattening_error_rel.abs() < 0.05, "{r:?}");
     // The size, through the angular velocity the spin needs: 1 %.
-    assert!(
-        e_omega.abs() < 0.01,
-        "Omega {omega} against {:?}",
-        reference
-    );
+    assert!(r.omega_error_rel.abs() < 0.01, "{r:?}");
     // Settled: the flows that flattened it (19 m/s, 12 % of Omega a, at 30
     // min) have damped into rigid rotation.
-    assert!(nonrigid < 0.01, "non-rigid motion {nonrigid} of Omega a");
+    assert!(r.nonrigid_rms_rel < 0.01, "{r:?}");
     // Angular momentum: 1e-3 of L would move the predicted flattening by
     // about 0.2 %, a twentieth of its bound.
     assert!(dl < 1e-3, "angular momentum changed by {dl}");
+}
+
+/// `shatter validate` reports the same measures, as JSON (a short, coarse
+/// run: what is checked here is the report, not the physics).
+#[test]
+fn validate_reports_the_figure_against_the_spheroid() {
+    let out = shatter(&[
+        "validate",
+        repo("scenarios/validation/maclaurin_spheroid.toml")
+            .to_str()
+            .unwrap(),
+        "--set",
+        "setup.particles=300",
+        "--set",
+        "time.t_end_s=600",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // The spin was set for e = 0.6 of the nominal sphere.
+    let e = v["eccentricity_exact"].as_f64().unwrap();
+    assert!((e - 0.6).abs() < 0.01, "{v}");
+    for key in [
+        "flattening",
+        "flattening_error_rel",
+        "omega_error_rel",
+        "nonrigid_rms_rel",
+        "angular_momentum_drift_rel",
+        "steps",
+    ] {
+        assert!(v[key].is_number(), "{key} missing: {v}");
+    }
+    // Ten minutes into the flattening it is far from the spheroid.
+    assert!(v["flattening"].as_f64().unwrap() < 0.5 * v["flattening_exact"].as_f64().unwrap());
+    // One material of another kind: refused with a message, exit code 2.
+    let out = shatter(&[
+        "validate",
+        repo("scenarios/validation/hydrostatic_target.toml")
+            .to_str()
+            .unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
 }

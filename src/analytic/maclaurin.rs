@@ -94,11 +94,9 @@ impl MaclaurinSpheroid {
         rho_kgm3: f64,
         g_si: f64,
     ) -> Option<Self> {
-        let valid = |x: f64| x.is_finite() && x > 0.0;
-        if !(valid(mass_kg) && valid(rho_kgm3) && valid(g_si))
-            || !l_kgm2ps.is_finite()
-            || l_kgm2ps < 0.0
-        {
+        let positive = |x: f64| x.is_finite() && x > 0.0;
+        let valid = positive(mass_kg) && positive(rho_kgm3) && positive(g_si);
+        if !(valid && l_kgm2ps.is_finite() && l_kgm2ps >= 0.0) {
             return None;
         }
         let at = |eccentricity| MaclaurinSpheroid {
