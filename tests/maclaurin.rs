@@ -14,17 +14,6 @@ use shatter::math::Tensor;
 use shatter::particles::Particles;
 use shatter::validation::maclaurin_report;
 
-fn extra_overrides() -> Vec<String> {
-    std::env::var("SHATTER_MACLAURIN_SET")
-        .map(|v| {
-            v.split(',')
-                .filter(|o| !o.is_empty())
-                .map(String::from)
-                .collect()
-        })
-        .unwrap_or_default()
-}
-
 /// The mean over the particles within 0.6 of the largest radius of the
 /// kernel sum `-sum_j V_j x_ij (x) grad_i W_ij`, the identity for the
 /// continuum. SPH's pressure force carries its error along each axis; the
@@ -52,7 +41,7 @@ fn kernel_sum_tensor(st: &Particles<3>, kernel: shatter::kernel::Kernel, h: f64)
 
 #[test]
 fn a_spinning_fluid_body_settles_into_its_maclaurin_spheroid() {
-    let extra = extra_overrides();
+    let extra = env_overrides("SHATTER_MACLAURIN_SET");
     let overrides: Vec<&str> = extra.iter().map(String::as_str).collect();
     let (s, m) = scenario("scenarios/validation/maclaurin_spheroid.toml", &overrides);
     let mut sim = shatter::run::simulation::<3>(&s, &m).unwrap();

@@ -46,7 +46,9 @@ fn approach(v0: f64, b0_km: f64, solid: bool) -> Case {
         format!("impact.b0_km={b0_km}"),
         format!("setup.particles={}", particles()),
     ];
-    overrides.extend(extra_overrides());
+    // `SHATTER_TABLE5_SET`: further overrides (`solid.damage=false` runs the
+    // table without brittle failure).
+    overrides.extend(env_overrides("SHATTER_TABLE5_SET"));
     let overrides: Vec<&str> = overrides.iter().map(String::as_str).collect();
     let (s, m) = scenario("scenarios/maindl2015/base.toml", &overrides);
     let every = s.time.output_interval_s;
@@ -55,19 +57,6 @@ fn approach(v0: f64, b0_km: f64, solid: bool) -> Case {
     } else {
         until_contact(shatter::run::simulation::<3>(&s, &m).unwrap(), every)
     }
-}
-
-/// `SHATTER_TABLE5_SET`: further `--set` overrides, comma-separated
-/// (`solid.damage=false` runs the table without brittle failure).
-fn extra_overrides() -> Vec<String> {
-    std::env::var("SHATTER_TABLE5_SET")
-        .map(|v| {
-            v.split(',')
-                .filter(|o| !o.is_empty())
-                .map(String::from)
-                .collect()
-        })
-        .unwrap_or_default()
 }
 
 fn particles() -> usize {

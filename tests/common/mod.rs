@@ -31,6 +31,19 @@ pub fn advance<const D: usize, M: shatter::model::Model<D>>(
     }
 }
 
+/// Scenario overrides from the environment variable `var`, comma-separated
+/// (`--set` values without the flag), none when it is unset.
+pub fn env_overrides(var: &str) -> Vec<String> {
+    std::env::var(var)
+        .map(|v| {
+            v.split(',')
+                .filter(|o| !o.is_empty())
+                .map(String::from)
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
 /// Loads a shipped scenario with overrides.
 pub fn scenario(
     path: &str,
