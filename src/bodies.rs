@@ -201,7 +201,8 @@ pub struct BodyFigure {
 }
 
 /// The figure of the particles of `body` (3D; sums in a fixed order, so
-/// deterministic); `None` if it has no mass.
+/// deterministic); `None` if it has no mass or a non-finite position or
+/// velocity.
 pub fn body_figure<F: Fields>(s: &Particles<3, F>, body: u16) -> Option<BodyFigure> {
     let c = body_centre(s, body)?;
     let idx: Vec<usize> = (0..s.len()).filter(|&i| s.body[i] == body).collect();
@@ -220,15 +221,18 @@ pub fn body_figure<F: Fields>(s: &Particles<3, F>, body: u16) -> Option<BodyFigu
             }));
         }
     }
+    // A non-finite state has no figure (and would not let the eigenvalue
+    // iteration end).
+    if !(moments.iter().all(|x| x.is_finite()) && spin.iter().all(|x| x.is_finite())) {
+        return None;
+    }
     // I = sum m (|x|^2 1 - x x^T).
     let inertia = Tensor::<3>::identity() * moments.trace() - moments;
     let omega = inertia
         .try_inverse()
         .map_or(Vector::<3>::zeros(), |inv| inv * spin);
     let mut lambda = moments.symmetric_eigenvalues() / c.mass_kg;
-    lambda
-        .as_mut_slice()
-        .sort_by(|x, y| y.partial_cmp(x).expect("finite moments"));
+    lambda.as_mut_slice().sort_by(|x, y| y.total_cmp(x));
     let residual2 = deterministic_sum(idx.iter().map(|&i| {
         let (x, v) = rel(i);
         s.mass[i] * (v - omega.cross(&x)).norm_squared()
@@ -318,6 +322,9 @@ mod tests {
             }
         }
         assert!(body_figure(&p, 0).is_none());
+        let mut broken = p.clone();
+        broken.vel[0][1] = f64::NAN;
+        assert!(body_figure(&broken, 4).is_none());
         let f = body_figure(&p, 4).unwrap();
         for (got, want) in f.semi_axes_m.iter().zip(axes) {
             assert!(
