@@ -223,7 +223,8 @@ pub struct MaclaurinReport {
 }
 
 /// The figure of `body` against its Maclaurin spheroid; `None` if the body
-/// has no mass or no spheroid holds its angular momentum.
+/// has no mass, does not spin (its spheroid is a sphere, and the relative
+/// errors would divide by zero) or no spheroid holds its angular momentum.
 pub fn maclaurin_report<F: Fields>(
     s: &Particles<3, F>,
     body: u16,
@@ -237,13 +238,15 @@ pub fn maclaurin_report<F: Fields>(
             .map(|i| s.mass[i] / s.rho[i]),
     );
     let rho = fig.mass_kg / volume;
-    let l = fig.spin_kgm2ps.norm();
+    let (l, omega) = (fig.spin_kgm2ps.norm(), fig.angular_velocity_radps.norm());
+    if !(omega > 0.0 && l > 0.0) {
+        return None;
+    }
     let exact = MaclaurinSpheroid::with_angular_momentum(l, fig.mass_kg, rho, g_si)?;
     let [a1, a2, c] = fig.semi_axes_m;
     let a = (a1 * a2).sqrt();
     let flattening = 1.0 - c / a;
     let flattening_exact = 1.0 - exact.polar_radius_m() / exact.equatorial_radius_m();
-    let omega = fig.angular_velocity_radps.norm();
     Some(MaclaurinReport {
         t_s,
         semi_axes_m: fig.semi_axes_m,
@@ -356,4 +359,59 @@ pub fn validate_scene(
         }
     };
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Vector;
+    use crate::particles::NewParticle;
+
+    /// A lattice cut as the e = 0.6 spheroid of its own mass, spinning at
+    /// the spheroid's Omega, measures as its own spheroid (to the lattice's
+    /// surface error, 25 spacings along the short semi-axis); at rest it
+    /// has no spheroid to compare with.
+    #[test]
+    fn the_maclaurin_spheroid_measures_as_itself() {
+        let (g, rho, dx) = (6.6743e-11, 2700.0, 15.0e3);
+        let nominal = MaclaurinSpheroid {
+            mass_kg: 4.0 / 3.0 * std::f64::consts::PI * rho * 437e3_f64.powi(3),
+            rho_kgm3: rho,
+            eccentricity: 0.6,
+            g_si: g,
+        };
+        let (a, c) = (nominal.equatorial_radius_m(), nominal.polar_radius_m());
+        let omega = nominal.angular_velocity_radps();
+        let build = |spin: f64| {
+            let mut p = Particles::<3>::empty();
+            let n = (a / dx).ceil() as i32;
+            for i in -n..=n {
+                for j in -n..=n {
+                    for k in -n..=n {
+                        let x = Vector::<3>::new(f64::from(i), f64::from(j), f64::from(k)) * dx;
+                        if (x[0] / a).powi(2) + (x[1] / a).powi(2) + (x[2] / c).powi(2) <= 1.0 {
+                            p.push(NewParticle {
+                                pos: x,
+                                vel: Vector::<3>::new(-spin * x[1], spin * x[0], 0.0),
+                                mass: rho * dx.powi(3),
+                                rho,
+                                u: 0.0,
+                                material: 0,
+                                body: 0,
+                                frozen: false,
+                            });
+                        }
+                    }
+                }
+            }
+            p
+        };
+        let r = maclaurin_report(&build(omega), 0, g, 0.0).unwrap();
+        assert!(r.flattening_error_rel.abs() < 0.02, "{r:?}");
+        assert!(r.omega_error_rel.abs() < 0.005, "{r:?}");
+        assert!(r.nonrigid_rms_rel < 1e-12, "{r:?}");
+        assert!((r.mean_density_kgm3 / rho - 1.0).abs() < 1e-12);
+        assert!(maclaurin_report(&build(0.0), 0, g, 0.0).is_none());
+        assert!(maclaurin_report(&build(omega), 1, g, 0.0).is_none());
+    }
 }
