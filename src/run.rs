@@ -189,7 +189,7 @@ fn run_in_pool(
             threads,
             message: e.to_string(),
         })?;
-    let solid = || Solid::for_scenario(s, materials);
+    let solid = || s.solid_model(materials);
     pool.install(|| match (s.run.dimension, s.run.model) {
         (1, ModelKind::Hydro) => run_dim::<1, _>(s, materials, opts, threads, Hydro, checkpoint),
         (2, ModelKind::Hydro) => run_dim::<2, _>(s, materials, opts, threads, Hydro, checkpoint),
@@ -798,7 +798,7 @@ pub fn solid_simulation<'m, const D: usize>(
     s: &Scenario,
     materials: &'m [Material],
 ) -> Result<Simulation<'m, D, Solid>, RunError> {
-    simulation_with(s, materials, Solid::for_scenario(s, materials), &s.run.name)
+    simulation_with(s, materials, s.solid_model(materials), &s.run.name)
 }
 
 /// A simulation of `model` at the scenario's initial state; `origin` names

@@ -10,7 +10,6 @@ use crate::outcome::{ImpactRecord, detect_impact};
 use crate::particles::Fields as _;
 use crate::run::{CollisionAnalysis, fragments_of, frame_of, simulation_with};
 use crate::scenario::{ModelKind, Scenario};
-use crate::solid::Solid;
 use crate::stream::{Frame, Latest, Sink};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, Sender, channel};
@@ -91,15 +90,9 @@ impl LiveRun {
                             (1, ModelKind::Hydro) => drive::<1, _>(s, m, hydro, &link),
                             (2, ModelKind::Hydro) => drive::<2, _>(s, m, hydro, &link),
                             (3, ModelKind::Hydro) => drive::<3, _>(s, m, hydro, &link),
-                            (1, ModelKind::Solid) => {
-                                drive::<1, _>(s, m, Solid::for_scenario(s, m), &link)
-                            }
-                            (2, ModelKind::Solid) => {
-                                drive::<2, _>(s, m, Solid::for_scenario(s, m), &link)
-                            }
-                            (3, ModelKind::Solid) => {
-                                drive::<3, _>(s, m, Solid::for_scenario(s, m), &link)
-                            }
+                            (1, ModelKind::Solid) => drive::<1, _>(s, m, s.solid_model(m), &link),
+                            (2, ModelKind::Solid) => drive::<2, _>(s, m, s.solid_model(m), &link),
+                            (3, ModelKind::Solid) => drive::<3, _>(s, m, s.solid_model(m), &link),
                             (d, _) => Err(format!("dimension {d}")),
                         }
                     }),

@@ -56,6 +56,17 @@ impl Scenario {
         }
     }
 
+    /// The solid model this scenario asks for: its `[solid]` options, its
+    /// spacing (for the artificial stress) and its seed (for the flaws).
+    pub fn solid_model(&self, materials: &[crate::material::Material]) -> crate::solid::Solid {
+        let density = self.reference_density(materials);
+        crate::solid::Solid {
+            options: self.solid.clone(),
+            spacing_m: self.setup.spacing_m(self.run.dimension, &density),
+            seed: self.run.seed,
+        }
+    }
+
     /// The constant smoothing length (kernel support radius) [m]: the given
     /// one, or `h_over_spacing` times the set-up's spacing. `density` gives a
     /// material's reference density by name.

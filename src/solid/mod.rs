@@ -378,17 +378,6 @@ struct PairSums<const D: usize> {
 }
 
 impl Solid {
-    /// The model a scenario asks for: its `[solid]` options, its spacing
-    /// (for the artificial stress) and its seed (for the flaws).
-    pub fn for_scenario(s: &crate::scenario::Scenario, materials: &[Material]) -> Self {
-        let density = s.reference_density(materials);
-        Self {
-            options: s.solid.clone(),
-            spacing_m: s.setup.spacing_m(s.run.dimension, &density),
-            seed: s.run.seed,
-        }
-    }
-
     /// The correction matrices `C_i` (one neighbour pass), identity where
     /// the correction is off or `M_i` is ill-conditioned.
     fn corrections<const D: usize>(
