@@ -465,6 +465,55 @@ fn slow_solid_entries_need_the_approach_to_lose_energy_no_hydro_entry_needs() {
     );
 }
 
+/// The centre distance [km] at which two point masses from the start state
+/// reach the speed `v_mps` without losing energy (the inverse of
+/// [`energy_lost_vesc2`] at zero loss).
+fn lossless_distance_km(v0: f64, v_mps: f64) -> f64 {
+    1.0 / ((v_mps * v_mps - v0 * v0) / (2.0 * GM_M3PS2) + 1e-3 / R0_KM) / 1e3
+}
+
+#[test]
+fn the_paper_s_solid_entry_at_516_mps_b0_219_km_disagrees_with_its_own_head_on_contact() {
+    // Table 4's solid head-on speed at v0 = 516 m/s is 685 m/s; Table 5's
+    // solid entry at b0 = 219 km is 11 deg at 686 m/s. The two orbits differ
+    // only in angular momentum, so with the same tidal loss the same speed
+    // means the same centre distance. Lossless, the speeds (+-0.5 m/s)
+    // put both contacts at 975-985 km, touching ranges; the entry's angle
+    // (+-0.5 deg) needs r <= 904 km, more than the paper's own dr = 45 km
+    // below. So that entry's angle and speed are not one first contact of
+    // the kind its head-on run shows (docs/validation.md, "The paper's own
+    // head-on run says the same").
+    const HEAD_ON_SOLID_516_MPS: f64 = 685.0;
+    let (alpha, v) = match TABLE.iter().find(|(v0, _)| *v0 == 516.0) {
+        Some((_, [_, solid])) => match solid[0] {
+            C(alpha, _, v) => (alpha, v),
+            _ => panic!("Table 5 has a contact at solid/516/219"),
+        },
+        None => panic!("Table 5 has a row v0 = 516 m/s"),
+    };
+    assert_eq!((alpha, v), (11.0, 686.0), "the transcription of the entry");
+    let range = |v: f64| {
+        (
+            lossless_distance_km(516.0, v + 0.5),
+            lossless_distance_km(516.0, v - 0.5),
+        )
+    };
+    let (head_lo, head_hi) = range(HEAD_ON_SOLID_516_MPS);
+    let (entry_lo, entry_hi) = range(v);
+    eprintln!(
+        "lossless contact: head-on {head_lo:.1}-{head_hi:.1} km, b0 = 219 km {entry_lo:.1}-{entry_hi:.1} km"
+    );
+    assert!(
+        head_lo <= entry_hi && entry_lo <= head_hi,
+        "the ranges overlap"
+    );
+    assert!((974.0..986.0).contains(&entry_lo) && (974.0..986.0).contains(&head_hi));
+    let r_angle = implied_distance_km(516.0, 219.0, alpha, v);
+    eprintln!("the angle needs r <= {r_angle:.1} km");
+    assert!(r_angle < 905.0);
+    assert!(entry_lo - r_angle > DR_KM, "more than dr apart");
+}
+
 /// Every case is run and printed before the verdict, so one miss does not
 /// hide the others.
 #[test]
