@@ -27,17 +27,45 @@
 //! linear momentum is conserved to round-off. Loops gather over each
 //! particle's own list, which needs no atomics and gives the same bits for
 //! every thread count.
+//!
+//! `sph.pressure_gradient = "corrected"` (not the paper's model) replaces
+//! the pressure pair by the adjoint of the tensorially corrected gradient,
+//! the form the solid model gives its deviatoric stress (Bonet & Lok 1999):
+//! `dv_i/dt = -1/rho_i sum_j V_j (p_i C_i^T + p_j C_j^T) grad_i W_ij` and
+//! `du_i/dt = p_i/rho_i sum_j V_j v_ij . C_i^T grad_i W_ij`, the exact work
+//! of that force (`C_i`: [`crate::correction`]). The standard pair carries
+//! the lattice's kernel sum `-sum_j V_j x_ij (x) grad_i W_ij` into the force
+//! along each axis, which on a lattice deformed unequally along the axes
+//! biases equilibrium figures (docs/validation.md, Maclaurin spheroids);
+//! the corrected pair is exact for linear pressure fields. Both keep linear
+//! momentum to round-off.
 
+use crate::correction::correction_matrices;
 use crate::eos::EosState;
-use crate::math::Vector;
+use crate::math::{Tensor, Vector};
 use crate::model::{Model, SphContext};
 use crate::neighbour::NeighbourList;
 use crate::particles::{Particles, Rates};
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
 /// The hydro model: no fields beyond density and energy.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct Hydro;
+pub struct Hydro {
+    pub pressure_gradient: PressureGradient,
+}
+
+/// How the hydro model discretises the pressure force
+/// (`sph.pressure_gradient`; module docs).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PressureGradient {
+    /// `p_i / rho_i^2 + p_j / rho_j^2` (Monaghan 1992): the paper's.
+    #[default]
+    Standard,
+    /// The adjoint of the tensorially corrected gradient (Bonet & Lok 1999).
+    Corrected,
+}
 
 /// `epsilon` in the denominator of `mu_ij` (Monaghan 1992), against `r -> 0`.
 const AV_EPS: f64 = 0.01;
@@ -345,43 +373,84 @@ impl<const D: usize> Model<D> for Hydro {
         eos_pass(ctx, s, &mut out.p, &mut out.cs);
         let balsara = ctx.balsara.then(|| balsara_factors(ctx, s, nl, &out.cs));
         let site = sites(ctx, s, &out.p, &out.cs, balsara.as_deref());
-        (
-            out.acc.par_iter_mut(),
-            out.drho.par_iter_mut(),
-            out.du.par_iter_mut(),
-            out.vsig.par_iter_mut(),
-        )
-            .into_par_iter()
-            .enumerate()
-            .for_each_init(PairBatch::<D>::default, |b, (i, (acc, drho, du, vsig))| {
-                let si = &site[i];
-                let mut a = Vector::<D>::zeros();
-                let (mut dr, mut de_p, mut de_av, mut mu_max) = (0.0, 0.0, 0.0, 0.0f64);
-                for js in nl.of(i).chunks(BATCH) {
-                    b.fill(ctx, si, &site, js);
-                    for k in 0..b.len {
-                        let (vgrad, pi_ij, mj) = (b.vgrad[k], b.pi[k], b.mass[k]);
-                        dr += b.vol[k] * vgrad;
-                        mu_max = mu_max.max(-b.mu[k]);
-                        let f = mj * (si.p_rho2 + b.p_rho2[k] + pi_ij);
-                        for d in 0..D {
-                            a[d] -= b.grad[d][k] * f;
-                        }
-                        de_p += mj * vgrad;
-                        de_av += mj * pi_ij * vgrad;
-                    }
-                }
-                if s.frozen[i] {
-                    *acc = Vector::<D>::zeros();
-                    *drho = 0.0;
-                    *du = 0.0;
-                } else {
-                    *acc = a;
-                    *drho = si.rho * dr;
-                    *du = si.p_rho2 * de_p + 0.5 * de_av;
-                }
-                // Monaghan (1992) signal speed for the Courant condition.
-                *vsig = si.c + 1.2 * (si.alpha * si.c + si.beta * mu_max);
-            });
+        match self.pressure_gradient {
+            PressureGradient::Standard => pair_loop::<D, false>(ctx, s, nl, &site, &[], out),
+            PressureGradient::Corrected => {
+                // `p_i C_i^T`, formed once per particle.
+                let pc: Vec<Tensor<D>> = correction_matrices(ctx, s, nl)
+                    .into_par_iter()
+                    .zip(out.p.par_iter())
+                    .map(|(c, &p)| c.transpose() * p)
+                    .collect();
+                pair_loop::<D, true>(ctx, s, nl, &site, &pc, out);
+            }
+        }
     }
+}
+
+/// The hydro model's pair sums, with the standard pressure pair or, for
+/// `CORRECTED`, the corrected one from `pc[i] = p_i C_i^T` (chosen once per
+/// scene, so neither pays for the other).
+fn pair_loop<const D: usize, const CORRECTED: bool>(
+    ctx: &SphContext<'_, D>,
+    s: &Particles<D, ()>,
+    nl: &NeighbourList,
+    site: &[Site<D>],
+    pc: &[Tensor<D>],
+    out: &mut Rates<D, ()>,
+) {
+    (
+        out.acc.par_iter_mut(),
+        out.drho.par_iter_mut(),
+        out.du.par_iter_mut(),
+        out.vsig.par_iter_mut(),
+    )
+        .into_par_iter()
+        .enumerate()
+        .for_each_init(PairBatch::<D>::default, |b, (i, (acc, drho, du, vsig))| {
+            let si = &site[i];
+            let mut a = Vector::<D>::zeros();
+            let (mut dr, mut de_p, mut de_av, mut mu_max) = (0.0, 0.0, 0.0, 0.0f64);
+            let mut a_p = Vector::<D>::zeros();
+            for js in nl.of(i).chunks(BATCH) {
+                b.fill(ctx, si, site, js);
+                for k in 0..b.len {
+                    let (vgrad, pi_ij, mj) = (b.vgrad[k], b.pi[k], b.mass[k]);
+                    dr += b.vol[k] * vgrad;
+                    mu_max = mu_max.max(-b.mu[k]);
+                    let f = if CORRECTED {
+                        mj * pi_ij
+                    } else {
+                        mj * (si.p_rho2 + b.p_rho2[k] + pi_ij)
+                    };
+                    for d in 0..D {
+                        a[d] -= b.grad[d][k] * f;
+                    }
+                    if CORRECTED {
+                        let grad = Vector::<D>::from_fn(|d, _| b.grad[d][k]);
+                        let dv = Vector::<D>::from_fn(|d, _| b.dv[d][k]);
+                        a_p += (pc[i] + pc[js[k] as usize]) * grad * b.vol[k];
+                        de_p += b.vol[k] * dv.dot(&(pc[i] * grad));
+                    } else {
+                        de_p += mj * vgrad;
+                    }
+                    de_av += mj * pi_ij * vgrad;
+                }
+            }
+            if s.frozen[i] {
+                *acc = Vector::<D>::zeros();
+                *drho = 0.0;
+                *du = 0.0;
+            } else if CORRECTED {
+                *acc = a - a_p / si.rho;
+                *drho = si.rho * dr;
+                *du = de_p / si.rho + 0.5 * de_av;
+            } else {
+                *acc = a;
+                *drho = si.rho * dr;
+                *du = si.p_rho2 * de_p + 0.5 * de_av;
+            }
+            // Monaghan (1992) signal speed for the Courant condition.
+            *vsig = si.c + 1.2 * (si.alpha * si.c + si.beta * mu_max);
+        });
 }

@@ -11,6 +11,7 @@ pub mod analytic;
 pub mod bench;
 pub mod bodies;
 pub mod checkpoint;
+pub mod correction;
 pub mod eos;
 pub mod figures;
 pub mod fragments;

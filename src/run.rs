@@ -191,9 +191,15 @@ fn run_in_pool(
         })?;
     let solid = || s.solid_model(materials);
     pool.install(|| match (s.run.dimension, s.run.model) {
-        (1, ModelKind::Hydro) => run_dim::<1, _>(s, materials, opts, threads, Hydro, checkpoint),
-        (2, ModelKind::Hydro) => run_dim::<2, _>(s, materials, opts, threads, Hydro, checkpoint),
-        (3, ModelKind::Hydro) => run_dim::<3, _>(s, materials, opts, threads, Hydro, checkpoint),
+        (1, ModelKind::Hydro) => {
+            run_dim::<1, _>(s, materials, opts, threads, s.hydro_model(), checkpoint)
+        }
+        (2, ModelKind::Hydro) => {
+            run_dim::<2, _>(s, materials, opts, threads, s.hydro_model(), checkpoint)
+        }
+        (3, ModelKind::Hydro) => {
+            run_dim::<3, _>(s, materials, opts, threads, s.hydro_model(), checkpoint)
+        }
         (1, ModelKind::Solid) => run_dim::<1, _>(s, materials, opts, threads, solid(), checkpoint),
         (2, ModelKind::Solid) => run_dim::<2, _>(s, materials, opts, threads, solid(), checkpoint),
         (3, ModelKind::Solid) => run_dim::<3, _>(s, materials, opts, threads, solid(), checkpoint),
@@ -789,7 +795,7 @@ pub fn simulation<'m, const D: usize>(
     s: &Scenario,
     materials: &'m [Material],
 ) -> Result<Simulation<'m, D, Hydro>, RunError> {
-    simulation_with(s, materials, Hydro, &s.run.name)
+    simulation_with(s, materials, s.hydro_model(), &s.run.name)
 }
 
 /// A solid-model simulation of a validated scenario at its initial state

@@ -95,6 +95,16 @@ fn scenario_errors_name_file_line_and_key() {
         ),
         ("syntax.toml", "[sph]", "[sph", 0, vec!["unclosed table"]),
         (
+            "gradient.toml",
+            "balsara = false",
+            "balsara = false\npressure_gradient = \"sideways\"",
+            1,
+            vec![
+                "key `sph.pressure_gradient`",
+                "expected `standard` or `corrected`",
+            ],
+        ),
+        (
             "model.toml",
             "model = \"hydro\"",
             "model = \"plasma\"",
@@ -114,6 +124,27 @@ fn scenario_errors_name_file_line_and_key() {
             assert!(err.contains(f), "{name}: `{f}` missing in: {err}");
         }
     }
+}
+
+#[test]
+fn the_corrected_pressure_gradient_is_refused_for_the_solid_model() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let err = input_error(&[
+        "run",
+        "demo",
+        "--set",
+        "run.model=solid",
+        "--set",
+        "sph.pressure_gradient=corrected",
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+    ]);
+    for f in ["key `sph.pressure_gradient`", "hydro model only"] {
+        assert!(err.contains(f), "`{f}` missing in: {err}");
+    }
+    assert!(!out.exists(), "nothing is written for a refused scene");
 }
 
 #[test]

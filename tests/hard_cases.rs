@@ -203,7 +203,7 @@ fn coincident_and_isolated_particles_stay_finite() {
     let extra = [Vector::<3>::zeros(), Vector::<3>::new(1.0e6, 0.0, 0.0)];
     let (p, m) = ball(&extra);
     let n = p.len();
-    let mut h = sim_of(shatter::hydro::Hydro, p.clone(), &m);
+    let mut h = sim_of(shatter::hydro::Hydro::default(), p.clone(), &m);
     let mut s = sim_of(solid(), p, &m);
     for _ in 0..100 {
         h.step(f64::INFINITY).unwrap();

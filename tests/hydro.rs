@@ -83,3 +83,142 @@ fn viscosity_acts_on_approaching_pairs_only_and_is_symmetric() {
     assert!((pi - (-2.0 * want_mu + 2.0 * want_mu * want_mu)).abs() < 1e-15);
     assert!(pi > 0.0);
 }
+
+/// A 3D lattice stretched unequally along the axes (spacings 1.15, 1.0 and
+/// 0.85 of `a`), at rest with density 1 and the ideal-gas energy that gives
+/// the linear pressure `p = 10 + g . x`; with a velocity field when asked.
+fn stretched_lattice(n: usize, a: f64, g: [f64; 3], moving: bool) -> Particles<3> {
+    let dx = [1.15 * a, a, 0.85 * a];
+    let vol = dx[0] * dx[1] * dx[2];
+    let mut p = Particles::<3>::empty();
+    for i in 0..n {
+        for j in 0..n {
+            for k in 0..n {
+                let x: [f64; 3] = [i, j, k].map(|c| c as f64 - 0.5 * (n - 1) as f64);
+                let x = [x[0] * dx[0], x[1] * dx[1], x[2] * dx[2]];
+                let pressure = 10.0 + g[0] * x[0] + g[1] * x[1] + g[2] * x[2];
+                // A smooth, non-trivial flow (approaching pairs included).
+                let v = if moving {
+                    [(3.0 * x[1]).sin(), -x[0] * x[2], (2.0 * x[0]).cos() - x[2]]
+                } else {
+                    [0.0; 3]
+                };
+                p.push(NewParticle {
+                    pos: SVector::from(x),
+                    vel: SVector::from(v),
+                    mass: vol,
+                    rho: 1.0,
+                    u: pressure / 0.4,
+                    material: 0,
+                    body: 0,
+                    frozen: false,
+                });
+            }
+        }
+    }
+    p
+}
+
+#[test]
+fn the_corrected_pressure_force_is_exact_for_a_linear_pressure_on_a_stretched_lattice() {
+    use shatter::hydro::{Hydro, PressureGradient};
+    use shatter::model::Model;
+    let gas = Material {
+        name: "gas".into(),
+        eos: Eos::IdealGas { gamma: 1.4 },
+        viscosity: Default::default(),
+        strength: None,
+    };
+    let mats = [gas];
+    let (n, a) = (18, 0.1);
+    let h = 2.0 * a;
+    let ctx = SphContext {
+        kernel: KernelEval::<3>::new(Kernel::CubicSpline, h),
+        h_m: h,
+        materials: &mats,
+        balsara: false,
+    };
+    let g = [0.3, -0.2, 0.5];
+    let p = stretched_lattice(n, a, g, false);
+    let nl = CellGrid::build(&p.pos, h).neighbours(&p.pos, h);
+    // Particles whose neighbours' kernels, too, lie inside the lattice (the
+    // pair uses both particles' correction matrices).
+    let half = 0.5 * (n - 1) as f64 * 0.85 * a;
+    let interior: Vec<usize> = (0..p.len())
+        .filter(|&i| p.pos[i].iter().all(|x| x.abs() < half - 2.0 * h))
+        .collect();
+    assert!(interior.len() > 100);
+    let worst = |pg: PressureGradient| {
+        let mut out = p.zero_rates();
+        Hydro {
+            pressure_gradient: pg,
+        }
+        .rates(&ctx, &p, &nl, &mut out);
+        // The exact acceleration is -grad p / rho = -g, per axis.
+        let mut worst = [0.0f64; 3];
+        for &i in &interior {
+            for d in 0..3 {
+                worst[d] = worst[d].max((out.acc[i][d] + g[d]).abs() / g[d].abs());
+            }
+        }
+        worst
+    };
+    let corrected = worst(PressureGradient::Corrected);
+    let standard = worst(PressureGradient::Standard);
+    eprintln!("largest relative error per axis: standard {standard:?}, corrected {corrected:?}");
+    for d in 0..3 {
+        assert!(
+            corrected[d] < 1e-9,
+            "axis {d}: corrected off by {}",
+            corrected[d]
+        );
+    }
+    // The standard pair carries the stretched lattice's kernel sums.
+    assert!(standard.iter().any(|&e| e > 0.01), "standard {standard:?}");
+}
+
+#[test]
+fn the_corrected_pressure_force_keeps_momentum_and_does_exactly_its_work() {
+    use shatter::hydro::{Hydro, PressureGradient};
+    use shatter::model::Model;
+    let gas = Material {
+        name: "gas".into(),
+        eos: Eos::IdealGas { gamma: 1.4 },
+        viscosity: Default::default(),
+        strength: None,
+    };
+    let mats = [gas];
+    let (n, a) = (10, 0.1);
+    let h = 2.0 * a;
+    let ctx = SphContext {
+        kernel: KernelEval::<3>::new(Kernel::CubicSpline, h),
+        h_m: h,
+        materials: &mats,
+        balsara: false,
+    };
+    // The whole lattice, free surface included, with a flow that also
+    // switches the viscosity on.
+    let p = stretched_lattice(n, a, [0.3, -0.2, 0.5], true);
+    let nl = CellGrid::build(&p.pos, h).neighbours(&p.pos, h);
+    let mut out = p.zero_rates();
+    Hydro {
+        pressure_gradient: PressureGradient::Corrected,
+    }
+    .rates(&ctx, &p, &nl, &mut out);
+    let (mut mom, mut mom_scale) = (SVector::<f64, 3>::zeros(), 0.0);
+    let (mut power, mut power_scale) = (0.0, 0.0);
+    for i in 0..p.len() {
+        mom += out.acc[i] * p.mass[i];
+        mom_scale += out.acc[i].norm() * p.mass[i];
+        let work = p.mass[i] * p.vel[i].dot(&out.acc[i]);
+        power += work + p.mass[i] * out.du[i];
+        power_scale += work.abs() + (p.mass[i] * out.du[i]).abs();
+    }
+    eprintln!(
+        "momentum {:.1e} of the sum of |m a|, energy {:.1e} of the sum of |work|",
+        mom.norm() / mom_scale,
+        power.abs() / power_scale
+    );
+    assert!(mom.norm() < 1e-13 * mom_scale);
+    assert!(power.abs() < 1e-13 * power_scale);
+}

@@ -85,7 +85,7 @@ impl LiveRun {
                             status: &st2,
                             stop: &stop2,
                         };
-                        let (s, m, hydro) = (&s, &materials, crate::hydro::Hydro);
+                        let (s, m, hydro) = (&s, &materials, s.hydro_model());
                         match (s.run.dimension, model) {
                             (1, ModelKind::Hydro) => drive::<1, _>(s, m, hydro, &link),
                             (2, ModelKind::Hydro) => drive::<2, _>(s, m, hydro, &link),

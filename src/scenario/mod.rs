@@ -56,6 +56,13 @@ impl Scenario {
         }
     }
 
+    /// The hydro model this scenario asks for (its pressure gradient).
+    pub fn hydro_model(&self) -> crate::hydro::Hydro {
+        crate::hydro::Hydro {
+            pressure_gradient: self.sph.pressure_gradient,
+        }
+    }
+
     /// The solid model this scenario asks for: its `[solid]` options, its
     /// spacing (for the artificial stress) and its seed (for the flaws).
     pub fn solid_model(&self, materials: &[crate::material::Material]) -> crate::solid::Solid {
@@ -132,6 +139,10 @@ pub struct SphSection {
     pub h_over_spacing: f64,
     #[serde(default)]
     pub balsara: bool,
+    /// The hydro model's pressure force: `standard` (the paper's) or
+    /// `corrected` (see [`crate::hydro`]).
+    #[serde(default)]
+    pub pressure_gradient: crate::hydro::PressureGradient,
 }
 
 fn default_h_over_spacing() -> f64 {

@@ -335,6 +335,14 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
         positive("sph.smoothing_length_m", h)?;
     }
     positive("sph.h_over_spacing", s.sph.h_over_spacing)?;
+    if s.sph.pressure_gradient == crate::hydro::PressureGradient::Corrected
+        && s.run.model == super::ModelKind::Solid
+    {
+        return Err((
+            "sph.pressure_gradient".into(),
+            "\"corrected\" is implemented for the hydro model only; the solid model takes \"standard\" (the paper's)".into(),
+        ));
+    }
     if let Some(g) = &s.gravity {
         if !(g.theta > 0.0 && g.theta <= 1.5) {
             return Err((

@@ -13,7 +13,7 @@
 //!   (x) g_ij) C_i` with `C_i = (sum_j V_j (x_j - x_i) (x) g_ij)^-1`, exact
 //!   for linear velocity fields (a rigid rotation makes no strain); the
 //!   uncorrected gradient where `C_i` is ill-conditioned
-//!   ([`tensor::correction_matrix`]). Strain rate (eq. 4) and rotation rate
+//!   ([`crate::correction::correction_matrix`]). Strain rate (eq. 4) and rotation rate
 //!   (eq. 5) follow from it;
 //! - momentum (eq. 2): pressure and artificial viscosity as in the hydro
 //!   model, plus the deviatoric stress in the form that is the adjoint of
@@ -50,6 +50,7 @@
 pub mod flaws;
 pub mod tensor;
 
+use crate::correction::correction_matrices;
 use crate::hydro::{BATCH, PairBatch, balsara_factors, sites};
 use crate::material::{ArtificialStress, Material};
 use crate::math::{Tensor, Vector};
@@ -61,8 +62,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 use tensor::{
-    artificial_stress, correction_matrix, deviator_components, hooke_jaumann_rate, max_principal,
-    von_mises_factor,
+    artificial_stress, deviator_components, hooke_jaumann_rate, max_principal, von_mises_factor,
 };
 
 /// What a solid run includes (`[solid]` in a scenario; all on by default,
@@ -389,25 +389,7 @@ impl Solid {
         if !self.options.tensorial_correction {
             return vec![Tensor::<D>::identity(); s.len()];
         }
-        // Positions and volumes packed, as the main loop's sites.
-        let pv: Vec<(Vector<D>, f64)> = (0..s.len())
-            .into_par_iter()
-            .map(|j| (s.pos[j], s.mass[j] / s.rho[j]))
-            .collect();
-        (0..s.len())
-            .into_par_iter()
-            .map(|i| {
-                let mut m = Tensor::<D>::zeros();
-                let xi = pv[i].0;
-                for &j in nl.of(i) {
-                    let (xj, vol_j) = pv[j as usize];
-                    let dx = xi - xj;
-                    let grad = dx * ctx.kernel.dw_dr_over_r(dx.norm());
-                    m -= (dx * vol_j) * grad.transpose();
-                }
-                correction_matrix(&m).unwrap_or_else(Tensor::<D>::identity)
-            })
-            .collect()
+        correction_matrices(ctx, s, nl)
     }
 
     /// Per-particle pass: EOS with tension, yield (eq. 9), damage,

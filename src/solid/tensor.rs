@@ -1,7 +1,7 @@
 //! Tensor algebra of the solid model, as pure functions of one particle's
 //! tensors: the rates of Hooke's law with the Jaumann terms (eq. 3), the
-//! von Mises limit (eq. 9), principal stresses, the tensorial correction and
-//! the artificial stress.
+//! von Mises limit (eq. 9), principal stresses and the artificial stress (the tensorial correction
+//! is [`crate::correction`]).
 //!
 //! Runs in fewer than three dimensions are plane strain (2D) or uniaxial
 //! strain (1D): the deviator is that of the 3D tensor with zero strain rate
@@ -141,23 +141,4 @@ pub fn artificial_stress<const D: usize>(sigma: &Tensor<D>, rho: f64, epsilon: f
         }
     }
     out
-}
-
-/// Largest Frobenius condition number `|M| |M^-1|` accepted for the
-/// correction matrix; beyond it (a particle with too few or collinear
-/// neighbours, as on a thin ejecta filament) the uncorrected gradient is
-/// used. `D` for the identity; an interior lattice particle gives about `D`,
-/// a free-surface one up to about `3 D`.
-pub const MAX_CORRECTION_CONDITION: f64 = 1.0e3;
-
-/// The tensorial correction of Schäfer et al. (2007) (after Bonet & Lok
-/// 1999): `C = M^-1` with `M^{ab} = sum_j V_j (x_j - x_i)^a dW_ij/dx_i^b`,
-/// so that the corrected gradient `G C` of a linear velocity field is exact
-/// (first-order consistency: a rigid rotation gives no strain rate).
-/// `None` where `M` is singular or ill-conditioned (see
-/// [`MAX_CORRECTION_CONDITION`]).
-pub fn correction_matrix<const D: usize>(m: &Tensor<D>) -> Option<Tensor<D>> {
-    let inv = m.try_inverse()?;
-    let cond = m.norm() * inv.norm();
-    (cond.is_finite() && cond <= MAX_CORRECTION_CONDITION).then_some(inv)
 }
