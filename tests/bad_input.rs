@@ -96,9 +96,9 @@ fn scenario_errors_name_file_line_and_key() {
         ("syntax.toml", "[sph]", "[sph", 0, vec!["unclosed table"]),
         (
             "gradient.toml",
-            "balsara = false",
-            "balsara = false\npressure_gradient = \"sideways\"",
-            1,
+            "pressure_gradient = \"standard\"",
+            "pressure_gradient = \"sideways\"",
+            0,
             vec![
                 "key `sph.pressure_gradient`",
                 "expected `standard` or `corrected`",

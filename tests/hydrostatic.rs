@@ -5,7 +5,8 @@
 //! theorem `2 K + 3 int p dV + W = 0` with the solver's own gravity.
 //!
 //! `SHATTER_HYDROSTATIC_PARTICLES=N` runs it at another resolution (the
-//! docs give 20k), with the same bounds.
+//! docs give 20k), with the same bounds; `SHATTER_HYDROSTATIC_SET` adds
+//! scenario overrides, comma-separated (`sph.pressure_gradient=corrected`).
 
 mod common;
 use common::*;
@@ -45,7 +46,8 @@ fn particles() -> Option<String> {
 #[test]
 fn the_settled_target_holds_the_hydrostatic_pressure_of_its_layers() {
     let n = particles();
-    let overrides: Vec<&str> = n.iter().map(String::as_str).collect();
+    let extra = env_overrides("SHATTER_HYDROSTATIC_SET");
+    let overrides: Vec<&str> = n.iter().chain(&extra).map(String::as_str).collect();
     let (s, m) = scenario("scenarios/validation/hydrostatic_target.toml", &overrides);
     let mut sim = shatter::run::simulation::<3>(&s, &m).unwrap();
     advance(&mut sim, s.time.t_end_s);
@@ -116,6 +118,26 @@ fn the_settled_target_holds_the_hydrostatic_pressure_of_its_layers() {
         );
         worst_core = worst_core.max(e.abs());
         inner += h;
+    }
+    // 50-km radial bins per material (printed, not bounded: the
+    // interface's and the surface's errors, docs/validation.md).
+    let mut lo = 0.0;
+    while lo < reference.radius_m() + 50e3 {
+        for (k, name) in [(basalt, "basalt"), (ice, "ice")] {
+            let idx: Vec<usize> = (0..st.len())
+                .filter(|&i| st.material[i] == k && (lo..lo + 50e3).contains(&radius(i)))
+                .collect();
+            if !idx.is_empty() {
+                eprintln!(
+                    "{name} {:.0}-{:.0} km: {} particles, mean pressure {:+.2} % of the reference",
+                    lo / 1e3,
+                    lo / 1e3 + 50.0,
+                    idx.len(),
+                    100.0 * compare(&idx)
+                );
+            }
+        }
+        lo += 50e3;
     }
     let shell: Vec<usize> = (0..st.len()).filter(|&i| st.material[i] == ice).collect();
     let e_shell = compare(&shell);
