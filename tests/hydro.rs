@@ -9,6 +9,26 @@ use shatter::model::SphContext;
 use shatter::neighbour::CellGrid;
 use shatter::particles::{NewParticle, Particles};
 
+/// An ideal gas (gamma 1.4) with the default viscosity.
+fn gas() -> Material {
+    Material {
+        name: "gas".into(),
+        eos: Eos::IdealGas { gamma: 1.4 },
+        viscosity: Default::default(),
+        strength: None,
+    }
+}
+
+/// The cubic-spline context with support radius `h`.
+fn context<const D: usize>(mats: &[Material], h: f64, balsara: bool) -> SphContext<'_, D> {
+    SphContext {
+        kernel: KernelEval::<D>::new(Kernel::CubicSpline, h),
+        h_m: h,
+        materials: mats,
+        balsara,
+    }
+}
+
 fn lattice_2d(n: usize, dx: f64, vel: impl Fn(f64, f64) -> [f64; 2]) -> Particles<2> {
     let mut p = Particles::<2>::empty();
     for i in 0..n {
@@ -34,21 +54,10 @@ fn lattice_2d(n: usize, dx: f64, vel: impl Fn(f64, f64) -> [f64; 2]) -> Particle
 
 #[test]
 fn balsara_switch_separates_shear_from_compression() {
-    let gas = Material {
-        name: "gas".into(),
-        eos: Eos::IdealGas { gamma: 1.4 },
-        viscosity: Default::default(),
-        strength: None,
-    };
-    let mats = [gas];
+    let mats = [gas()];
     let (n, dx) = (30, 0.1);
     let h = 2.4 * dx;
-    let ctx = SphContext {
-        kernel: KernelEval::<2>::new(Kernel::CubicSpline, h),
-        h_m: h,
-        materials: &mats,
-        balsara: true,
-    };
+    let ctx = context::<2>(&mats, h, true);
     // Only interior particles have full neighbourhoods.
     let interior = |p: &Particles<2>, i: usize| p.pos[i].norm() < 0.8;
     let cs = vec![1e-6; n * n];
@@ -123,21 +132,10 @@ fn stretched_lattice(n: usize, a: f64, g: [f64; 3], moving: bool) -> Particles<3
 fn the_corrected_pressure_force_is_exact_for_a_linear_pressure_on_a_stretched_lattice() {
     use shatter::hydro::{Hydro, PressureGradient};
     use shatter::model::Model;
-    let gas = Material {
-        name: "gas".into(),
-        eos: Eos::IdealGas { gamma: 1.4 },
-        viscosity: Default::default(),
-        strength: None,
-    };
-    let mats = [gas];
+    let mats = [gas()];
     let (n, a) = (18, 0.1);
     let h = 2.0 * a;
-    let ctx = SphContext {
-        kernel: KernelEval::<3>::new(Kernel::CubicSpline, h),
-        h_m: h,
-        materials: &mats,
-        balsara: false,
-    };
+    let ctx = context::<3>(&mats, h, false);
     let g = [0.3, -0.2, 0.5];
     let p = stretched_lattice(n, a, g, false);
     let nl = CellGrid::build(&p.pos, h).neighbours(&p.pos, h);
@@ -181,21 +179,10 @@ fn the_corrected_pressure_force_is_exact_for_a_linear_pressure_on_a_stretched_la
 fn the_corrected_pressure_force_keeps_momentum_and_does_exactly_its_work() {
     use shatter::hydro::{Hydro, PressureGradient};
     use shatter::model::Model;
-    let gas = Material {
-        name: "gas".into(),
-        eos: Eos::IdealGas { gamma: 1.4 },
-        viscosity: Default::default(),
-        strength: None,
-    };
-    let mats = [gas];
+    let mats = [gas()];
     let (n, a) = (10, 0.1);
     let h = 2.0 * a;
-    let ctx = SphContext {
-        kernel: KernelEval::<3>::new(Kernel::CubicSpline, h),
-        h_m: h,
-        materials: &mats,
-        balsara: false,
-    };
+    let ctx = context::<3>(&mats, h, false);
     // The whole lattice, free surface included, with a flow that also
     // switches the viscosity on.
     let p = stretched_lattice(n, a, [0.3, -0.2, 0.5], true);
