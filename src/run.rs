@@ -189,17 +189,11 @@ fn run_in_pool(
             threads,
             message: e.to_string(),
         })?;
-    let solid = || s.solid_model(materials);
+    let (hydro, solid) = (s.hydro_model(), || s.solid_model(materials));
     pool.install(|| match (s.run.dimension, s.run.model) {
-        (1, ModelKind::Hydro) => {
-            run_dim::<1, _>(s, materials, opts, threads, s.hydro_model(), checkpoint)
-        }
-        (2, ModelKind::Hydro) => {
-            run_dim::<2, _>(s, materials, opts, threads, s.hydro_model(), checkpoint)
-        }
-        (3, ModelKind::Hydro) => {
-            run_dim::<3, _>(s, materials, opts, threads, s.hydro_model(), checkpoint)
-        }
+        (1, ModelKind::Hydro) => run_dim::<1, _>(s, materials, opts, threads, hydro, checkpoint),
+        (2, ModelKind::Hydro) => run_dim::<2, _>(s, materials, opts, threads, hydro, checkpoint),
+        (3, ModelKind::Hydro) => run_dim::<3, _>(s, materials, opts, threads, hydro, checkpoint),
         (1, ModelKind::Solid) => run_dim::<1, _>(s, materials, opts, threads, solid(), checkpoint),
         (2, ModelKind::Solid) => run_dim::<2, _>(s, materials, opts, threads, solid(), checkpoint),
         (3, ModelKind::Solid) => run_dim::<3, _>(s, materials, opts, threads, solid(), checkpoint),
