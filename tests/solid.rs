@@ -321,6 +321,65 @@ fn damage_starts_at_the_weakest_flaw_and_grows_at_the_crack_speed() {
     }
 }
 
+#[test]
+fn cracks_stop_growing_under_compression_only_when_growth_needs_tension() {
+    // The 1D rod pulled until an interior flaw activates and its crack has
+    // begun to grow, then put at rest under a uniform compression (density
+    // 0.2 % above rho0, S = 0): sigma_1 = -p < 0, so no flaw is active at
+    // the present strain. `in_tension` stops the crack there; with
+    // `once_activated` it keeps growing at n_act c_g / h up to its cap.
+    let grown = |growth: &str| {
+        let set = format!("solid.crack_growth={growth}");
+        let (s, m) = scenario(
+            "scenarios/validation/tension_rod.toml",
+            &["run.dimension=1", &set],
+        );
+        let mut sim = solid_simulation::<1>(&s, &m).unwrap();
+        let interior = |sim: &Simulation<'_, 1, Solid>, i: usize| {
+            sim.state.pos[i][0].abs() < 0.22 - 2.0 * sim.h_m
+        };
+        let i = loop {
+            sim.step(f64::INFINITY).unwrap();
+            if let Some(i) = (0..sim.state.len())
+                .find(|&i| interior(&sim, i) && sim.state.fields.damage_root[i] > 0.0)
+            {
+                break i;
+            }
+            assert!(sim.t_s < 1e-4, "no crack grew");
+        };
+        let rho0 = 2700.0;
+        for k in 0..sim.state.len() {
+            sim.state.rho[k] = 1.002 * rho0;
+            sim.state.vel[k] = shatter::math::Vector::<1>::zeros();
+            sim.state.fields.stress[k] = Tensor::<1>::zeros();
+        }
+        // The first step still half-kicks with the rates from before.
+        sim.step(f64::INFINITY).unwrap();
+        let before = sim.state.fields.damage_root[i];
+        let t0 = sim.t_s;
+        sim.step(f64::INFINITY).unwrap();
+        let cap = (f64::from(sim.state.fields.active_flaws[i])
+            / f64::from(sim.state.fields.flaws.count(i)))
+        .cbrt();
+        let rate = (sim.state.fields.damage_root[i] - before) / (sim.t_s - t0);
+        let n_act = f64::from(sim.state.fields.active_flaws[i]);
+        let c_g = CRACK_SPEED_FRACTION * longitudinal_speed_mps(26.7e9, 22.7e9, rho0);
+        println!(
+            "{growth}: particle {i}, D^1/3 {before:.3e} (cap {cap:.3}), growth under compression {rate:.4e} /s, n_act c_g / h = {:.4e} /s",
+            n_act * c_g / sim.h_m
+        );
+        assert!(before < cap, "the crack must still be below its cap");
+        (rate, n_act * c_g / sim.h_m)
+    };
+    let (in_tension, _) = grown("in_tension");
+    assert_eq!(in_tension, 0.0, "no growth without tension");
+    let (once, expect) = grown("once_activated");
+    assert!(
+        (once - expect).abs() < 1e-9 * expect,
+        "growth {once} /s, expected {expect} /s"
+    );
+}
+
 /// Smallest over x-slices (2 cm) of the central 0.4 m of the mean
 /// `sigma_xx = (1 - D) f_Y S_xx - p`: the load the rod still carries [Pa].
 fn rod_load(sim: &Simulation<'_, 2, Solid>, materials: &[shatter::material::Material]) -> f64 {

@@ -36,10 +36,12 @@
 //!   (3 K + mu)` Young's modulus from the bulk modulus `K` (Tillotson `A`,
 //!   Table 1) and the shear modulus (Benz & Asphaug 1995, eq. 8);
 //! - flaws activate in tension only, and stay active;
-//! - crack growth `d(D^1/3)/dt = n_act c_g / R_s` with `c_g = 0.4
+//! - crack growth `d(D^1/3)/dt = n c_g / R_s` with `c_g = 0.4
 //!   sqrt((K + 4/3 mu) / rho0)` and `R_s` the kernel support radius `h`
 //!   (as miluphcuda and OpenSPH take the particle size), `D^1/3` capped at
-//!   `(n_act / n_flaws)^1/3`;
+//!   `(n_act / n_flaws)^1/3`; `n` is every flaw activated so far
+//!   ([`CrackGrowth::OnceActivated`]) or only those the present strain
+//!   activates ([`CrackGrowth::InTension`], miluphcuda's choice);
 //! - damage scales `S` and negative pressure by `(1 - D)` where they enter
 //!   the forces; the evolved `S` itself is not scaled (Benz & Asphaug 1994),
 //!   so a fully damaged particle (`D = 1`) is a fluid without tension.
@@ -76,6 +78,25 @@ pub struct SolidOptions {
     pub plasticity: bool,
     /// Grady-Kipp brittle failure: no flaw or damage arrays when off.
     pub damage: bool,
+    /// Which flaws drive crack growth (the papers leave it open).
+    pub crack_growth: CrackGrowth,
+}
+
+/// Which activated flaws grow cracks in `d(D^1/3)/dt = n c_g / R_s`.
+///
+/// Benz & Asphaug (1994) grow damage from the activated flaws; whether a
+/// flaw activated once keeps its crack growing after the tension is gone
+/// they do not say. The cap `(n_act / n_flaws)^1/3` counts every flaw
+/// activated so far either way.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CrackGrowth {
+    /// Every flaw activated so far, in tension or not.
+    #[default]
+    OnceActivated,
+    /// Only the flaws the present tensile strain activates: no growth under
+    /// compression (as miluphcuda, the code of the paper's group, does).
+    InTension,
 }
 
 impl Default for SolidOptions {
@@ -84,6 +105,7 @@ impl Default for SolidOptions {
             tensorial_correction: true,
             plasticity: true,
             damage: true,
+            crack_growth: CrackGrowth::default(),
         }
     }
 }
@@ -560,8 +582,13 @@ impl<const D: usize> Model<D> for Solid {
                 let (mut ddamage_root, mut active) = (0.0, 0);
                 if damage_on {
                     active = f.active_flaws[i];
-                    // With every flaw active, no strain can activate more.
-                    if f.flaws.count(i) > 0 && active < f.flaws.count(i) {
+                    let count = f.flaws.count(i);
+                    let in_tension = self.options.crack_growth == CrackGrowth::InTension;
+                    // Flaws the present strain activates. With every flaw
+                    // active, no strain can activate more, and only growth
+                    // in tension needs the strain.
+                    let mut now = 0;
+                    if count > 0 && (active < count || in_tension) {
                         let d = f.damage(i);
                         let sigma_1 = li.sigma_1();
                         if sigma_1 > 0.0 {
@@ -570,13 +597,15 @@ impl<const D: usize> Model<D> for Solid {
                             } else {
                                 f64::INFINITY
                             };
-                            active = active.max(f.flaws.activated(i, strain));
+                            now = f.flaws.activated(i, strain);
+                            active = active.max(now);
                         }
                     }
-                    if f.flaws.count(i) > 0 {
-                        let cap = (f64::from(active) / f64::from(f.flaws.count(i))).cbrt();
-                        if active > 0 && f.damage_root[i] < cap {
-                            ddamage_root = f64::from(active) * mc.crack_speed_mps / ctx.h_m;
+                    if count > 0 {
+                        let cap = (f64::from(active) / f64::from(count)).cbrt();
+                        let growing = if in_tension { now } else { active };
+                        if growing > 0 && f.damage_root[i] < cap {
+                            ddamage_root = f64::from(growing) * mc.crack_speed_mps / ctx.h_m;
                         }
                     }
                 }
