@@ -335,8 +335,9 @@ fn cracks_stop_growing_under_compression_only_when_growth_needs_tension() {
             &["run.dimension=1", &set],
         );
         let mut sim = solid_simulation::<1>(&s, &m).unwrap();
+        // Two smoothing lengths clear of the grips (the outer 0.03 m).
         let interior = |sim: &Simulation<'_, 1, Solid>, i: usize| {
-            sim.state.pos[i][0].abs() < 0.22 - 2.0 * sim.h_m
+            sim.state.pos[i][0].abs() < 0.25 - 0.03 - 2.0 * sim.h_m
         };
         let i = loop {
             sim.step(f64::INFINITY).unwrap();

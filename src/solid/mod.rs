@@ -533,6 +533,7 @@ impl<const D: usize> Model<D> for Solid {
         let w_dp = ctx.kernel.w(self.spacing_m);
         let f = &s.fields;
         let damage_on = !f.damage_root.is_empty();
+        let in_tension = self.options.crack_growth == CrackGrowth::InTension;
         let sums: Vec<PairSums<D>> = (0..s.len())
             .into_par_iter()
             .map_init(PairBatch::<D>::default, |b, i| {
@@ -583,7 +584,6 @@ impl<const D: usize> Model<D> for Solid {
                 if damage_on {
                     active = f.active_flaws[i];
                     let count = f.flaws.count(i);
-                    let in_tension = self.options.crack_growth == CrackGrowth::InTension;
                     // Flaws the present strain activates. With every flaw
                     // active, no strain can activate more, and only growth
                     // in tension needs the strain.
