@@ -365,12 +365,12 @@ fn cracks_stop_growing_under_compression_only_when_growth_needs_tension() {
         let rate = (sim.state.fields.damage_root[i] - before) / (sim.t_s - t0);
         let n_act = f64::from(sim.state.fields.active_flaws[i]);
         let c_g = CRACK_SPEED_FRACTION * longitudinal_speed_mps(26.7e9, 22.7e9, rho0);
+        let expect = n_act * c_g / sim.h_m;
         println!(
-            "{growth}: particle {i}, D^1/3 {before:.3e} (cap {cap:.3}), growth under compression {rate:.4e} /s, n_act c_g / h = {:.4e} /s",
-            n_act * c_g / sim.h_m
+            "{growth}: particle {i}, D^1/3 {before:.3e} (cap {cap:.3}), growth under compression {rate:.4e} /s, n_act c_g / h = {expect:.4e} /s"
         );
         assert!(before < cap, "the crack must still be below its cap");
-        (rate, n_act * c_g / sim.h_m)
+        (rate, expect)
     };
     let (in_tension, _) = grown("in_tension");
     assert_eq!(in_tension, 0.0, "no growth without tension");

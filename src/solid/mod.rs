@@ -376,9 +376,10 @@ struct Local<const D: usize> {
 
 impl<const D: usize> Local<D> {
     /// Largest principal value of `sigma = -p I + s_eff` [Pa]. Evaluated
-    /// only where a flaw can still activate: a 3D eigenvalue problem per
-    /// particle is a tenth of a solid step, and late in a collision most
-    /// particles have every flaw active.
+    /// only where a flaw can still activate or (crack growth in tension) a
+    /// crack can still grow: a 3D eigenvalue problem per particle is a
+    /// tenth of a solid step, and late in a collision most particles have
+    /// every flaw active and are fully damaged.
     fn sigma_1(&self) -> f64 {
         let mut sigma = self.s_eff;
         for a in 0..D {
@@ -586,9 +587,10 @@ impl<const D: usize> Model<D> for Solid {
                     let count = f.flaws.count(i);
                     // Flaws the present strain activates. With every flaw
                     // active, no strain can activate more, and only growth
-                    // in tension needs the strain.
+                    // in tension, and only below full damage, needs it.
                     let mut now = 0;
-                    if count > 0 && (active < count || in_tension) {
+                    let grows_in_tension = in_tension && f.damage_root[i] < 1.0;
+                    if count > 0 && (active < count || grows_in_tension) {
                         let d = f.damage(i);
                         let sigma_1 = li.sigma_1();
                         if sigma_1 > 0.0 {
