@@ -13,7 +13,7 @@
 //!   from its centre of mass than `s / theta + delta`, `delta` the offset of
 //!   the centre of mass from the node centre (this guards the classic failure
 //!   of `s / r < theta` when the mass sits at one corner). Default
-//!   `theta = 0.5`; `tests/gravity.rs` tabulates the force error from 0.3 to 1.0.
+//!   `theta = 0.5`; `tests/suite/gravity.rs` tabulates the force error from 0.3 to 1.0.
 //! - **Softening.** Each particle is a mass distributed like the SPH kernel
 //!   of support `eps` (the smoothing length by default): the pair force is
 //!   `G m M(r/eps) / r^2` with `M(q)` the kernel's mass fraction inside `q`,

@@ -23,7 +23,7 @@
 //!   term is antisymmetric (linear momentum to round-off), and the
 //!   deviatoric torques cancel exactly because `sum_j V_j (x_j - x_i) (x)
 //!   C_i^T g_ij = I`: angular momentum is conserved to round-off where no
-//!   artificial stress acts (tests/solid.rs, a rotating disc);
+//!   artificial stress acts (tests/suite/solid.rs, a rotating disc);
 //! - energy (eq. 6): `du_i/dt = p_i / rho_i^2 sum_j m_j v_ij . g_ij +
 //!   S_i : eps_dot_i / rho_i` with the corrected strain rate, plus the work
 //!   of the viscosity and of the artificial stress: each term is the work of

@@ -5,8 +5,7 @@
 //! `SHATTER_TABLE4_PARTICLES=20000` runs them at the paper's resolution
 //! (about 5 min per case on one core; docs/validation.md has the figures).
 
-mod common;
-use common::*;
+use crate::common::*;
 use shatter::model::Model;
 use shatter::outcome::escape_speed_mps;
 use shatter::run::Approach;

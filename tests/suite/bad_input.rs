@@ -2,8 +2,7 @@
 //! a blow-up stops the run naming particle, quantity and time, after
 //! writing the last good state. Never a panic.
 
-mod common;
-use common::*;
+use crate::common::*;
 use std::path::Path;
 
 /// Line (1-based) of the first occurrence of `fragment` in sod.toml.
@@ -225,7 +224,7 @@ fn override_and_file_errors() {
     assert!(err.contains("output folder"), "{err}");
     // A user material file with a negative modulus.
     let mat = dir.path().join("rock.toml");
-    let basalt = include_str!("../assets/materials/basalt.toml");
+    let basalt = include_str!("../../assets/materials/basalt.toml");
     std::fs::write(
         &mat,
         basalt.replace("bulk_a_pa = 26.7e9", "bulk_a_pa = -26.7e9"),

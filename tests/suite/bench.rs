@@ -3,8 +3,7 @@
 //! they measure must (errors fall with resolution and rise with the tree's
 //! opening angle). Timings themselves are not asserted.
 
-mod common;
-use common::*;
+use crate::common::*;
 
 fn rows(path: &std::path::Path) -> Vec<Vec<String>> {
     std::fs::read_to_string(path)

@@ -1,8 +1,7 @@
 //! The paper's collision scene: bodies (eq. 12), start states, contact
 //! conditions, fragments and the Table 3 grid.
 
-mod common;
-use common::*;
+use crate::common::*;
 use nalgebra::SVector;
 use shatter::fragments::{brute_force_fragments, find_fragments};
 use shatter::neighbour::CellGrid;

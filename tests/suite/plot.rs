@@ -2,8 +2,7 @@
 //! (SVG) of runs side by side; a folder without a run or snapshots is a
 //! clear input error.
 
-mod common;
-use common::*;
+use crate::common::*;
 
 #[test]
 fn plot_draws_the_chosen_snapshots() {

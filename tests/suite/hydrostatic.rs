@@ -8,8 +8,7 @@
 //! docs give 20k), with the same bounds; `SHATTER_HYDROSTATIC_SET` adds
 //! scenario overrides, comma-separated (`sph.pressure_gradient=corrected`).
 
-mod common;
-use common::*;
+use crate::common::*;
 use shatter::analytic::hydrostatic::{ColdLayer, ColdSphere};
 use shatter::eos::Eos;
 use shatter::kernel::Kernel;

@@ -1,8 +1,7 @@
 //! Sedov-Taylor blast (3D, gamma = 5/3) at the shipped resolution (32^3):
 //! the shock radius against the similarity solution.
 
-mod common;
-use common::*;
+use crate::common::*;
 use shatter::analytic::sedov::SedovSolution;
 use shatter::validation::sedov_report;
 

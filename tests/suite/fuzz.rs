@@ -7,13 +7,13 @@ use shatter::scenario::parse_scenario;
 use shatter::scenario::setup::build;
 
 const SCENES: &[&str] = &[
-    include_str!("../scenarios/validation/sod.toml"),
-    include_str!("../scenarios/validation/sedov.toml"),
-    include_str!("../scenarios/validation/rings.toml"),
-    include_str!("../scenarios/validation/tension_rod.toml"),
-    include_str!("../scenarios/validation/elastic_wave.toml"),
-    include_str!("../scenarios/maindl2015/demo.toml"),
-    include_str!("../scenarios/hard/far_ejecta.toml"),
+    include_str!("../../scenarios/validation/sod.toml"),
+    include_str!("../../scenarios/validation/sedov.toml"),
+    include_str!("../../scenarios/validation/rings.toml"),
+    include_str!("../../scenarios/validation/tension_rod.toml"),
+    include_str!("../../scenarios/validation/elastic_wave.toml"),
+    include_str!("../../scenarios/maindl2015/demo.toml"),
+    include_str!("../../scenarios/hard/far_ejecta.toml"),
 ];
 
 /// Values that break naive parsers and validators.

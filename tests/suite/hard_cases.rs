@@ -3,8 +3,7 @@
 //! both models where the scene has solids. Measured figures are in
 //! docs/validation.md ("Hard cases").
 
-mod common;
-use common::*;
+use crate::common::*;
 use shatter::material::Material;
 use shatter::math::Vector;
 use shatter::model::Model;

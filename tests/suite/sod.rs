@@ -1,8 +1,7 @@
 //! `shatter run scenarios/validation/sod.toml` against the exact Riemann
 //! solution: L1 density error on [0.1, 0.9] and the wave positions.
 
-mod common;
-use common::*;
+use crate::common::*;
 use nalgebra::SVector;
 use shatter::particles::Particles;
 use shatter::validation::{riemann_for, shock_tube_report};

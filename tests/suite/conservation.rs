@@ -1,8 +1,7 @@
 //! Linear momentum is conserved to round-off by the pairwise-antisymmetric
 //! forces; total energy drift is bounded (and reported).
 
-mod common;
-use common::*;
+use crate::common::*;
 
 fn momentum_scale(e: &shatter::run::Evolved<3>) -> f64 {
     (0..e.state.len())

@@ -5,8 +5,7 @@
 //! of eq. (10) and the onset and growth of damage in a tension rod.
 //! Measured figures are in docs/validation.md.
 
-mod common;
-use common::*;
+use crate::common::*;
 use shatter::fragments::find_fragments;
 use shatter::math::Tensor;
 use shatter::model::Model;

@@ -23,8 +23,7 @@
 //! follows each contact N more output intervals and prints when the angle
 //! reaches the paper's; docs/validation.md has the measured angles).
 
-mod common;
-use common::*;
+use crate::common::*;
 use shatter::bodies::OrbitEnergy;
 use shatter::model::Model;
 use shatter::outcome::{ImpactRecord, detect_impact, escape_speed_mps};

@@ -2,8 +2,7 @@
 //! the catalog once; `--list` gives self-contained commands that reproduce
 //! a run of the sweep.
 
-mod common;
-use common::*;
+use crate::common::*;
 use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};

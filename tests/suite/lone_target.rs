@@ -2,8 +2,7 @@
 //! body (scenarios/hard/lone_target.toml): finite state, momentum bounded by
 //! the tree's accuracy, energy drift reported.
 
-mod common;
-use common::*;
+use crate::common::*;
 use shatter::fragments::find_fragments;
 
 #[test]

@@ -7,8 +7,7 @@
 //! (`setup.particles=20000,time.t_end_s=90000`; the docs give other
 //! resolutions), with the same bounds.
 
-mod common;
-use common::*;
+use crate::common::*;
 use shatter::bodies::body_figure;
 use shatter::math::Tensor;
 use shatter::particles::Particles;

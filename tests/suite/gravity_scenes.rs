@@ -1,8 +1,7 @@
 //! Self-gravity in SPH scenes: a uniform sphere's binding energy, and two
 //! bodies falling together at the speed energy conservation predicts.
 
-mod common;
-use common::*;
+use crate::common::*;
 use shatter::bodies::{body_centre, in_contact};
 use shatter::math::G_SI;
 

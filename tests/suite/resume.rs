@@ -1,8 +1,7 @@
 //! A run killed half-way and resumed ends bit for bit where an uninterrupted
 //! run ends; files written before the kill are complete.
 
-mod common;
-use common::*;
+use crate::common::*;
 use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
@@ -110,7 +109,7 @@ fn kill_and_resume(model: &[&str]) {
     let checkpointed = checkpoint_index(&b).unwrap() as usize;
     #[cfg(feature = "rerun")]
     let cut_times = {
-        let (c, _) = common::rrd::read(&b.join("run.rrd"));
+        let (c, _) = crate::common::rrd::read(&b.join("run.rrd"));
         let t = c.times["/{m}/particles".replace("{m}", name).as_str()].clone();
         assert!(
             t.len() > checkpointed,
@@ -126,9 +125,9 @@ fn kill_and_resume(model: &[&str]) {
     #[cfg(feature = "rerun")]
     {
         let key = "/{m}/particles".replace("{m}", name);
-        let (whole, _) = common::rrd::read(&a.join("run.rrd"));
+        let (whole, _) = crate::common::rrd::read(&a.join("run.rrd"));
         let cont = b.join(format!("run.resume-{:06}.rrd", checkpointed + 1));
-        let (rest, complete) = common::rrd::read(&cont);
+        let (rest, complete) = crate::common::rrd::read(&cont);
         assert!(complete);
         let mut both = cut_times;
         both.extend(rest.times[&key].iter().copied());

@@ -1,8 +1,7 @@
 //! The same scenario and build give bit-identical snapshots with 1 and 2
 //! threads (gather loops, fixed-order reductions, deterministic sorting).
 
-mod common;
-use common::*;
+use crate::common::*;
 
 fn run(scene: &str, threads: &str, extra: &[&str]) -> (Vec<u8>, Vec<u8>) {
     let dir = tempfile::tempdir().unwrap();

@@ -2,9 +2,8 @@
 //! and time point by time point, also when the run was killed.
 #![cfg(feature = "rerun")]
 
-mod common;
-use common::rrd::read;
-use common::*;
+use crate::common::rrd::read;
+use crate::common::*;
 use std::path::Path;
 
 /// Output times [ns, as the `sim_time` timeline stores them] of summary.csv.
