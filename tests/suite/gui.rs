@@ -88,6 +88,19 @@ fn play_advances_simulated_time_in_both_models() {
     assert!(!h.state().playing);
 }
 
+/// Snapshot options for images rendered by a software rasterizer.
+///
+/// Mesa's llvmpipe/lavapipe compiles its shaders for the host CPU, and the
+/// vector width it picks (AVX2, AVX-512) changes how colours are rounded:
+/// the stored snapshot and a render on an AVX2-only EPYC differed by at most
+/// 2/255 per channel, in 2784 pixels (186 of them above kittest's default
+/// threshold of 0.6). The threshold is kittest's weighted YIQ distance, in
+/// which a difference of 2/255 in every channel is at most 2.2; a colour
+/// change of a particle or a panel is hundreds.
+fn raster_tolerant() -> egui_kittest::SnapshotOptions {
+    egui_kittest::SnapshotOptions::new().threshold(2.5)
+}
+
 /// Pixels that differ between two renders in the viewports' region (right
 /// of the controls, between the top bar with its live rates and the plots).
 fn changed_pixels(a: &image::RgbaImage, b: &image::RgbaImage) -> usize {
@@ -116,11 +129,38 @@ fn switching_the_colour_mode_changes_the_rendered_image() {
         egui::pos2(0.0, 0.0),
         egui::pos2(1400.0, 40.0),
     ));
-    h.snapshot("workbench_material");
+    h.snapshot_options("workbench_material", &raster_tolerant());
     h.state_mut().color = ColorMode::Body;
     h.step();
     h.step();
     let body = h.render().expect("render");
+    // The snapshot's tolerance still tells the body colours from the
+    // material ones (the same mask, a copy of the stored snapshot).
+    if std::env::var_os("UPDATE_SNAPSHOTS").is_none() {
+        h.mask(egui::Rect::from_min_max(
+            egui::pos2(0.0, 0.0),
+            egui::pos2(1400.0, 40.0),
+        ));
+        let body_masked = h.render().expect("render");
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::copy(
+            concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/tests/snapshots/workbench_material.png"
+            ),
+            dir.path().join("workbench_material.png"),
+        )
+        .unwrap();
+        let result = egui_kittest::try_image_snapshot_options(
+            &body_masked,
+            "workbench_material",
+            &raster_tolerant().output_path(dir.path()),
+        );
+        assert!(
+            matches!(result, Err(egui_kittest::SnapshotError::Diff { diff, .. }) if diff > 20_000),
+            "body colours pass the material snapshot: {result:?}"
+        );
+    }
     assert_eq!(material.dimensions(), body.dimensions());
     // The projectile is basalt and the target mostly ice, so material and
     // body colours differ on nearly every particle pixel of both views.
