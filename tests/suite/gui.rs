@@ -88,6 +88,10 @@ fn play_advances_simulated_time_in_both_models() {
     assert!(!h.state().playing);
 }
 
+/// The top bar, with its live frame rates.
+const TOP_BAR: egui::Rect =
+    egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1400.0, 40.0));
+
 /// Snapshot options for images rendered by a software rasterizer.
 ///
 /// Mesa's llvmpipe/lavapipe compiles its shaders for the host CPU, and the
@@ -125,10 +129,7 @@ fn switching_the_colour_mode_changes_the_rendered_image() {
     }
     let material = h.render().expect("render");
     // The top bar shows live frame rates: masked out of the snapshot.
-    h.mask(egui::Rect::from_min_max(
-        egui::pos2(0.0, 0.0),
-        egui::pos2(1400.0, 40.0),
-    ));
+    h.mask(TOP_BAR);
     h.snapshot_options("workbench_material", &raster_tolerant());
     h.state_mut().color = ColorMode::Body;
     h.step();
@@ -137,10 +138,7 @@ fn switching_the_colour_mode_changes_the_rendered_image() {
     // The snapshot's tolerance still tells the body colours from the
     // material ones (the same mask, a copy of the stored snapshot).
     if std::env::var_os("UPDATE_SNAPSHOTS").is_none() {
-        h.mask(egui::Rect::from_min_max(
-            egui::pos2(0.0, 0.0),
-            egui::pos2(1400.0, 40.0),
-        ));
+        h.mask(TOP_BAR);
         let body_masked = h.render().expect("render");
         let dir = tempfile::tempdir().unwrap();
         std::fs::copy(
