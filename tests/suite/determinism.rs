@@ -15,12 +15,7 @@ fn run(scene: &str, threads: &str, extra: &[&str]) -> (Vec<u8>, Vec<u8>) {
         threads,
     ];
     args.extend_from_slice(extra);
-    let out = shatter(&args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    shatter_ok(&args);
     let snaps = dir.path().join("snapshots");
     let mut last: Vec<_> = std::fs::read_dir(&snaps)
         .unwrap()

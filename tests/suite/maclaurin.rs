@@ -96,7 +96,7 @@ fn a_spinning_fluid_body_settles_into_its_maclaurin_spheroid() {
 /// run: what is checked here is the report, not the physics).
 #[test]
 fn validate_reports_the_figure_against_the_spheroid() {
-    let out = shatter(&[
+    let out = shatter_ok(&[
         "validate",
         repo("scenarios/validation/maclaurin_spheroid.toml")
             .to_str()
@@ -107,11 +107,6 @@ fn validate_reports_the_figure_against_the_spheroid() {
         "time.t_end_s=600",
         "--json",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     // The spin was set for e = 0.6 of the nominal sphere.
     let e = v["eccentricity_exact"].as_f64().unwrap();

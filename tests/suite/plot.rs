@@ -8,7 +8,7 @@ use crate::common::*;
 fn plot_draws_the_chosen_snapshots() {
     let dir = tempfile::tempdir().unwrap();
     let run = dir.path().join("rod");
-    let out = shatter(&[
+    shatter_ok(&[
         "run",
         repo("scenarios/validation/tension_rod.toml")
             .to_str()
@@ -19,14 +19,9 @@ fn plot_draws_the_chosen_snapshots() {
         "--t-end-s",
         "3e-5",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let svg = dir.path().join("rod.svg");
     for color in ["material", "damage"] {
-        let out = shatter(&[
+        shatter_ok(&[
             "plot",
             run.to_str().unwrap(),
             "--frames",
@@ -36,11 +31,6 @@ fn plot_draws_the_chosen_snapshots() {
             "--out",
             svg.to_str().unwrap(),
         ]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
         let text = std::fs::read_to_string(&svg).unwrap();
         assert!(text.starts_with("<svg") && text.trim_end().ends_with("</svg>"));
         // Two panels, titled by their times from summary.csv.
@@ -90,7 +80,7 @@ fn plot_draws_the_paper_figures_of_a_hydro_and_a_solid_run_side_by_side() {
     let root = tempfile::tempdir().unwrap();
     let (h, s) = (root.path().join("hydro"), root.path().join("solid"));
     for (dir, model) in [(&h, "hydro"), (&s, "solid")] {
-        let out = shatter(&[
+        shatter_ok(&[
             "run",
             "demo",
             "--out",
@@ -104,25 +94,15 @@ fn plot_draws_the_paper_figures_of_a_hydro_and_a_solid_run_side_by_side() {
             "--set",
             &format!("run.model={model}"),
         ]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
     }
     let figs = root.path().join("figs");
-    let out = shatter(&[
+    let out = shatter_ok(&[
         "plot",
         h.to_str().unwrap(),
         s.to_str().unwrap(),
         "--out",
         figs.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let listed = String::from_utf8_lossy(&out.stdout);
     // Time series: one 640-pixel panel per run; damage only for the solid run.
     for (file, panels) in [

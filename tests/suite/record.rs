@@ -15,12 +15,7 @@ fn summary_times_ns(dir: &Path) -> Vec<i64> {
 }
 
 fn run_ok(args: &[&str]) {
-    let out = shatter(args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    shatter_ok(args);
 }
 
 const SCENE: &[&str] = &["--particles", "400", "--t-end-s", "1500", "-q"];

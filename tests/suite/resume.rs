@@ -26,12 +26,7 @@ fn checkpoint_index(dir: &Path) -> Option<u64> {
 fn resume_matches(a: &Path, b: &Path, extra: &[&str]) -> serde_json::Value {
     let mut args = vec!["resume", b.to_str().unwrap(), "-q"];
     args.extend_from_slice(extra);
-    let out = shatter(&args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    shatter_ok(&args);
     for file in ["summary.csv", "outcome.json", "snapshots/000020.csv"] {
         let (x, y) = (
             std::fs::read(a.join(file)).unwrap(),
@@ -63,12 +58,7 @@ fn kill_and_resume(model: &[&str]) {
     let mut args = vec!["run", "demo", "--out", a.to_str().unwrap(), "-q"];
     args.extend_from_slice(SCENE);
     args.extend_from_slice(model);
-    let out = shatter(&args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    shatter_ok(&args);
 
     // The same run, killed (SIGKILL) once a few outputs are checkpointed.
     let mut args = vec!["run", "demo", "--out", b.to_str().unwrap(), "-q"];

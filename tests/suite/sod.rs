@@ -32,18 +32,13 @@ fn read_snapshot(path: &std::path::Path) -> Particles<1> {
 #[test]
 fn sod_final_snapshot_matches_exact_solution() {
     let dir = tempfile::tempdir().unwrap();
-    let out = shatter(&[
+    shatter_ok(&[
         "run",
         repo("scenarios/validation/sod.toml").to_str().unwrap(),
         "--out",
         dir.path().to_str().unwrap(),
         "-q",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let run: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("run.json")).unwrap())
             .unwrap();

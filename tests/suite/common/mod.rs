@@ -14,6 +14,17 @@ pub fn shatter(args: &[&str]) -> Output {
         .expect("run shatter")
 }
 
+/// Runs shatter and fails the test with its stderr unless it succeeds.
+pub fn shatter_ok(args: &[&str]) -> Output {
+    let out = shatter(args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
 pub fn repo(path: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
 }
