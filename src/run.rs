@@ -13,8 +13,8 @@ use crate::particles::Fields;
 use crate::particles::Particles;
 use crate::record::{RecordOptions, Target, default_particles_every};
 use crate::scenario::setup::Setup;
-use crate::scenario::setup::{self, SetupError};
 use crate::scenario::{ModelKind, Scenario};
+use crate::scenario::{SetupError, setup};
 use crate::sim::{SimError, Simulation};
 use crate::solid::Solid;
 use crate::stream::{

@@ -3,7 +3,7 @@
 //! and recording.
 
 use super::live::{Command, LiveRun, Status};
-use super::presets::{PRESETS, Preset, SceneKind};
+use super::presets::{GRID_B0_KM, GRID_V0_MPS, PRESETS, Preset, SceneKind, Settings};
 use super::render::{Camera, Instance, ParticleRenderer, linear};
 use crate::material::Material;
 use crate::scenario::{ModelKind, Scenario, parse_scenario};
@@ -11,10 +11,6 @@ use crate::stream::{Frame, ParticleFrame};
 use eframe::egui;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-
-/// Table 3 of the paper: initial speeds [m/s] and impact parameters [km].
-pub const GRID_V0_MPS: [f64; 7] = [231.0, 516.0, 537.0, 1000.0, 1500.0, 2000.0, 3000.0];
-pub const GRID_B0_KM: [f64; 6] = [0.0, 219.0, 437.0, 819.0, 946.0, 1892.0];
 
 /// How particles are coloured.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -48,41 +44,6 @@ impl ColorMode {
             Self::Density => "density [kg/m^3]",
             Self::Pressure => "pressure [Pa]",
             Self::Speed => "speed [m/s]",
-        }
-    }
-}
-
-/// What the controls set; Apply starts both runs with it.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Settings {
-    pub preset: usize,
-    /// Contact form (sliders) or the paper's v0/b0 grid.
-    pub grid_form: bool,
-    pub angle_deg: f64,
-    pub speed_vesc: f64,
-    pub v0_index: usize,
-    pub b0_index: usize,
-    pub particles: usize,
-    /// An accuracy preset of collision scenes (`run.preset`), or `None` for
-    /// the scene's own tree and step settings.
-    pub accuracy: Option<&'static str>,
-    pub gravity: bool,
-    pub damage: bool,
-}
-
-impl Default for Settings {
-    fn default() -> Self {
-        Self {
-            preset: 0,
-            grid_form: false,
-            angle_deg: 45.0,
-            speed_vesc: 1.5,
-            v0_index: 3,
-            b0_index: 4,
-            particles: 2000,
-            accuracy: None,
-            gravity: true,
-            damage: true,
         }
     }
 }

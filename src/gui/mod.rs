@@ -11,7 +11,8 @@ pub mod live;
 pub mod presets;
 pub mod render;
 
-pub use app::{AppOptions, ColorMode, Settings, Workbench};
+pub use app::{AppOptions, ColorMode, Workbench};
+pub use presets::Settings;
 
 use std::path::Path;
 

@@ -1,9 +1,48 @@
-//! Teaching presets: collision regimes from the paper's parameter space,
-//! the colliding rubber rings and the shock tube, each with a paragraph
-//! shown in the app.
+//! What the workbench's controls hold ([`Settings`], with the paper's Table 3
+//! grid) and the teaching presets that set them: collision regimes from the
+//! paper's parameter space, the colliding rubber rings and the shock tube,
+//! each with a paragraph shown in the app.
 
-use super::app::Settings;
 use crate::scenario::ModelKind;
+
+/// Table 3 of the paper: initial speeds [m/s] and impact parameters [km].
+pub const GRID_V0_MPS: [f64; 7] = [231.0, 516.0, 537.0, 1000.0, 1500.0, 2000.0, 3000.0];
+pub const GRID_B0_KM: [f64; 6] = [0.0, 219.0, 437.0, 819.0, 946.0, 1892.0];
+
+/// What the controls set; Apply starts both runs with it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Settings {
+    pub preset: usize,
+    /// Contact form (sliders) or the paper's v0/b0 grid.
+    pub grid_form: bool,
+    pub angle_deg: f64,
+    pub speed_vesc: f64,
+    pub v0_index: usize,
+    pub b0_index: usize,
+    pub particles: usize,
+    /// An accuracy preset of collision scenes (`run.preset`), or `None` for
+    /// the scene's own tree and step settings.
+    pub accuracy: Option<&'static str>,
+    pub gravity: bool,
+    pub damage: bool,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            preset: 0,
+            grid_form: false,
+            angle_deg: 45.0,
+            speed_vesc: 1.5,
+            v0_index: 3,
+            b0_index: 4,
+            particles: 2000,
+            accuracy: None,
+            gravity: true,
+            damage: true,
+        }
+    }
+}
 
 /// What a preset runs.
 #[derive(Clone, Copy, Debug)]

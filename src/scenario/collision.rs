@@ -22,7 +22,7 @@
 //!
 //! Both are then moved to the barycentric frame.
 
-use super::setup::SetupError;
+use super::SetupError;
 use crate::material::Material;
 use crate::math::{G_SI, Vector};
 use crate::particles::{NewParticle, Particles};

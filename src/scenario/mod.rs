@@ -19,6 +19,15 @@ use crate::material::{Strength, Viscosity};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
+/// Why a valid scenario still cannot be set up (the set-up builders of
+/// [`setup`] and [`collision`] both return it).
+#[derive(Debug, thiserror::Error)]
+#[error("key `{key}`: {message}")]
+pub struct SetupError {
+    pub key: String,
+    pub message: String,
+}
+
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {

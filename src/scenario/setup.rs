@@ -1,7 +1,7 @@
 //! Initial conditions. Each set-up reports its particle spacing, from which
 //! the smoothing length follows when the scenario does not give one.
 
-use super::Scenario;
+use super::{Scenario, SetupError};
 use crate::eos::Eos;
 use crate::material::Material;
 use crate::math::Vector;
@@ -629,14 +629,6 @@ fn validate_spheres(sp: &Spheres, dim: usize) -> Result<(), (String, String)> {
         }
     }
     Ok(())
-}
-
-/// Why a valid scenario still cannot be set up.
-#[derive(Debug, thiserror::Error)]
-#[error("key `{key}`: {message}")]
-pub struct SetupError {
-    pub key: String,
-    pub message: String,
 }
 
 fn ideal_gamma(m: &Material, key: &str) -> Result<f64, SetupError> {
