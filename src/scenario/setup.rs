@@ -402,6 +402,15 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
             format!("gives {n} particles; allowed: 1 to {MAX_PARTICLES}"),
         ));
     }
+    // The start geometry belongs to collision scenes only; anywhere else it
+    // would be ignored without a word.
+    if s.impact.is_some() && !matches!(s.setup, Setup::Collision(_)) {
+        return Err((
+            "impact".into(),
+            "applies only to `setup.kind = \"collision\"`; this scene places its bodies in [setup]"
+                .into(),
+        ));
+    }
     match &s.setup {
         Setup::ShockTube(t) => {
             if s.run.dimension != 1 {

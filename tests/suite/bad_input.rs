@@ -192,6 +192,12 @@ fn override_and_file_errors() {
         err.contains("collision") && err.contains("shock_tube"),
         "{err}"
     );
+    // A start geometry on a scene that is not a collision would be ignored.
+    let err = set_error("sod", "impact.v0_mps=1000");
+    assert!(
+        err.contains("key `impact`") && err.contains("collision") && err.contains("(with --set)"),
+        "{err}"
+    );
     let err = input_error(&["run", "sod", "--out", out, "-q", "--threads", "0"]);
     assert!(err.contains("--threads"), "{err}");
     // The solid model on a gas (no strength, no bulk modulus), and a
