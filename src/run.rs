@@ -182,6 +182,17 @@ fn run_in_pool(
     threads: usize,
     checkpoint: Option<&[u8]>,
 ) -> Result<RunReport, RunError> {
+    // Results do not depend on the thread count, so threads beyond the
+    // cores buy nothing; far beyond them rayon's idle workers swamp the run.
+    if let Ok(cores) = std::thread::available_parallelism()
+        && threads > cores.get()
+    {
+        tracing::warn!(
+            threads,
+            cores = cores.get(),
+            "more threads than cores: the results are the same, the run only slower"
+        );
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
