@@ -26,34 +26,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Run a scenario headless and write summary.csv, snapshots and run.json.
-    Run {
-        /// Scenario file, or the name of an embedded scene (demo, maindl2015, sod, sedov).
-        #[arg(default_value = DEFAULT_SCENE)]
-        scenario: String,
-        /// Output folder.
-        #[arg(long, short)]
-        out: PathBuf,
-        /// Override a scenario key, e.g. --set time.t_end_s=0.1 (repeatable).
-        #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
-        overrides: Vec<String>,
-        /// End time [s] (same as --set time.t_end_s=T).
-        #[arg(long = "t-end-s", value_name = "T")]
-        t_end_s: Option<f64>,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Total particle count (same as --set setup.particles=N).
-        #[arg(long)]
-        particles: Option<usize>,
-        /// Write a snapshot at every output time.
-        #[arg(long)]
-        snapshots: bool,
-        #[command(flatten)]
-        record: RecordArgs,
-        /// No progress bar.
-        #[arg(long, short)]
-        quiet: bool,
-    },
+    Run(RunArgs),
     /// Continue a killed or interrupted run from its last checkpoint.
     Resume {
         /// The run's output folder.
@@ -98,86 +71,13 @@ enum Command {
     /// Run every scenario of a grid (e.g. scenarios/maindl2015/grid.toml, the
     /// paper's Table 3), each in DIR/runs/NAME, with an outcome catalog;
     /// the same command continues an interrupted sweep.
-    Sweep {
-        /// Grid file.
-        grid: PathBuf,
-        /// Sweep folder.
-        #[arg(long, short, required_unless_present = "list")]
-        out: Option<PathBuf>,
-        /// Runs at a time (the cores are shared among them).
-        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
-        jobs: u64,
-        /// Worker threads in all (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Override a key of every run, e.g. --set time.t_end_s=3600 (repeatable).
-        #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
-        overrides: Vec<String>,
-        /// Total particle count of every run (same as --set setup.particles=N).
-        #[arg(long)]
-        particles: Option<usize>,
-        /// Print the self-contained `shatter run` command of each run and exit.
-        #[arg(long)]
-        list: bool,
-        /// Rerun the runs that failed before.
-        #[arg(long)]
-        retry_failed: bool,
-        /// Write a rerun recording (run.rrd) in every run folder.
-        #[arg(long)]
-        rrd: bool,
-        #[arg(long, short)]
-        quiet: bool,
-    },
+    Sweep(SweepArgs),
     /// Measure speed: whole solver steps of the paper's scene (throughput),
     /// error against wall time for each accuracy knob (accuracy), the
     /// largest fragment's mass against a high-resolution run (fragments), or
     /// the gravity tree against direct summation on a run's state (tree);
     /// tables as CSV and markdown, trade-off plots as PNG.
-    Bench {
-        #[arg(value_enum, default_value_t = BenchWhat::Throughput)]
-        what: BenchWhat,
-        /// Output folder for the tables and plots.
-        #[arg(long, short, default_value = "bench")]
-        out: PathBuf,
-        /// Particle counts (throughput: default 5000,20000,100000; fragments:
-        /// 2000,5000,10000).
-        #[arg(long, value_delimiter = ',')]
-        particles: Vec<usize>,
-        /// Fragments: the finished high-resolution run to compare with (a
-        /// `shatter run` folder with outcome.json); its scene is rerun.
-        #[arg(long, value_name = "DIR")]
-        reference: Option<PathBuf>,
-        /// Models of the throughput runs.
-        #[arg(long, value_delimiter = ',', default_values_t = ["hydro".to_string(), "solid".to_string()])]
-        models: Vec<String>,
-        /// Thread counts (throughput), or the one thread count (accuracy: the largest).
-        #[arg(long, value_delimiter = ',', default_values_t = [1, 2])]
-        threads: Vec<usize>,
-        /// Timed steps per throughput run, at least (after --warmup untimed
-        /// ones; with sub-stepped gravity the window holds whole gravity
-        /// intervals).
-        #[arg(long, default_value_t = 20)]
-        steps: u64,
-        #[arg(long, default_value_t = 3)]
-        warmup: u64,
-        /// Accuracy: the seconds-long sweep (small problems, few settings).
-        #[arg(long)]
-        quick: bool,
-        /// Accuracy: redraw the tables and plots of a saved accuracy.csv instead of measuring.
-        #[arg(long, value_name = "CSV")]
-        replot: Option<PathBuf>,
-        /// Override a key of the throughput or fragments scene, e.g. --set gravity.substeps=1 (repeatable).
-        #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
-        overrides: Vec<String>,
-        /// Tree: the states to measure, snapshot files (DIR/snapshots/NNNNNN.csv)
-        /// or run folders (their last snapshot); default: the paper's scene at
-        /// its start with --particles (default 20000).
-        #[arg(long, value_delimiter = ',', value_name = "PATH")]
-        state: Vec<PathBuf>,
-        /// Tree: the opening angles.
-        #[arg(long, value_delimiter = ',', default_values_t = [0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 1.0])]
-        thetas: Vec<f64>,
-    },
+    Bench(BenchArgs),
     /// Print a sweep's outcome catalog as a table, or export it as CSV.
     Catalog {
         /// Sweep folder.
@@ -217,19 +117,135 @@ enum Command {
         height: f32,
     },
     /// Evaluate a material's equation of state.
-    Eos {
-        /// Built-in material (basalt, ice) or a material file.
-        material: String,
-        /// Density [kg/m^3].
-        #[arg(long)]
-        rho: f64,
-        /// Specific internal energy [J/kg].
-        #[arg(long)]
-        u: f64,
-        /// Print a JSON object.
-        #[arg(long)]
-        json: bool,
-    },
+    Eos(EosArgs),
+}
+
+/// `shatter run`: one scenario, headless.
+#[derive(clap::Args)]
+struct RunArgs {
+    /// Scenario file, or the name of an embedded scene (demo, maindl2015, sod, sedov).
+    #[arg(default_value = DEFAULT_SCENE)]
+    scenario: String,
+    /// Output folder.
+    #[arg(long, short)]
+    out: PathBuf,
+    /// Override a scenario key, e.g. --set time.t_end_s=0.1 (repeatable).
+    #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+    overrides: Vec<String>,
+    /// End time [s] (same as --set time.t_end_s=T).
+    #[arg(long = "t-end-s", value_name = "T")]
+    t_end_s: Option<f64>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Total particle count (same as --set setup.particles=N).
+    #[arg(long)]
+    particles: Option<usize>,
+    /// Write a snapshot at every output time.
+    #[arg(long)]
+    snapshots: bool,
+    #[command(flatten)]
+    record: RecordArgs,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+/// `shatter sweep`: every run of a grid.
+#[derive(clap::Args)]
+struct SweepArgs {
+    /// Grid file.
+    grid: PathBuf,
+    /// Sweep folder.
+    #[arg(long, short, required_unless_present = "list")]
+    out: Option<PathBuf>,
+    /// Runs at a time (the cores are shared among them).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    jobs: u64,
+    /// Worker threads in all (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Override a key of every run, e.g. --set time.t_end_s=3600 (repeatable).
+    #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+    overrides: Vec<String>,
+    /// Total particle count of every run (same as --set setup.particles=N).
+    #[arg(long)]
+    particles: Option<usize>,
+    /// Print the self-contained `shatter run` command of each run and exit.
+    #[arg(long)]
+    list: bool,
+    /// Rerun the runs that failed before.
+    #[arg(long)]
+    retry_failed: bool,
+    /// Write a rerun recording (run.rrd) in every run folder.
+    #[arg(long)]
+    rrd: bool,
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+/// `shatter eos`: one state of a material.
+#[derive(clap::Args)]
+struct EosArgs {
+    /// Built-in material (basalt, ice) or a material file.
+    material: String,
+    /// Density [kg/m^3].
+    #[arg(long)]
+    rho: f64,
+    /// Specific internal energy [J/kg].
+    #[arg(long)]
+    u: f64,
+    /// Print a JSON object.
+    #[arg(long)]
+    json: bool,
+}
+
+/// `shatter bench`: what to measure and on what.
+#[derive(clap::Args)]
+struct BenchArgs {
+    #[arg(value_enum, default_value_t = BenchWhat::Throughput)]
+    what: BenchWhat,
+    /// Output folder for the tables and plots.
+    #[arg(long, short, default_value = "bench")]
+    out: PathBuf,
+    /// Particle counts (throughput: default 5000,20000,100000; fragments:
+    /// 2000,5000,10000).
+    #[arg(long, value_delimiter = ',')]
+    particles: Vec<usize>,
+    /// Fragments: the finished high-resolution run to compare with (a
+    /// `shatter run` folder with outcome.json); its scene is rerun.
+    #[arg(long, value_name = "DIR")]
+    reference: Option<PathBuf>,
+    /// Models of the throughput runs.
+    #[arg(long, value_delimiter = ',', default_values_t = ["hydro".to_string(), "solid".to_string()])]
+    models: Vec<String>,
+    /// Thread counts (throughput), or the one thread count (accuracy: the largest).
+    #[arg(long, value_delimiter = ',', default_values_t = [1, 2])]
+    threads: Vec<usize>,
+    /// Timed steps per throughput run, at least (after --warmup untimed
+    /// ones; with sub-stepped gravity the window holds whole gravity
+    /// intervals).
+    #[arg(long, default_value_t = 20)]
+    steps: u64,
+    #[arg(long, default_value_t = 3)]
+    warmup: u64,
+    /// Accuracy: the seconds-long sweep (small problems, few settings).
+    #[arg(long)]
+    quick: bool,
+    /// Accuracy: redraw the tables and plots of a saved accuracy.csv instead of measuring.
+    #[arg(long, value_name = "CSV")]
+    replot: Option<PathBuf>,
+    /// Override a key of the throughput or fragments scene, e.g. --set gravity.substeps=1 (repeatable).
+    #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+    overrides: Vec<String>,
+    /// Tree: the states to measure, snapshot files (DIR/snapshots/NNNNNN.csv)
+    /// or run folders (their last snapshot); default: the paper's scene at
+    /// its start with --particles (default 20000).
+    #[arg(long, value_delimiter = ',', value_name = "PATH")]
+    state: Vec<PathBuf>,
+    /// Tree: the opening angles.
+    #[arg(long, value_delimiter = ',', default_values_t = [0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 1.0])]
+    thetas: Vec<f64>,
 }
 
 /// Rerun recording flags.
@@ -312,21 +328,26 @@ enum BenchWhat {
     Tree,
 }
 
-#[allow(clippy::too_many_arguments)]
-fn bench(
-    what: BenchWhat,
-    out: &std::path::Path,
-    particles: &[usize],
-    reference: Option<&std::path::Path>,
-    models: &[String],
-    threads: &[usize],
-    steps: u64,
-    warmup: u64,
-    (quick, replot): (bool, Option<&std::path::Path>),
-    overrides: &[String],
-    (states, thetas): (&[PathBuf], &[f64]),
-) -> anyhow::Result<()> {
+/// `shatter bench`: runs the measurement and writes its tables and plots.
+fn bench(args: BenchArgs) -> anyhow::Result<()> {
     use shatter::bench;
+    let BenchArgs {
+        what,
+        out,
+        particles,
+        reference,
+        models,
+        threads,
+        steps,
+        warmup,
+        quick,
+        replot,
+        overrides,
+        state: states,
+        thetas,
+    } = &args;
+    let (what, steps, warmup, quick) = (*what, *steps, *warmup, *quick);
+    let (out, reference, replot) = (out.as_path(), reference.as_deref(), replot.as_deref());
     if threads.contains(&0) || particles.contains(&0) {
         return Err(InputError("--threads and --particles must be positive".into()).into());
     }
@@ -619,49 +640,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
         );
     };
     match command {
-        Command::Run {
-            scenario,
-            out,
-            mut overrides,
-            t_end_s,
-            threads,
-            particles,
-            snapshots,
-            record,
-            quiet,
-        } => {
-            if let Some(t) = t_end_s {
-                overrides.push(format!("time.t_end_s={t:e}"));
-            }
-            if let Some(n) = particles {
-                overrides.push(format!("setup.particles={n}"));
-            }
-            if threads == Some(0) {
-                return Err(InputError("--threads must be at least 1".into()).into());
-            }
-            let (scn, materials, origin) = read_scenario(&scenario, &overrides)?;
-            let opts = RunOptions {
-                out_dir: out.clone(),
-                threads,
-                snapshots,
-                progress: !quiet,
-                scenario_origin: origin,
-                record: record.recording(),
-                record_every: record.rrd_every.map(|k| k as usize),
-                ..RunOptions::default()
-            };
-            let report = run(&scn, &materials, &opts)?;
-            println!(
-                "{}: {} particles, h = {:e} m, {} steps in {:.2} s; outputs in {}",
-                scn.run.name,
-                report.n_particles,
-                smoothing_length_m(&scn, &materials),
-                report.steps,
-                report.wall_time_s,
-                out.display()
-            );
-            Ok(())
-        }
+        Command::Run(args) => run_command(args),
         Command::Resume {
             dir,
             threads,
@@ -723,85 +702,8 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
                 Ok(())
             }
         },
-        Command::Bench {
-            what,
-            out,
-            particles,
-            models,
-            threads,
-            steps,
-            warmup,
-            quick,
-            replot,
-            overrides,
-            reference,
-            state,
-            thetas,
-        } => bench(
-            what,
-            &out,
-            &particles,
-            reference.as_deref(),
-            &models,
-            &threads,
-            steps,
-            warmup,
-            (quick, replot.as_deref()),
-            &overrides,
-            (&state, &thetas),
-        ),
-        Command::Sweep {
-            grid,
-            out,
-            jobs,
-            threads,
-            mut overrides,
-            particles,
-            list,
-            retry_failed,
-            rrd,
-            quiet,
-        } => {
-            if let Some(n) = particles {
-                overrides.push(format!("setup.particles={n}"));
-            }
-            if list {
-                let g = shatter::scenario::grid::Grid::load(&grid)?;
-                let out = out.unwrap_or_else(|| PathBuf::from("sweep"));
-                let extra: Vec<String> = overrides;
-                for r in shatter::sweep::plan(&g, &out) {
-                    let mut c = shatter::sweep::command(&grid, &g, &r, &extra);
-                    if !rrd {
-                        c.push_str(" --no-rrd");
-                    }
-                    println!("{c}");
-                }
-                return Ok(());
-            }
-            let out = out.expect("clap requires --out without --list");
-            let opts = shatter::sweep::SweepOptions {
-                jobs: jobs as usize,
-                threads,
-                overrides,
-                retry_failed,
-                record: rrd,
-                progress: !quiet,
-            };
-            let r = shatter::sweep::run_sweep(&grid, &out, &opts)?;
-            println!(
-                "{} runs: {} done before, {} finished, {} resumed, {} failed; catalog {}",
-                r.runs,
-                r.skipped,
-                r.finished,
-                r.resumed,
-                r.failed.len(),
-                shatter::sweep::Catalog::path(&out).display()
-            );
-            for (name, e) in &r.failed {
-                println!("  failed: {name}: {e}");
-            }
-            Ok(())
-        }
+        Command::Bench(args) => bench(args),
+        Command::Sweep(args) => sweep(args),
         Command::Catalog { dir, csv } => {
             let (header, rows) = shatter::sweep::read_catalog(&dir)?;
             match csv {
@@ -840,51 +742,156 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
             paused,
             [width, height],
         ),
-        Command::Eos {
-            material,
-            rho,
-            u,
-            json,
-        } => {
-            if !(rho > 0.0 && rho.is_finite()) {
-                return Err(InputError(format!(
-                    "--rho must be a positive finite density in kg/m^3, got {rho}"
-                ))
-                .into());
-            }
-            if !u.is_finite() {
-                return Err(InputError(format!(
-                    "--u must be a finite specific energy in J/kg, got {u}"
-                ))
-                .into());
-            }
-            let m = Material::lookup(&material, None)?;
-            let raw = m.eos.evaluate(rho, u);
-            let hydro = m.eos.evaluate_strengthless(rho, u);
-            if json {
-                let v = serde_json::json!({
-                    "material": m.name,
-                    "rho_kgm3": rho,
-                    "u_jkg": u,
-                    "pressure_pa": raw.pressure_pa,
-                    "sound_speed_mps": raw.sound_speed_mps,
-                    "domain": raw.domain.as_str(),
-                    "pressure_hydro_pa": hydro.pressure_pa,
-                });
-                println!("{}", serde_json::to_string_pretty(&v).context("JSON")?);
-            } else {
-                println!("material        {}", m.name);
-                println!("domain          {}", raw.domain.as_str());
-                println!("pressure_pa     {:e}", raw.pressure_pa);
-                println!("sound_speed_mps {}", raw.sound_speed_mps);
-                println!(
-                    "pressure_hydro_pa {:e}   (hydro model: no tension below the cut-off density)",
-                    hydro.pressure_pa
-                );
-            }
-            Ok(())
-        }
+        Command::Eos(args) => eos(args),
     }
+}
+
+/// `shatter run`.
+fn run_command(args: RunArgs) -> anyhow::Result<()> {
+    let RunArgs {
+        scenario,
+        out,
+        mut overrides,
+        t_end_s,
+        threads,
+        particles,
+        snapshots,
+        record,
+        quiet,
+    } = args;
+    if let Some(t) = t_end_s {
+        overrides.push(format!("time.t_end_s={t:e}"));
+    }
+    if let Some(n) = particles {
+        overrides.push(format!("setup.particles={n}"));
+    }
+    if threads == Some(0) {
+        return Err(InputError("--threads must be at least 1".into()).into());
+    }
+    let (scn, materials, origin) = read_scenario(&scenario, &overrides)?;
+    let opts = RunOptions {
+        out_dir: out.clone(),
+        threads,
+        snapshots,
+        progress: !quiet,
+        scenario_origin: origin,
+        record: record.recording(),
+        record_every: record.rrd_every.map(|k| k as usize),
+        ..RunOptions::default()
+    };
+    let report = run(&scn, &materials, &opts)?;
+    println!(
+        "{}: {} particles, h = {:e} m, {} steps in {:.2} s; outputs in {}",
+        scn.run.name,
+        report.n_particles,
+        smoothing_length_m(&scn, &materials),
+        report.steps,
+        report.wall_time_s,
+        out.display()
+    );
+    Ok(())
+}
+
+/// `shatter sweep`, or its plan with `--list`.
+fn sweep(args: SweepArgs) -> anyhow::Result<()> {
+    let SweepArgs {
+        grid,
+        out,
+        jobs,
+        threads,
+        mut overrides,
+        particles,
+        list,
+        retry_failed,
+        rrd,
+        quiet,
+    } = args;
+    if let Some(n) = particles {
+        overrides.push(format!("setup.particles={n}"));
+    }
+    if list {
+        let g = shatter::scenario::grid::Grid::load(&grid)?;
+        let out = out.unwrap_or_else(|| PathBuf::from("sweep"));
+        let extra: Vec<String> = overrides;
+        for r in shatter::sweep::plan(&g, &out) {
+            let mut c = shatter::sweep::command(&grid, &g, &r, &extra);
+            if !rrd {
+                c.push_str(" --no-rrd");
+            }
+            println!("{c}");
+        }
+        return Ok(());
+    }
+    let out = out.expect("clap requires --out without --list");
+    let opts = shatter::sweep::SweepOptions {
+        jobs: jobs as usize,
+        threads,
+        overrides,
+        retry_failed,
+        record: rrd,
+        progress: !quiet,
+    };
+    let r = shatter::sweep::run_sweep(&grid, &out, &opts)?;
+    println!(
+        "{} runs: {} done before, {} finished, {} resumed, {} failed; catalog {}",
+        r.runs,
+        r.skipped,
+        r.finished,
+        r.resumed,
+        r.failed.len(),
+        shatter::sweep::Catalog::path(&out).display()
+    );
+    for (name, e) in &r.failed {
+        println!("  failed: {name}: {e}");
+    }
+    Ok(())
+}
+
+/// `shatter eos`: pressure, sound speed and Tillotson domain of one state.
+fn eos(args: EosArgs) -> anyhow::Result<()> {
+    let EosArgs {
+        material,
+        rho,
+        u,
+        json,
+    } = args;
+    if !(rho > 0.0 && rho.is_finite()) {
+        return Err(InputError(format!(
+            "--rho must be a positive finite density in kg/m^3, got {rho}"
+        ))
+        .into());
+    }
+    if !u.is_finite() {
+        return Err(InputError(format!(
+            "--u must be a finite specific energy in J/kg, got {u}"
+        ))
+        .into());
+    }
+    let m = Material::lookup(&material, None)?;
+    let raw = m.eos.evaluate(rho, u);
+    let hydro = m.eos.evaluate_strengthless(rho, u);
+    if json {
+        let v = serde_json::json!({
+            "material": m.name,
+            "rho_kgm3": rho,
+            "u_jkg": u,
+            "pressure_pa": raw.pressure_pa,
+            "sound_speed_mps": raw.sound_speed_mps,
+            "domain": raw.domain.as_str(),
+            "pressure_hydro_pa": hydro.pressure_pa,
+        });
+        println!("{}", serde_json::to_string_pretty(&v).context("JSON")?);
+    } else {
+        println!("material        {}", m.name);
+        println!("domain          {}", raw.domain.as_str());
+        println!("pressure_pa     {:e}", raw.pressure_pa);
+        println!("sound_speed_mps {}", raw.sound_speed_mps);
+        println!(
+            "pressure_hydro_pa {:e}   (hydro model: no tension below the cut-off density)",
+            hydro.pressure_pa
+        );
+    }
+    Ok(())
 }
 
 /// `shatter plot`: snapshot panels side by side, titled by their time.
