@@ -2,9 +2,9 @@
 //! of Maindl et al. (2015), the materials against Table 1, the sound speed
 //! against an isentropic finite difference, and `shatter eos`.
 
+use crate::common::{shatter, shatter_ok};
 use shatter::eos::{Domain, Eos, Tillotson};
 use shatter::material::Material;
-use std::process::Command;
 
 fn tillotson(name: &str) -> Tillotson {
     match Material::lookup(name, None).unwrap().eos {
@@ -212,15 +212,7 @@ fn hydro_model_carries_no_tension_below_the_cutoff() {
 fn cli_eos_json_agrees_with_the_paper() {
     let t = tillotson("basalt");
     let (rho, u) = (3000.0, 2.0e6);
-    let out = Command::new(env!("CARGO_BIN_EXE_shatter"))
-        .args(["eos", "basalt", "--rho", "3000", "--u", "2e6", "--json"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = shatter_ok(&["eos", "basalt", "--rho", "3000", "--u", "2e6", "--json"]);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let p = v["pressure_pa"].as_f64().unwrap();
     let want = paper_pressure(&t, rho, u);
@@ -232,10 +224,7 @@ fn cli_eos_json_agrees_with_the_paper() {
         ("2000", "1e7", "hybrid"),
         ("2000", "3e7", "expanded"),
     ] {
-        let out = Command::new(env!("CARGO_BIN_EXE_shatter"))
-            .args(["eos", "basalt", "--rho", rho, "--u", u, "--json"])
-            .output()
-            .unwrap();
+        let out = shatter_ok(&["eos", "basalt", "--rho", rho, "--u", u, "--json"]);
         let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         assert_eq!(v["domain"], domain);
     }
@@ -249,10 +238,7 @@ fn cli_eos_rejects_bad_input_with_exit_code_2() {
         vec!["eos", "basalt", "--rho", "0", "--u", "1"],
         vec!["eos", "/nonexistent/rock.toml", "--rho", "1", "--u", "1"],
     ] {
-        let out = Command::new(env!("CARGO_BIN_EXE_shatter"))
-            .args(&args)
-            .output()
-            .unwrap();
+        let out = shatter(&args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.starts_with("error: "), "{err}");

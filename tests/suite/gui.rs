@@ -2,6 +2,7 @@
 //! whatever adapter there is: Mesa's lavapipe in CI).
 #![cfg(feature = "gui")]
 
+use crate::common::{shatter, shatter_ok};
 use eframe::egui;
 use egui::accesskit::Role;
 use egui_kittest::Harness;
@@ -181,24 +182,19 @@ fn switching_the_colour_mode_changes_the_rendered_image() {
 fn gui_screenshot_renders_the_workbench_off_screen() {
     let dir = tempfile::tempdir().unwrap();
     let png = dir.path().join("w.png");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_shatter"))
-        .args([
-            "gui",
-            "--screenshot",
-            png.to_str().unwrap(),
-            "--frames",
-            "4",
-            "--particles",
-            "300",
-        ])
-        .args(["--width", "1200", "--height", "800"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    shatter_ok(&[
+        "gui",
+        "--screenshot",
+        png.to_str().unwrap(),
+        "--frames",
+        "4",
+        "--particles",
+        "300",
+        "--width",
+        "1200",
+        "--height",
+        "800",
+    ]);
     let img = image::open(&png).unwrap().to_rgba8();
     assert_eq!(img.dimensions(), (1200, 800));
     // Both viewports hold particles: red basalt and blue ice pixels left and right.
@@ -223,16 +219,13 @@ fn gui_screenshot_renders_the_workbench_off_screen() {
             "{x0}..{x1}"
         );
     }
-    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_shatter"))
-        .args([
-            "gui",
-            "--screenshot",
-            png.to_str().unwrap(),
-            "--preset",
-            "nonsense",
-        ])
-        .output()
-        .unwrap();
+    let bad = shatter(&[
+        "gui",
+        "--screenshot",
+        png.to_str().unwrap(),
+        "--preset",
+        "nonsense",
+    ]);
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("hit-and-run"));
 }
