@@ -200,6 +200,26 @@ fn override_and_file_errors() {
     );
     let err = input_error(&["run", "sod", "--out", out, "-q", "--threads", "0"]);
     assert!(err.contains("--threads"), "{err}");
+    // More threads than cores is allowed (the results are the same) but
+    // slower, and the run says so in a plain-text log line.
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let many = (cores + 1).to_string();
+    let o = shatter_ok(&[
+        "run",
+        "sod",
+        "--out",
+        out,
+        "-q",
+        "--t-end-s",
+        "1e-3",
+        "--threads",
+        &many,
+    ]);
+    let log = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        log.contains("more threads than cores") && !log.contains('\x1b'),
+        "{log}"
+    );
     // The solid model on a gas (no strength, no bulk modulus), and a
     // negative shear modulus: named material, key and what is allowed.
     let err = input_error(&["run", "sod", "--out", out, "-q", "--set", "run.model=solid"]);
