@@ -814,9 +814,8 @@ fn sweep(args: SweepArgs) -> anyhow::Result<()> {
     if list {
         let g = shatter::scenario::grid::Grid::load(&grid)?;
         let out = out.unwrap_or_else(|| PathBuf::from("sweep"));
-        let extra: Vec<String> = overrides;
         for r in shatter::sweep::plan(&g, &out) {
-            let mut c = shatter::sweep::command(&grid, &g, &r, &extra);
+            let mut c = shatter::sweep::command(&grid, &g, &r, &overrides);
             if !rrd {
                 c.push_str(" --no-rrd");
             }

@@ -33,6 +33,24 @@ const RUN_ARGS: &[&str] = &[
     "2",
 ];
 
+/// `shatter sweep GRID --out OUT FLAG` followed by `run_args`.
+fn sweep_args<'a>(
+    grid: &'a Path,
+    out: &'a Path,
+    flag: &'a str,
+    run_args: &[&'a str],
+) -> Vec<&'a str> {
+    let mut args = vec![
+        "sweep",
+        grid.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        flag,
+    ];
+    args.extend_from_slice(run_args);
+    args
+}
+
 fn catalog_rows(out: &Path) -> usize {
     let o = shatter(&["catalog", out.to_str().unwrap(), "--csv", "-"]);
     if !o.status.success() {
@@ -49,14 +67,7 @@ fn a_killed_sweep_restarted_completes_with_every_run_once() {
     let root = tempfile::tempdir().unwrap();
     let grid = small_grid(root.path());
     let out = root.path().join("sweep");
-    let mut args = vec![
-        "sweep",
-        grid.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "-q",
-    ];
-    args.extend_from_slice(RUN_ARGS);
+    let args = sweep_args(&grid, &out, "-q", RUN_ARGS);
     let mut child = Command::new(env!("CARGO_BIN_EXE_shatter"))
         .args(&args)
         .spawn()
@@ -158,16 +169,7 @@ fn list_prints_one_self_contained_command_per_run() {
     let root = tempfile::tempdir().unwrap();
     let grid = small_grid(root.path());
     let out = root.path().join("sweep");
-    let mut args = vec![
-        "sweep",
-        grid.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--list",
-    ];
-    args.extend_from_slice(&RUN_ARGS[..6]);
-    let o = shatter(&args);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = shatter_ok(&sweep_args(&grid, &out, "--list", &RUN_ARGS[..6]));
     let text = String::from_utf8_lossy(&o.stdout);
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines.len(), 8);
