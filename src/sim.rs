@@ -469,6 +469,17 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         })
     }
 
+    /// One step towards the output time `t_out_s`, never past it, landing
+    /// on it exactly when the step ends within rounding of it (so an output
+    /// loop `while sim.t_s < t_out_s` ends there, not a sliver short).
+    pub fn step_toward(&mut self, t_out_s: f64) -> Result<StepInfo, SimError> {
+        let info = self.step(t_out_s - self.t_s)?;
+        if t_out_s - self.t_s < 1e-12 * t_out_s {
+            self.t_s = t_out_s;
+        }
+        Ok(info)
+    }
+
     /// Advances by one step no longer than `dt_cap_s` (to land on output times).
     pub fn step(&mut self, dt_cap_s: f64) -> Result<StepInfo, SimError> {
         if let Some((i, quantity)) = self.non_finite_rate() {

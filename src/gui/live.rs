@@ -8,7 +8,9 @@ use crate::material::Material;
 use crate::model::Model;
 use crate::outcome::{ImpactRecord, detect_impact};
 use crate::particles::Fields as _;
-use crate::run::{CollisionAnalysis, fragments_of, frame_of, simulation_with};
+use crate::run::analysis::CollisionAnalysis;
+use crate::run::outputs::{fragments_of, frame_of};
+use crate::run::simulation_with;
 use crate::scenario::{ModelKind, Scenario};
 use crate::stream::{Frame, Latest, Sink};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -252,12 +254,9 @@ fn drive<const D: usize, M: Model<D>>(
                 }
                 return Ok(());
             }
-            sim.step(t_next - sim.t_s).map_err(|e| e.to_string())?;
+            sim.step_toward(t_next).map_err(|e| e.to_string())?;
             if let (Some(a), None) = (&analysis, &impact) {
                 impact = detect_impact(&sim.state, sim.neighbours(), sim.t_s, a.v_esc_mps);
-            }
-            if t_next - sim.t_s < 1e-12 * t_next {
-                sim.t_s = t_next;
             }
         }
         index += 1;

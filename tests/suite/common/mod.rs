@@ -35,10 +35,7 @@ pub fn advance<const D: usize, M: shatter::model::Model<D>>(
     t_s: f64,
 ) {
     while sim.t_s < t_s {
-        sim.step(t_s - sim.t_s).expect("stable step");
-        if t_s - sim.t_s < 1e-12 * t_s {
-            sim.t_s = t_s;
-        }
+        sim.step_toward(t_s).expect("stable step");
     }
 }
 

@@ -1,0 +1,325 @@
+//! The headless runner: sets up a scenario, steps it to the end and writes
+//! the outputs. The only place (with the CLI) that does I/O or owns threads.
+
+pub(crate) mod analysis;
+pub(crate) mod outputs;
+
+pub use analysis::{Approach, until_contact};
+
+use crate::hydro::Hydro;
+use crate::material::Material;
+use crate::model::Model;
+use crate::particles::Particles;
+use crate::scenario::{ModelKind, Scenario};
+use crate::scenario::{SetupError, setup};
+use crate::sim::{SimError, Simulation};
+use crate::solid::Solid;
+use crate::stream::{Latest, SinkError};
+use outputs::run_dim;
+use serde_json::json;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    pub out_dir: PathBuf,
+    /// Worker threads (default: all cores).
+    pub threads: Option<usize>,
+    /// Force snapshots at every output time.
+    pub snapshots: bool,
+    pub progress: bool,
+    /// Where the scenario came from (recorded in run.json).
+    pub scenario_origin: String,
+    /// Record to rerun (`.rrd` file or a live viewer).
+    pub record: Recording,
+    /// Particles in the recording every this many outputs (default: at most
+    /// [`crate::record::DEFAULT_PARTICLE_FRAMES`] particle frames per run).
+    pub record_every: Option<usize>,
+    /// The recording id (a resumed run keeps its run's).
+    pub recording_id: Option<String>,
+    /// A lossy slot that always holds the newest frame (with particles when
+    /// the flag is set: a viewer; without: a progress display).
+    pub latest: Option<(Latest, bool)>,
+}
+
+/// What to record to rerun.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub enum Recording {
+    /// `DIR/run.rrd` for 3D scenes where the build has rerun, else nothing.
+    #[default]
+    Default,
+    Off,
+    File(PathBuf),
+    /// Stream to a running viewer (`rerun+http://HOST:PORT/proxy`).
+    Connect(String),
+}
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error("output folder {path}")]
+    Output {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{origin}: {source}")]
+    Setup { origin: String, source: SetupError },
+    #[error("run stopped (last good state written to {snapshot})")]
+    Sim { source: SimError, snapshot: PathBuf },
+    #[error("cannot resume the run in {dir}: {message}")]
+    Resume { dir: PathBuf, message: String },
+    #[error("output stream")]
+    Sink { source: SinkError },
+    #[error("cannot start {threads} worker threads: {message}")]
+    Threads { threads: usize, message: String },
+}
+
+/// What a finished run reports.
+#[derive(Clone, Debug)]
+pub struct RunReport {
+    pub steps: u64,
+    pub evaluations: u64,
+    pub wall_time_s: f64,
+    pub smoothing_length_m: f64,
+    pub n_particles: usize,
+    pub final_snapshot: PathBuf,
+}
+
+/// The constant smoothing length (kernel support radius) of a scenario [m],
+/// with reference densities from its resolved material table.
+pub fn smoothing_length_m(s: &Scenario, materials: &[Material]) -> f64 {
+    s.smoothing_length_m(&s.reference_density(materials))
+}
+
+/// Checks that `dir` can be created and written, before any work is done.
+pub fn prepare_output(dir: &Path, snapshots: bool) -> Result<(), RunError> {
+    let err = |source| RunError::Output {
+        path: dir.to_path_buf(),
+        source,
+    };
+    std::fs::create_dir_all(dir).map_err(err)?;
+    if snapshots {
+        std::fs::create_dir_all(dir.join("snapshots")).map_err(err)?;
+    }
+    let probe = dir.join(".write-test");
+    std::fs::write(&probe, b"").map_err(err)?;
+    std::fs::remove_file(&probe).map_err(err)?;
+    Ok(())
+}
+
+/// Runs a validated scenario with its material table.
+pub fn run(s: &Scenario, materials: &[Material], opts: &RunOptions) -> Result<RunReport, RunError> {
+    let threads = opts
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    run_in_pool(s, materials, opts, threads, None)
+}
+
+fn run_in_pool(
+    s: &Scenario,
+    materials: &[Material],
+    opts: &RunOptions,
+    threads: usize,
+    checkpoint: Option<&[u8]>,
+) -> Result<RunReport, RunError> {
+    // Results do not depend on the thread count, so threads beyond the
+    // cores buy nothing; far beyond them rayon's idle workers swamp the run.
+    if let Ok(cores) = std::thread::available_parallelism()
+        && threads > cores.get()
+    {
+        tracing::warn!(
+            threads,
+            cores = cores.get(),
+            "more threads than cores: the results are the same, the run only slower"
+        );
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| RunError::Threads {
+            threads,
+            message: e.to_string(),
+        })?;
+    let (hydro, solid) = (s.hydro_model(), || s.solid_model(materials));
+    pool.install(|| match (s.run.dimension, s.run.model) {
+        (1, ModelKind::Hydro) => run_dim::<1, _>(s, materials, opts, threads, hydro, checkpoint),
+        (2, ModelKind::Hydro) => run_dim::<2, _>(s, materials, opts, threads, hydro, checkpoint),
+        (3, ModelKind::Hydro) => run_dim::<3, _>(s, materials, opts, threads, hydro, checkpoint),
+        (1, ModelKind::Solid) => run_dim::<1, _>(s, materials, opts, threads, solid(), checkpoint),
+        (2, ModelKind::Solid) => run_dim::<2, _>(s, materials, opts, threads, solid(), checkpoint),
+        (3, ModelKind::Solid) => run_dim::<3, _>(s, materials, opts, threads, solid(), checkpoint),
+        (d, _) => unreachable!("dimension {d} was validated"),
+    })
+}
+
+/// Continues the run in `opts.out_dir` from its last checkpoint, with the
+/// scenario and materials recorded in its run.json. The result is bit for
+/// bit that of an uninterrupted run.
+pub fn resume(opts: &RunOptions) -> Result<RunReport, RunError> {
+    resume_to(opts, None)
+}
+
+/// [`resume`], with the run's end moved to `t_end_s` when given: a finished
+/// run is extended (its outputs go on at the same cadence, its recording
+/// and summary continue), a killed one continues to the new end. The new
+/// end may not lie before the checkpoint.
+pub fn resume_to(opts: &RunOptions, t_end_s: Option<f64>) -> Result<RunReport, RunError> {
+    let dir = &opts.out_dir;
+    let bad = |what: &str, e: String| RunError::Resume {
+        dir: dir.clone(),
+        message: format!("{what}: {e}"),
+    };
+    let run: serde_json::Value = serde_json::from_slice(
+        &std::fs::read(dir.join("run.json")).map_err(|e| bad("run.json", e.to_string()))?,
+    )
+    .map_err(|e| bad("run.json", e.to_string()))?;
+    let text = run["scenario_toml"]
+        .as_str()
+        .ok_or_else(|| bad("run.json", "no scenario_toml".into()))?;
+    let mut s: Scenario =
+        toml::from_str(text).map_err(|e| bad("run.json scenario", e.to_string()))?;
+    let materials: Vec<Material> = serde_json::from_value(run["materials"].clone())
+        .map_err(|e| bad("run.json materials", e.to_string()))?;
+    let bytes = std::fs::read(dir.join("checkpoint.bin"))
+        .map_err(|e| bad("checkpoint.bin", e.to_string()))?;
+    if let Some(t_end) = t_end_s {
+        let t_ckp = crate::checkpoint::peek_t_s(&bytes)
+            .map_err(|e| bad("checkpoint.bin", e.to_string()))?;
+        if !(t_end.is_finite() && t_end >= t_ckp) {
+            return Err(bad(
+                "--t-end-s",
+                format!("must be a time at or after the checkpoint's t = {t_ckp} s, got {t_end}"),
+            ));
+        }
+        s.time.t_end_s = t_end;
+    }
+    let threads = opts
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let mut o = opts.clone();
+    o.scenario_origin = run["scenario_origin"].as_str().unwrap_or("").to_string();
+    o.snapshots |= run["snapshots"].as_bool().unwrap_or(false);
+    // The continuation records to its own file under the same recording id
+    // (the viewer merges the two); a live stream is not resumed.
+    let rec = &run["recording"];
+    o.record = match rec["rrd"].as_str() {
+        Some(p) if o.record == Recording::Default => Recording::File(PathBuf::from(p)),
+        _ if o.record == Recording::Default => Recording::Off,
+        _ => o.record.clone(),
+    };
+    o.record_every = o
+        .record_every
+        .or(rec["particles_every"].as_u64().map(|k| k as usize));
+    o.recording_id = rec["recording_id"].as_str().map(str::to_string);
+    run_in_pool(&s, &materials, &o, threads, Some(&bytes))
+}
+
+fn run_json(
+    s: &Scenario,
+    materials: &[Material],
+    opts: &RunOptions,
+    threads: usize,
+    status: &str,
+    extra: serde_json::Value,
+) -> Vec<u8> {
+    let mut v = json!({
+        "shatter_version": env!("CARGO_PKG_VERSION"),
+        "scenario_origin": opts.scenario_origin,
+        "scenario": s,
+        "scenario_toml": toml::to_string(s).unwrap_or_default(),
+        "materials": materials,
+        "threads": threads,
+        "smoothing_length_m": smoothing_length_m(s, materials),
+        "status": status,
+    });
+    if let (Some(o), serde_json::Value::Object(e)) = (v.as_object_mut(), extra) {
+        o.extend(e);
+    }
+    let mut bytes = serde_json::to_vec_pretty(&v).expect("JSON of plain data");
+    bytes.push(b'\n');
+    bytes
+}
+/// The end state of a run evolved without any output.
+pub struct Evolved<const D: usize> {
+    pub state: Particles<D>,
+    pub t_s: f64,
+    pub steps: u64,
+    pub evaluations: u64,
+    pub rejected_steps: u64,
+    pub wall_time_s: f64,
+    pub initial_budget: crate::sim::Budget,
+    pub final_budget: crate::sim::Budget,
+}
+
+/// A hydro simulation of a validated scenario at its initial state, for
+/// callers that step it themselves.
+pub fn simulation<'m, const D: usize>(
+    s: &Scenario,
+    materials: &'m [Material],
+) -> Result<Simulation<'m, D, Hydro>, RunError> {
+    simulation_with(s, materials, s.hydro_model(), &s.run.name)
+}
+
+/// A solid-model simulation of a validated scenario at its initial state
+/// (whatever its `run.model` says), for callers that step it themselves.
+pub fn solid_simulation<'m, const D: usize>(
+    s: &Scenario,
+    materials: &'m [Material],
+) -> Result<Simulation<'m, D, Solid>, RunError> {
+    simulation_with(s, materials, s.solid_model(materials), &s.run.name)
+}
+
+/// A simulation of `model` at the scenario's initial state; `origin` names
+/// the scenario in set-up errors.
+pub fn simulation_with<'m, const D: usize, M: Model<D>>(
+    s: &Scenario,
+    materials: &'m [Material],
+    model: M,
+    origin: &str,
+) -> Result<Simulation<'m, D, M>, RunError> {
+    let h_m = smoothing_length_m(s, materials);
+    let particles: Particles<D> =
+        setup::build::<D>(s, materials, h_m).map_err(|source| RunError::Setup {
+            origin: origin.to_string(),
+            source,
+        })?;
+    let fields = model.init_fields(&particles, materials);
+    let particles = particles.with_fields(fields);
+    Ok(Simulation::new(
+        model,
+        materials,
+        s.sph.kernel,
+        h_m,
+        s.sph.balsara,
+        s.time.integrator,
+        s.time_step.clone(),
+        particles,
+        s.gravity.clone(),
+    ))
+}
+
+/// Evolves a validated hydro scenario in `D` dimensions to its end time,
+/// without I/O, on the current rayon pool.
+pub fn evolve<const D: usize>(
+    s: &Scenario,
+    materials: &[Material],
+) -> Result<Evolved<D>, RunError> {
+    let start = Instant::now();
+    let mut sim = simulation::<D>(s, materials)?;
+    let initial_budget = sim.budget();
+    let t_end = s.time.t_end_s;
+    while sim.t_s < t_end {
+        sim.step_toward(t_end).map_err(|source| RunError::Sim {
+            source,
+            snapshot: PathBuf::new(),
+        })?;
+    }
+    Ok(Evolved {
+        final_budget: sim.budget(),
+        t_s: sim.t_s,
+        steps: sim.steps,
+        evaluations: sim.evaluations,
+        rejected_steps: sim.rejected_steps,
+        wall_time_s: start.elapsed().as_secs_f64(),
+        initial_budget,
+        state: sim.state,
+    })
+}
