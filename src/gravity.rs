@@ -412,9 +412,25 @@ impl Tree {
             .iter()
             .map(|&j| (pos[j as usize], mass[j as usize], j))
             .collect();
-        // The far field runs node-outer, member-inner over member arrays, so
-        // the inner loop vectorises; every member still sums its terms in the
-        // list's order, so the bits are those of a member-outer loop.
+        let mut sums = GroupSums::new(members, pos);
+        sums.add_far::<POTENTIAL>(&far, g);
+        sums.add_near::<POTENTIAL>(&near, members, soft, g);
+        sums.field()
+    }
+}
+
+/// A group's member coordinates and their sums, as arrays by component, so
+/// that the loops over an interaction list run member-inner and vectorise.
+/// Every member still takes its terms in the list's order, so the bits are
+/// those of a member-outer loop.
+struct GroupSums {
+    x: [Vec<f64>; 3],
+    acc: [Vec<f64>; 3],
+    phi: Vec<f64>,
+}
+
+impl GroupSums {
+    fn new(members: &[u32], pos: &[V3]) -> Self {
         let nm = members.len();
         let mut x = [vec![0.0; nm], vec![0.0; nm], vec![0.0; nm]];
         for (k, &i) in members.iter().enumerate() {
@@ -422,84 +438,112 @@ impl Tree {
                 x[a][k] = pos[i as usize][a];
             }
         }
-        let mut acc = [vec![0.0; nm], vec![0.0; nm], vec![0.0; nm]];
-        let mut phi = vec![0.0; nm];
-        {
-            let [x0, x1, x2] = &x;
-            let [a0, a1, a2] = &mut acc;
-            let (x0, x1, x2) = (&x0[..nm], &x1[..nm], &x2[..nm]);
-            let (a0, a1, a2, phi) = (&mut a0[..nm], &mut a1[..nm], &mut a2[..nm], &mut phi[..nm]);
-            for (com, m, q) in &far {
-                for k in 0..nm {
-                    let d = [x0[k] - com[0], x1[k] - com[1], x2[k] - com[2]];
-                    let r2 = dot(&d, &d);
-                    // Monopole + quadrupole.
-                    let inv_r2 = 1.0 / r2;
-                    let inv_r = inv_r2.sqrt();
-                    let inv_r3 = inv_r * inv_r2;
-                    let inv_r5 = inv_r3 * inv_r2;
-                    let qd = [
-                        q[0] * d[0] + q[3] * d[1] + q[4] * d[2],
-                        q[3] * d[0] + q[1] * d[1] + q[5] * d[2],
-                        q[4] * d[0] + q[5] * d[1] + q[2] * d[2],
-                    ];
-                    let dqd = dot(&d, &qd);
-                    let radial = -m * inv_r3 - 2.5 * dqd * inv_r5 * inv_r2;
-                    a0[k] += g * (d[0] * radial + qd[0] * inv_r5);
-                    a1[k] += g * (d[1] * radial + qd[1] * inv_r5);
-                    a2[k] += g * (d[2] * radial + qd[2] * inv_r5);
-                    if POTENTIAL {
-                        phi[k] += -g * (m * inv_r + 0.5 * dqd * inv_r5);
-                    }
+        Self {
+            x,
+            acc: [vec![0.0; nm], vec![0.0; nm], vec![0.0; nm]],
+            phi: vec![0.0; nm],
+        }
+    }
+
+    /// The far field: each node's monopole and quadrupole (centre of mass,
+    /// mass, traceless quadrupole tensor), node-outer.
+    fn add_far<const POTENTIAL: bool>(&mut self, far: &[(V3, f64, [f64; 6])], g: f64) {
+        let nm = self.phi.len();
+        let [x0, x1, x2] = &self.x;
+        let [a0, a1, a2] = &mut self.acc;
+        // Slices of one length, so the inner loop has no bounds checks.
+        let (x0, x1, x2) = (&x0[..nm], &x1[..nm], &x2[..nm]);
+        let (a0, a1, a2, phi) = (
+            &mut a0[..nm],
+            &mut a1[..nm],
+            &mut a2[..nm],
+            &mut self.phi[..nm],
+        );
+        for (com, m, q) in far {
+            for k in 0..nm {
+                let d = [x0[k] - com[0], x1[k] - com[1], x2[k] - com[2]];
+                let r2 = dot(&d, &d);
+                let inv_r2 = 1.0 / r2;
+                let inv_r = inv_r2.sqrt();
+                let inv_r3 = inv_r * inv_r2;
+                let inv_r5 = inv_r3 * inv_r2;
+                let qd = [
+                    q[0] * d[0] + q[3] * d[1] + q[4] * d[2],
+                    q[3] * d[0] + q[1] * d[1] + q[5] * d[2],
+                    q[4] * d[0] + q[5] * d[1] + q[2] * d[2],
+                ];
+                let dqd = dot(&d, &qd);
+                let radial = -m * inv_r3 - 2.5 * dqd * inv_r5 * inv_r2;
+                a0[k] += g * (d[0] * radial + qd[0] * inv_r5);
+                a1[k] += g * (d[1] * radial + qd[1] * inv_r5);
+                a2[k] += g * (d[2] * radial + qd[2] * inv_r5);
+                if POTENTIAL {
+                    phi[k] += -g * (m * inv_r + 0.5 * dqd * inv_r5);
                 }
             }
         }
-        // The near field likewise runs particle-outer, member-inner: the
-        // unsoftened pairs (the most) in a branch-free loop, then the
-        // few inside the softening length, and the self-pair skipped, one by
-        // one. Each member still takes its terms in the list's order, so the
-        // bits are those of a member-outer loop.
+    }
+
+    /// The near field: particle pairs, particle-outer. The unsoftened
+    /// pairs (the most) in a branch-free loop, then the few inside the
+    /// softening length, and the self-pair skipped, one by one.
+    fn add_near<const POTENTIAL: bool>(
+        &mut self,
+        near: &[(V3, f64, u32)],
+        members: &[u32],
+        soft: &Softening,
+        g: f64,
+    ) {
+        let nm = self.phi.len();
         let eps = soft.length_m();
-        {
-            let [x0, x1, x2] = &x;
-            let [a0, a1, a2] = &mut acc;
-            let (x0, x1, x2) = (&x0[..nm], &x1[..nm], &x2[..nm]);
-            let (a0, a1, a2, phi) = (&mut a0[..nm], &mut a1[..nm], &mut a2[..nm], &mut phi[..nm]);
-            let mut inside = vec![false; nm];
-            for (xj, mj, j) in &near {
-                let gm = g * mj;
-                for k in 0..nm {
-                    let d = [x0[k] - xj[0], x1[k] - xj[1], x2[k] - xj[2]];
-                    let r = dot(&d, &d).sqrt();
-                    let inv = 1.0 / r;
-                    let outside = r >= eps;
-                    inside[k] = !outside;
-                    let f = if outside { inv * inv * inv } else { 0.0 };
-                    a0[k] -= gm * f * d[0];
-                    a1[k] -= gm * f * d[1];
-                    a2[k] -= gm * f * d[2];
-                    if POTENTIAL {
-                        phi[k] += gm * if outside { -inv } else { 0.0 };
-                    }
+        let [x0, x1, x2] = &self.x;
+        let [a0, a1, a2] = &mut self.acc;
+        let (x0, x1, x2) = (&x0[..nm], &x1[..nm], &x2[..nm]);
+        let (a0, a1, a2, phi) = (
+            &mut a0[..nm],
+            &mut a1[..nm],
+            &mut a2[..nm],
+            &mut self.phi[..nm],
+        );
+        let mut inside = vec![false; nm];
+        for (xj, mj, j) in near {
+            let gm = g * mj;
+            for k in 0..nm {
+                let d = [x0[k] - xj[0], x1[k] - xj[1], x2[k] - xj[2]];
+                let r = dot(&d, &d).sqrt();
+                let inv = 1.0 / r;
+                let outside = r >= eps;
+                inside[k] = !outside;
+                let f = if outside { inv * inv * inv } else { 0.0 };
+                a0[k] -= gm * f * d[0];
+                a1[k] -= gm * f * d[1];
+                a2[k] -= gm * f * d[2];
+                if POTENTIAL {
+                    phi[k] += gm * if outside { -inv } else { 0.0 };
                 }
-                for k in 0..nm {
-                    if !inside[k] || members[k] == *j {
-                        continue;
-                    }
-                    let d = [x0[k] - xj[0], x1[k] - xj[1], x2[k] - xj[2]];
-                    let r = dot(&d, &d).sqrt();
-                    let (f, pj) = soft.pair(r);
-                    a0[k] -= gm * f * d[0];
-                    a1[k] -= gm * f * d[1];
-                    a2[k] -= gm * f * d[2];
-                    if POTENTIAL {
-                        phi[k] += gm * pj;
-                    }
+            }
+            for k in 0..nm {
+                if !inside[k] || members[k] == *j {
+                    continue;
+                }
+                let d = [x0[k] - xj[0], x1[k] - xj[1], x2[k] - xj[2]];
+                let r = dot(&d, &d).sqrt();
+                let (f, pj) = soft.pair(r);
+                a0[k] -= gm * f * d[0];
+                a1[k] -= gm * f * d[1];
+                a2[k] -= gm * f * d[2];
+                if POTENTIAL {
+                    phi[k] += gm * pj;
                 }
             }
         }
-        (0..nm)
-            .map(|k| ([acc[0][k], acc[1][k], acc[2][k]], phi[k]))
+    }
+
+    /// Acceleration and potential of each member, in the group's order.
+    fn field(self) -> Vec<(V3, f64)> {
+        let [a0, a1, a2] = self.acc;
+        (0..self.phi.len())
+            .map(|k| ([a0[k], a1[k], a2[k]], self.phi[k]))
             .collect()
     }
 }
