@@ -7,11 +7,13 @@
 //! solvers, for docs and tests.
 
 pub mod app;
+mod colour;
 pub mod live;
 pub mod presets;
 pub mod render;
 
-pub use app::{AppOptions, ColorMode, Workbench};
+pub use app::{AppOptions, Workbench};
+pub use colour::ColorMode;
 pub use presets::Settings;
 
 use std::path::Path;
