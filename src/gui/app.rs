@@ -388,18 +388,7 @@ fn escape_speed(s: &Scenario, m: &[Material]) -> Option<f64> {
     let crate::scenario::setup::Setup::Collision(c) = &s.setup else {
         return None;
     };
-    let rho = |name: &str| {
-        s.materials
-            .keys()
-            .position(|k| k == name)
-            .and_then(|i| m[i].eos.reference_density())
-            .unwrap_or(f64::NAN)
-    };
-    let r = c.radii(
-        rho(&c.projectile_material),
-        rho(&c.core_material),
-        rho(&c.shell_material),
-    );
+    let r = c.radii_by_name(&s.reference_density(m));
     Some(crate::outcome::escape_speed_mps(
         2.0 * c.mass_kg,
         r.projectile_m + r.target_m,

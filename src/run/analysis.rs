@@ -35,16 +35,7 @@ impl CollisionAnalysis {
             return None;
         };
         let index = |name: &str| s.materials.keys().position(|k| k == name);
-        let rho = |name: &str| {
-            index(name)
-                .and_then(|i| materials[i].eos.reference_density())
-                .unwrap_or(f64::NAN)
-        };
-        let radii = c.radii(
-            rho(&c.projectile_material),
-            rho(&c.core_material),
-            rho(&c.shell_material),
-        );
+        let radii = c.radii_by_name(&s.reference_density(materials));
         let mass = |b: u16| {
             (0..p.len())
                 .filter(|&i| p.body[i] == b)

@@ -80,6 +80,17 @@ pub struct Radii {
 }
 
 impl Collision {
+    /// [`Self::radii`] with each material's reference density looked up by
+    /// name (NaN where a material has none, as before validation).
+    pub fn radii_by_name(&self, density: &dyn Fn(&str) -> Option<f64>) -> Radii {
+        let d = |name: &str| density(name).unwrap_or(f64::NAN);
+        self.radii(
+            d(&self.projectile_material),
+            d(&self.core_material),
+            d(&self.shell_material),
+        )
+    }
+
     /// Eq. (12) for the target, a uniform sphere for the projectile.
     pub fn radii(&self, rho_projectile: f64, rho_core: f64, rho_shell: f64) -> Radii {
         let c = self.shell_mass_fraction;

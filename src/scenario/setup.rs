@@ -272,14 +272,7 @@ impl Setup {
             Setup::Sedov(s) => s.box_size_m / s.particles_per_side as f64,
             Setup::Spheres(s) => s.spacing_m(dim),
             Setup::Block(b) => b.spacing_m,
-            Setup::Collision(c) => {
-                let d = |n: &str| density(n).unwrap_or(f64::NAN);
-                c.spacing_m(&c.radii(
-                    d(&c.projectile_material),
-                    d(&c.core_material),
-                    d(&c.shell_material),
-                ))
-            }
+            Setup::Collision(c) => c.spacing_m(&c.radii_by_name(density)),
         }
     }
 }
