@@ -445,20 +445,25 @@ impl GroupSums {
         }
     }
 
-    /// The far field: each node's monopole and quadrupole (centre of mass,
-    /// mass, traceless quadrupole tensor), node-outer.
-    fn add_far<const POTENTIAL: bool>(&mut self, far: &[(V3, f64, [f64; 6])], g: f64) {
+    /// Coordinates, accelerations and potentials as slices of one length,
+    /// so the member loops over them have no bounds checks.
+    #[inline(always)]
+    fn lanes(&mut self) -> ([&[f64]; 3], [&mut [f64]; 3], &mut [f64]) {
         let nm = self.phi.len();
         let [x0, x1, x2] = &self.x;
         let [a0, a1, a2] = &mut self.acc;
-        // Slices of one length, so the inner loop has no bounds checks.
-        let (x0, x1, x2) = (&x0[..nm], &x1[..nm], &x2[..nm]);
-        let (a0, a1, a2, phi) = (
-            &mut a0[..nm],
-            &mut a1[..nm],
-            &mut a2[..nm],
+        (
+            [&x0[..nm], &x1[..nm], &x2[..nm]],
+            [&mut a0[..nm], &mut a1[..nm], &mut a2[..nm]],
             &mut self.phi[..nm],
-        );
+        )
+    }
+
+    /// The far field: each node's monopole and quadrupole (centre of mass,
+    /// mass, traceless quadrupole tensor), node-outer.
+    fn add_far<const POTENTIAL: bool>(&mut self, far: &[(V3, f64, [f64; 6])], g: f64) {
+        let ([x0, x1, x2], [a0, a1, a2], phi) = self.lanes();
+        let nm = phi.len();
         for (com, m, q) in far {
             for k in 0..nm {
                 let d = [x0[k] - com[0], x1[k] - com[1], x2[k] - com[2]];
@@ -494,17 +499,9 @@ impl GroupSums {
         soft: &Softening,
         g: f64,
     ) {
-        let nm = self.phi.len();
         let eps = soft.length_m();
-        let [x0, x1, x2] = &self.x;
-        let [a0, a1, a2] = &mut self.acc;
-        let (x0, x1, x2) = (&x0[..nm], &x1[..nm], &x2[..nm]);
-        let (a0, a1, a2, phi) = (
-            &mut a0[..nm],
-            &mut a1[..nm],
-            &mut a2[..nm],
-            &mut self.phi[..nm],
-        );
+        let ([x0, x1, x2], [a0, a1, a2], phi) = self.lanes();
+        let nm = phi.len();
         let mut inside = vec![false; nm];
         for (xj, mj, j) in near {
             let gm = g * mj;
