@@ -129,6 +129,8 @@ struct Outputs<'a> {
     opts: &'a RunOptions,
     threads: usize,
     n_out: usize,
+    /// Snapshots at every output (asked for, or the scene's setting).
+    snapshots: bool,
     recording: Option<RecordOptions>,
     /// What run.json says of the outputs, whatever the run's status.
     outputs_json: serde_json::Value,
@@ -164,6 +166,7 @@ impl<'a> Outputs<'a> {
             opts,
             threads,
             n_out,
+            snapshots,
             recording,
             outputs_json,
             names: materials.iter().map(|m| m.name.clone()).collect(),
@@ -234,9 +237,11 @@ impl<'a> Outputs<'a> {
         }
         .map_err(|source| self.io_err(source))?;
         self.stream.add_sink(summary);
-        let snapshots = self.opts.snapshots || self.s.time.snapshots;
-        self.stream
-            .add_sink(SnapshotSink::new(self.dir(), self.names.clone(), snapshots));
+        self.stream.add_sink(SnapshotSink::new(
+            self.dir(),
+            self.names.clone(),
+            self.snapshots,
+        ));
         let info = RunInfo {
             model: sim.model.name(),
             dimension: D,
