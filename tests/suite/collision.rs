@@ -46,6 +46,19 @@ fn bodies_follow_eq_12() {
     );
     let h = shatter::run::smoothing_length_m(&s, &m);
     assert!((h / 2.0 / 1e3 - 35.0).abs() < 1.5, "spacing {} km", h / 2e3);
+    // The paper's single-particle masses at 20k (Fig. 3's caption: 6.46e-5
+    // of M_tot = M_P + M_T for basalt, 2.19e-5 for ice) fix its spacing to
+    // 35.6 km; ours must round to the same three digits.
+    for (name, paper) in [("basalt", 6.46e-5), ("ice", 2.19e-5)] {
+        let i = (0..p.len())
+            .find(|&i| m[p.material[i] as usize].name == name)
+            .unwrap();
+        let fraction = p.mass[i] / (2.0 * 9.43e20);
+        assert!(
+            (fraction - paper).abs() <= 0.5e-7,
+            "{name} particle: {fraction:e} of M_tot against the paper's {paper:e}"
+        );
+    }
     let mass = |f: &dyn Fn(usize) -> bool| {
         (0..p.len())
             .filter(|&i| f(i))
