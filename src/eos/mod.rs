@@ -34,25 +34,23 @@ impl Eos {
     /// Pressure and sound speed for the strengthless (hydro) model.
     #[inline]
     pub fn evaluate_strengthless(&self, rho: f64, u: f64) -> EosState {
-        match self {
-            Eos::IdealGas { gamma } => ideal_gas(*gamma, rho, u),
-            Eos::LinearElastic {
-                rho0_kgm3,
-                bulk_modulus_pa,
-            } => linear_elastic(*rho0_kgm3, *bulk_modulus_pa, rho),
-            Eos::Tillotson(t) => {
-                let (p, c, d) = t.evaluate_strengthless(rho, u);
-                EosState {
-                    pressure_pa: p,
-                    sound_speed_mps: c,
-                    domain: d,
-                }
-            }
-        }
+        self.evaluate_with(rho, u, Tillotson::evaluate_strengthless)
     }
 
     /// Pressure and sound speed exactly as the EOS formulae, tension kept.
     pub fn evaluate(&self, rho: f64, u: f64) -> EosState {
+        self.evaluate_with(rho, u, Tillotson::evaluate)
+    }
+
+    /// The two evaluations differ only in Tillotson's treatment of tension;
+    /// `tillotson` is the one to use.
+    #[inline(always)]
+    fn evaluate_with(
+        &self,
+        rho: f64,
+        u: f64,
+        tillotson: impl Fn(&Tillotson, f64, f64) -> (f64, f64, Domain),
+    ) -> EosState {
         match self {
             Eos::IdealGas { gamma } => ideal_gas(*gamma, rho, u),
             Eos::LinearElastic {
@@ -60,7 +58,7 @@ impl Eos {
                 bulk_modulus_pa,
             } => linear_elastic(*rho0_kgm3, *bulk_modulus_pa, rho),
             Eos::Tillotson(t) => {
-                let (p, c, d) = t.evaluate(rho, u);
+                let (p, c, d) = tillotson(t, rho, u);
                 EosState {
                     pressure_pa: p,
                     sound_speed_mps: c,
