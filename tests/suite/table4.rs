@@ -1,9 +1,12 @@
-//! The paper's head-on scenes (Table 3, b0 = 0) at 5000 particles in both
-//! models: the impact speed at contact against Table 4. As the paper (Sect.
-//! 4.1), contact is looked for at the 30 s output times
-//! (`impact_at_output`); the first contact is printed beside it.
-//! `SHATTER_TABLE4_PARTICLES=20000` runs them at the paper's resolution
-//! (about 5 min per case on one core; docs/validation.md has the figures).
+//! The paper's head-on scenes (Table 3, b0 = 0) in both models: the impact
+//! speed at contact against Table 4. As the paper (Sect. 4.1), contact is
+//! looked for at the 30 s output times (`impact_at_output`); the first
+//! contact is printed beside it.
+//!
+//! All four rows run at 5000 particles; the two fast ones (1000 and 1500
+//! m/s, the shortest approaches) also at the paper's resolution, 20k.
+//! `SHATTER_TABLE4_PARTICLES=20000` runs all four rows at 20k (18 minutes
+//! on 2 cores, too long for CI; docs/validation.md has the figures).
 
 use crate::common::*;
 use shatter::model::Model;
@@ -12,13 +15,13 @@ use shatter::run::Approach;
 use shatter::sim::Simulation;
 
 /// Steps the paper's scene at `v0` until first contact; the impact speed.
-fn impact_speed(v0: f64, solid: bool) -> f64 {
+fn impact_speed(v0: f64, solid: bool, particles: usize) -> f64 {
     let (s, m) = scenario(
         "scenarios/maindl2015/base.toml",
         &[
             &format!("impact.v0_mps={v0}"),
             "impact.b0_km=0",
-            &format!("setup.particles={}", particles()),
+            &format!("setup.particles={particles}"),
         ],
     );
     if solid {
@@ -61,8 +64,9 @@ fn until_contact<M: Model<3>>(mut sim: Simulation<'_, 3, M>, v0: f64, every_s: f
     i.speed_mps
 }
 
-/// Table 4: v0 -> v_0,i [m/s] of the model; bounds as the issue states them.
-fn check(solid: bool) {
+/// Table 4 at `particles`, the rows whose v0 is in `rows`: v0 -> v_0,i
+/// [m/s] of the model; bounds as the issue states them.
+fn check(solid: bool, particles: usize, rows: &[f64]) {
     let table = if solid {
         [
             (1000.0, 1096.0, 0.02),
@@ -78,8 +82,8 @@ fn check(solid: bool) {
             (231.0, 492.0, 0.03),
         ]
     };
-    for (v0, paper, tol) in table {
-        let v = impact_speed(v0, solid);
+    for (v0, paper, tol) in table.into_iter().filter(|row| rows.contains(&row.0)) {
+        let v = impact_speed(v0, solid, particles);
         let rel = v / paper - 1.0;
         eprintln!(
             "  against Table 4: {v:.1} vs {paper} m/s ({:+.2} %)",
@@ -89,12 +93,26 @@ fn check(solid: bool) {
     }
 }
 
+const ALL_ROWS: [f64; 4] = [1000.0, 1500.0, 516.0, 231.0];
+
 #[test]
 fn head_on_impact_speeds_match_table_4_hydro() {
-    check(false);
+    check(false, particles(), &ALL_ROWS);
 }
 
 #[test]
 fn head_on_impact_speeds_match_table_4_solid() {
-    check(true);
+    check(true, particles(), &ALL_ROWS);
+}
+
+/// The paper's resolution, 19,824 particles, for the rows whose approach
+/// is short enough for CI (both rows about 3 minutes per model on one core).
+#[test]
+fn fast_head_on_impact_speeds_match_table_4_at_20k_hydro() {
+    check(false, 20_000, &[1000.0, 1500.0]);
+}
+
+#[test]
+fn fast_head_on_impact_speeds_match_table_4_at_20k_solid() {
+    check(true, 20_000, &[1000.0, 1500.0]);
 }
