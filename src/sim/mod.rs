@@ -1,7 +1,9 @@
 //! One simulation: state, model, materials and the integrator's memory.
 //! Pure computation: no I/O and no threads of its own (rayon inside loops).
 
-use crate::gravity::{GravityParams, Softening, Tree};
+mod self_gravity;
+
+use crate::gravity::GravityParams;
 use crate::integrate::{
     GravityHistory, Integrator, Limiter, StepLimit, TimeStepParams, scaled_error, stable_step,
 };
@@ -11,6 +13,7 @@ use crate::math::{Vector, deterministic_sum};
 use crate::model::{Model, SphContext};
 use crate::neighbour::{NeighbourList, VerletLists};
 use crate::particles::{Fields, Particles, Rates};
+use self_gravity::SelfGravity;
 
 /// Why a run cannot go on.
 #[derive(Debug, thiserror::Error)]
@@ -85,23 +88,12 @@ pub struct Simulation<'m, const D: usize, M: Model<D>> {
     pub evaluations: u64,
     pub rejected_steps: u64,
     /// Self-gravity, when the scene asks for it (no tree is built otherwise).
-    gravity: Option<(GravityParams, Softening)>,
-    /// Potential energy at the last evaluation [J]; `None` where sub-stepped
-    /// gravity left it out (an interval that does not end at an output
-    /// time: `Self::e_grav_now` computes it if asked).
-    e_grav_j: Option<f64>,
+    gravity: Option<SelfGravity>,
     next: StepLimit,
     /// RK2's proposal for the next step from the error control.
     rk_dt_s: f64,
     neighbours: NeighbourList,
     search: VerletLists<D>,
-    /// Sub-stepped gravity only: the last evaluations of the field
-    /// ([`GravityHistory`]) and the open interval `(end_s, at_cap)`, `at_cap`
-    /// when it ends at the caller's cap (an output time), where the
-    /// potential energy is wanted.
-    gravity_history: GravityHistory,
-    interval: Option<(f64, bool)>,
-    tree_evaluations: u64,
     /// Buffers kept between steps so a step allocates nothing: the state
     /// before the step (restored when it turns non-finite), the leapfrog's
     /// predicted state and the rates' spare.
@@ -112,26 +104,6 @@ pub struct Simulation<'m, const D: usize, M: Model<D>> {
 
 /// Default Verlet skin of the neighbour search, as a fraction of `h`.
 pub const DEFAULT_NEIGHBOUR_SKIN: f64 = 0.2;
-
-/// Tree accelerations (3-vectors) at `pos` and, if asked for, the
-/// potential energy (the accelerations are the same bits either way).
-fn tree_gravity<const D: usize>(
-    (params, soft): &(GravityParams, Softening),
-    pos: &[Vector<D>],
-    mass: &[f64],
-    potential: bool,
-) -> (Vec<[f64; 3]>, Option<f64>) {
-    let pos: Vec<[f64; 3]> = pos.iter().map(to3).collect();
-    let tree = Tree::build(&pos, mass);
-    let (theta, g) = (params.theta, params.constant_si);
-    if !potential {
-        let a = tree.accelerations_only(&pos, mass, soft, theta, g);
-        return (a.into_iter().map(|(a, _)| a).collect(), None);
-    }
-    let a = tree.accelerations(&pos, mass, soft, theta, g);
-    let e_grav_j = 0.5 * deterministic_sum((0..mass.len()).map(|i| mass[i] * a[i].1));
-    (a.into_iter().map(|(a, _)| a).collect(), Some(e_grav_j))
-}
 
 impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
     #[allow(clippy::too_many_arguments)]
@@ -147,11 +119,7 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         gravity: Option<GravityParams>,
     ) -> Self {
         let rates = state.zero_rates();
-        // Softening: `softening_length_m`, or the smoothing length.
-        let gravity = gravity.map(|g| {
-            let soft = Softening::new(kernel, g.softening_length_m.unwrap_or(h_m));
-            (g, soft)
-        });
+        let gravity = gravity.map(|g| SelfGravity::new(g, kernel, h_m));
         let mut sim = Self {
             model,
             materials,
@@ -172,13 +140,9 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
                 particle: 0,
             },
             gravity,
-            e_grav_j: Some(0.0),
             rk_dt_s: f64::INFINITY,
             neighbours: NeighbourList::default(),
             search: VerletLists::new(DEFAULT_NEIGHBOUR_SKIN),
-            gravity_history: GravityHistory::default(),
-            interval: None,
-            tree_evaluations: 0,
             spare_before: None,
             spare_predicted: None,
             spare_rates: None,
@@ -193,121 +157,51 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         let s = self.state.clone();
         self.evaluate(&s, &mut rates);
         self.rates = rates;
-        if self.split_gravity() {
-            let acc = self.gravity_field(None, true);
-            self.gravity_history = GravityHistory::start(self.t_s, acc);
-            self.add_predicted_gravity(self.t_s, None);
+        if self.gravity_split()
+            && let Some(g) = self.gravity.as_mut()
+        {
+            let acc = g.field(&self.state.pos, &self.state.mass, true);
+            g.history = GravityHistory::start(self.t_s, acc);
+            g.add_predicted(self.t_s, &self.state.frozen, &mut self.rates.acc);
         }
         self.next = stable_step(&self.state, &self.rates, 0.5 * self.h_m, &self.time_step);
     }
 
-    /// Whether gravity is sub-stepped ([`GravityHistory`]) rather than part
-    /// of every evaluation.
-    fn split_gravity(&self) -> bool {
+    /// Whether gravity is sub-stepped ([`GravityHistory`]: leapfrog with
+    /// `substeps > 1`) rather than part of every evaluation.
+    fn gravity_split(&self) -> bool {
         self.integrator == Integrator::Leapfrog
-            && self.gravity.as_ref().is_some_and(|(g, _)| g.substeps > 1)
-    }
-
-    /// Tree gravity (accelerations, 3-vectors) at `s`, or at the current
-    /// state when `None`; records the potential energy if `potential`.
-    fn gravity_field(
-        &mut self,
-        s: Option<&Particles<D, M::Fields>>,
-        potential: bool,
-    ) -> Vec<[f64; 3]> {
-        let Some(g) = &self.gravity else {
-            return Vec::new();
-        };
-        let s = s.unwrap_or(&self.state);
-        let (acc, e_grav_j) = tree_gravity(g, &s.pos, &s.mass, potential);
-        self.e_grav_j = e_grav_j;
-        self.tree_evaluations += 1;
-        acc
+            && self.gravity.as_ref().is_some_and(|g| g.params.substeps > 1)
     }
 
     /// The potential energy [J] of the last gravity evaluation, computed
-    /// from the current positions where that evaluation left it out (the
-    /// same positions wherever gravity is synchronised).
+    /// from the current positions where that evaluation left it out.
     fn e_grav_now(&self) -> f64 {
-        match (self.e_grav_j, &self.gravity) {
-            (Some(e), _) => e,
-            (None, Some(g)) => tree_gravity(g, &self.state.pos, &self.state.mass, true)
-                .1
-                .expect("asked for"),
-            (None, None) => 0.0,
-        }
+        self.gravity
+            .as_ref()
+            .map_or(0.0, |g| g.e_grav_now(&self.state.pos, &self.state.mass))
     }
 
-    /// Adds the predicted gravity at `t_s` to the accelerations of `rates`
-    /// (the state's when `None`).
-    fn add_predicted_gravity(
-        &mut self,
-        t_s: f64,
-        rates: Option<&mut Rates<D, <M::Fields as Fields>::Rates>>,
-    ) {
-        let h = &self.gravity_history;
-        let acc = match rates {
-            Some(r) => &mut r.acc,
-            None => &mut self.rates.acc,
-        };
-        for (i, a) in acc.iter_mut().enumerate() {
-            if !self.state.frozen[i] {
-                let g = h.predicted(i, t_s);
-                for d in 0..D.min(3) {
-                    a[d] += g[d];
-                }
-            }
-        }
-    }
-
-    /// Opens a gravity interval of at most `substeps` SPH steps, never past
-    /// `dt_cap_s` or `dt_max_s` and short enough for the acceleration
-    /// criterion on the gravity alone; the time to the cap is split into
-    /// equal intervals, so that none is a sliver.
-    fn open_gravity_interval(&mut self, dt_cap_s: f64) {
-        let n = self.gravity.as_ref().map_or(1, |(g, _)| g.substeps);
-        let g_max = self
-            .gravity_history
-            .acc
-            .iter()
-            .map(|g| (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt())
-            .fold(0.0, f64::max);
-        // A tenth of a step short of n steps, so that the interval still
-        // takes n equal steps when the limit shrinks a little inside it.
-        let mut span = (self.next.dt_s * (f64::from(n) - 0.1)).min(self.time_step.dt_max_s);
-        if g_max > 0.0 {
-            span = span.min(self.time_step.acc_factor * (0.5 * self.h_m / g_max).sqrt());
-        }
-        let at_cap = dt_cap_s.is_finite() && {
-            let k = (dt_cap_s / span).ceil().max(1.0);
-            span = dt_cap_s / k;
-            k == 1.0
-        };
-        self.interval = Some((self.t_s + span, at_cap));
-    }
-
-    /// Closes the open interval when the SPH steps have reached its end:
-    /// the field at the new positions, and the positions, velocities and
-    /// the state's rates corrected from the predicted field to it
-    /// ([`GravityHistory::advance`]).
+    /// Closes the open gravity interval when the SPH steps have reached its
+    /// end: the positions, velocities and the state's rates corrected from
+    /// the predicted field to the field at the new positions.
     fn close_gravity_interval(&mut self) {
-        if let Some((end_s, at_cap)) = self.interval
-            && end_s - self.t_s <= 1e-9 * (end_s - self.gravity_history.t_s)
-        {
-            self.t_s = end_s;
-            let acc = self.gravity_field(None, at_cap);
-            let corrections = self.gravity_history.advance(end_s, acc);
-            let s = &mut self.state;
-            for (i, c) in corrections.iter().enumerate() {
-                if !s.frozen[i] {
-                    for d in 0..D.min(3) {
-                        s.pos[i][d] += c.dx_m[d];
-                        s.vel[i][d] += c.dv_mps[d];
-                        self.rates.acc[i][d] += c.da_mps2[d];
-                    }
+        let Some(g) = self.gravity.as_mut() else {
+            return;
+        };
+        let s = &mut self.state;
+        let Some((end_s, corrections)) = g.close_interval(self.t_s, &s.pos, &s.mass) else {
+            return;
+        };
+        self.t_s = end_s;
+        for (i, c) in corrections.iter().enumerate() {
+            if !s.frozen[i] {
+                for d in 0..D.min(3) {
+                    s.pos[i][d] += c.dx_m[d];
+                    s.vel[i][d] += c.dv_mps[d];
+                    self.rates.acc[i][d] += c.da_mps2[d];
                 }
             }
-            self.interval = None;
         }
     }
 
@@ -329,8 +223,10 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         self.neighbours = self.search.neighbours(&s.pos, self.h_m);
         let ctx = self.ctx();
         self.model.rates(&ctx, s, &self.neighbours, out);
-        if self.gravity.is_some() && !self.split_gravity() {
-            let g = self.gravity_field(Some(s), true);
+        if !self.gravity_split()
+            && let Some(g) = self.gravity.as_mut()
+        {
+            let g = g.field(&s.pos, &s.mass, true);
             for i in 0..s.len() {
                 if !s.frozen[i] {
                     for d in 0..D.min(3) {
@@ -357,10 +253,12 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
             rk_dt_s: self.rk_dt_s,
             e_grav_j: self.e_grav_now(),
             impact,
-            gravity_prev: self.gravity_history.prev.clone(),
+            gravity_prev: self.gravity.as_ref().and_then(|g| g.history.prev.clone()),
             gravity_last: self
-                .split_gravity()
-                .then(|| self.gravity_history.acc.clone()),
+                .gravity
+                .as_ref()
+                .filter(|_| self.gravity_split())
+                .map(|g| g.history.acc.clone()),
             rates_hold_gravity: true,
         }
     }
@@ -379,26 +277,31 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
             particle: p.next_particle as usize,
         };
         self.rk_dt_s = p.rk_dt_s;
-        self.e_grav_j = Some(p.e_grav_j);
         self.neighbours = self.search.neighbours(&self.state.pos, self.h_m);
         // Checkpoints are taken between gravity intervals and store the
         // last two evaluations (the last was taken before its interval's
         // position correction, so cannot be recomputed), so the run
         // continues bit for bit. A format-4 checkpoint lacks the last; its
         // positions are those its tree saw.
-        self.interval = None;
-        if self.split_gravity() {
+        let t_s = self.t_s;
+        if let Some(g) = self.gravity.as_mut() {
+            g.interval = None;
+            g.e_grav_j = Some(p.e_grav_j);
+        }
+        if self.gravity_split()
+            && let Some(g) = self.gravity.as_mut()
+        {
             let acc = match &p.gravity_last {
                 Some(acc) => acc.clone(),
-                None => self.gravity_field(None, false),
+                None => g.field(&self.state.pos, &self.state.mass, false),
             };
-            self.gravity_history = GravityHistory::resume(self.t_s, acc, p.gravity_prev.clone());
+            g.history = GravityHistory::resume(t_s, acc, p.gravity_prev.clone());
             if !p.rates_hold_gravity {
                 // A format-3 checkpoint (impulse splitting): its rates are
                 // the SPH forces alone and its velocities complete.
-                self.add_predicted_gravity(self.t_s, None);
+                g.add_predicted(t_s, &self.state.frozen, &mut self.rates.acc);
             }
-            self.e_grav_j = Some(p.e_grav_j);
+            g.e_grav_j = Some(p.e_grav_j);
         }
     }
 
@@ -406,32 +309,32 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
     /// velocities still lack the interval's correction and the potential
     /// energy is that of the interval's start.
     pub fn gravity_synchronised(&self) -> bool {
-        self.interval.is_none()
+        self.gravity.as_ref().is_none_or(|g| g.interval.is_none())
     }
 
     /// The orbit of bodies `a` and `b` now, with their exact mutual
     /// potential under the solver's own softening and constant
     /// ([`crate::bodies::orbit_energy`]); `None` without gravity or either body.
     pub fn orbit_energy(&self, a: u16, b: u16) -> Option<crate::bodies::OrbitEnergy> {
-        let (params, soft) = self.gravity.as_ref()?;
-        crate::bodies::orbit_energy(&self.state, a, b, soft, params.constant_si)
+        let g = self.gravity.as_ref()?;
+        crate::bodies::orbit_energy(&self.state, a, b, &g.soft, g.params.constant_si)
     }
 
     /// The virial of the self-gravity now, by direct summation with the
     /// solver's own softening and constant ([`crate::bodies::gravity_virial_j`]);
     /// `None` without gravity.
     pub fn gravity_virial_j(&self) -> Option<f64> {
-        let (params, soft) = self.gravity.as_ref()?;
+        let g = self.gravity.as_ref()?;
         Some(crate::bodies::gravity_virial_j(
             &self.state,
-            soft,
-            params.constant_si,
+            &g.soft,
+            g.params.constant_si,
         ))
     }
 
     /// Self-gravity evaluations so far (tree builds and walks).
     pub fn tree_evaluations(&self) -> u64 {
-        self.tree_evaluations
+        self.gravity.as_ref().map_or(0, |g| g.evaluations)
     }
 
     /// Rebuilds of the Verlet candidate lists so far (full cell-grid
@@ -497,9 +400,18 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
                 particle: limit.particle,
             };
         }
-        let split = self.split_gravity();
-        if split && self.interval.is_none() {
-            self.open_gravity_interval(dt_cap_s);
+        let split = self.gravity_split();
+        if split
+            && let Some(g) = self.gravity.as_mut()
+            && g.interval.is_none()
+        {
+            g.open_interval(
+                self.t_s,
+                self.next.dt_s,
+                &self.time_step,
+                self.h_m,
+                dt_cap_s,
+            );
         }
         if dt_cap_s < limit.dt_s {
             limit = StepLimit {
@@ -508,7 +420,7 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
                 particle: limit.particle,
             };
         }
-        if let Some((end_s, _)) = self.interval {
+        if let Some((end_s, _)) = self.gravity.as_ref().and_then(|g| g.interval) {
             // The rest of the interval in equal steps no longer than the
             // limit, so no sliver step is left at its end.
             let rest = end_s - self.t_s;
@@ -585,8 +497,8 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         predicted.kick(&old_rates, 0.5 * dt);
         let mut new_rates = old_rates;
         self.evaluate(&predicted, &mut new_rates);
-        if self.interval.is_some() {
-            self.add_predicted_gravity(self.t_s + dt, Some(&mut new_rates));
+        if let Some(g) = self.gravity.as_ref().filter(|g| g.interval.is_some()) {
+            g.add_predicted(self.t_s + dt, &self.state.frozen, &mut new_rates.acc);
         }
         self.spare_predicted = Some(predicted);
         self.state.kick(&new_rates, 0.5 * dt);
