@@ -8,7 +8,8 @@
 //! - [`accuracy`]: each accuracy knob swept on a problem with a known answer
 //!   (Sod's exact Riemann solution, the Sedov-Taylor shock radius, the tree
 //!   against direct summation, the paper's Table 4 impact speed and the
-//!   energy budget of the approach), error and wall time per setting, for
+//!   energy budget of the approach, the last two also in the solid model),
+//!   error and wall time per setting, for
 //!   docs/speed-vs-error.md.
 //!
 //! Timings are wall-clock on the current machine; compare them only when
@@ -302,6 +303,9 @@ pub struct AccuracyPlan {
     pub tree_particles: usize,
     pub thetas: Vec<f64>,
     pub impact_particles: Vec<usize>,
+    /// The same approach in the solid model (Table 4's solid column has
+    /// the same 1096 m/s at v0 = 1 km/s).
+    pub impact_solid_particles: Vec<usize>,
     /// Particle count of the substeps and CFL sweeps.
     pub impact_base_particles: usize,
     pub substeps: Vec<u32>,
@@ -316,6 +320,7 @@ impl AccuracyPlan {
             tree_particles: 20000,
             thetas: vec![0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 1.0],
             impact_particles: vec![1000, 2000, 5000, 10000],
+            impact_solid_particles: vec![1000, 2000, 5000, 10000],
             impact_base_particles: 5000,
             substeps: vec![1, 2, 4, 8, 16, 32],
             cfls: vec![0.15, 0.3, 0.45],
@@ -329,6 +334,7 @@ impl AccuracyPlan {
             tree_particles: 1500,
             thetas: vec![0.3, 0.7],
             impact_particles: vec![400],
+            impact_solid_particles: vec![400],
             impact_base_particles: 400,
             substeps: vec![1, 32],
             cfls: vec![0.3],
@@ -366,12 +372,31 @@ fn validation_point(
 }
 
 /// The head-on approach to contact at an output time (the paper's
-/// protocol, [`crate::outcome::ImpactWatch`]): |v_0,i / 1096 m/s - 1|, the
-/// energy drift to contact as a fraction of |E_grav|, and the wall time.
-fn impact_point(particles: usize, extra: &[String]) -> Result<(f64, f64, f64), BenchError> {
+/// protocol, [`crate::outcome::ImpactWatch`]) in the hydro or the `solid`
+/// model: |v_0,i / 1096 m/s - 1|, the energy drift to contact as a
+/// fraction of |E_grav|, and the wall time (the set-up's included).
+fn impact_point(
+    particles: usize,
+    extra: &[String],
+    solid: bool,
+) -> Result<(f64, f64, f64), BenchError> {
     let (s, m) = paper_scene(particles, extra)?;
     let start = Instant::now();
-    let mut sim = crate::run::simulation::<3>(&s, &m)?;
+    if solid {
+        let sim = crate::run::solid_simulation::<3>(&s, &m)?;
+        approach_point(sim, &s, particles, start)
+    } else {
+        let sim = crate::run::simulation::<3>(&s, &m)?;
+        approach_point(sim, &s, particles, start)
+    }
+}
+
+fn approach_point<M: Model<3>>(
+    mut sim: Simulation<'_, 3, M>,
+    s: &Scenario,
+    particles: usize,
+    start: Instant,
+) -> Result<(f64, f64, f64), BenchError> {
     let mass: f64 = sim.state.mass.iter().sum();
     // R_P + R_T = 946 km (eq. 12); v_esc only scales the ratio, unused here.
     let v_esc = escape_speed_mps(mass, 946.0e3);
@@ -747,13 +772,15 @@ pub fn accuracy(
                 &mut rows,
             );
         }
+        // The hydro model unless the knob is the solid model's.
+        const SOLID_PARTICLES: &str = "solid: particles";
         let mut impact = |knob: &str,
                           value: String,
                           n: usize,
                           o: Vec<String>,
                           rows: &mut Vec<AccuracyRow>|
          -> Result<(), BenchError> {
-            let (e, drift, w) = impact_point(n, &o)?;
+            let (e, drift, w) = impact_point(n, &o, knob == SOLID_PARTICLES)?;
             push(
                 row("table4", knob, value.clone(), "|v_i/1096 - 1|", e, w),
                 rows,
@@ -766,6 +793,9 @@ pub fn accuracy(
         };
         for &n in &plan.impact_particles {
             impact("particles", n.to_string(), n, vec![], &mut rows)?;
+        }
+        for &n in &plan.impact_solid_particles {
+            impact(SOLID_PARTICLES, n.to_string(), n, vec![], &mut rows)?;
         }
         let n = plan.impact_base_particles;
         for &k in &plan.substeps {

@@ -95,6 +95,17 @@ fn accuracy_sweep_errors_behave() {
         "{v1} {v32}"
     );
     assert!(error("energy", "gravity.substeps", "32") < 1e-3);
+    // The solid model's approach reaches the same contact speed (Table 4:
+    // 1096 m/s in both models) and keeps its energy as well.
+    let (hydro, solid) = (
+        error("table4", "particles", "400"),
+        error("table4", "solid: particles", "400"),
+    );
+    assert!(
+        solid < 0.02 && (solid - hydro).abs() < 5e-3,
+        "{hydro} {solid}"
+    );
+    assert!(error("energy", "solid: particles", "400") < 1e-3);
     // The saved table redraws to the same table.
     let again = tempfile::tempdir().unwrap();
     let csv = dir.path().join("accuracy.csv");
