@@ -14,8 +14,9 @@
 //! earlier on the inward-bending orbit and the angle is smaller (hydro, v0 =
 //! 1000 m/s, b0 = 437 km: 22.6 deg against the paper's 24). The test
 //! therefore runs at 20k particles, 1 to 8 min per case on one core (about
-//! 4 h for the 70), too long for CI:
-//! `cargo test --release --test table5 -- --ignored --nocapture`
+//! 4 h for the 70), too long for CI, which runs the paper's underlined
+//! case (v0 = 1 km/s, b0 = 946 km) in both models; the whole table:
+//! `cargo test --release --test suite table5:: -- --ignored --nocapture`
 //! (`SHATTER_TABLE5_PARTICLES` sets another count; `SHATTER_TABLE5_ONLY`
 //! picks cases by `model/v0/b0`, several comma-separated: `solid/1000/437`
 //! one case, `/1500/` a row, `/1892` a column; `SHATTER_TABLE5_SET` adds
@@ -537,6 +538,27 @@ fn inclined_impacts_match_table_5() {
             }
         }
     }
+    assert!(misses.is_empty(), "{}", misses.join("; "));
+}
+
+/// The paper's underlined scenario (Table 5, v0 = 1 km/s, b0 = 946 km; its
+/// Fig. 3, and the demo scene) in both models at the paper's resolution,
+/// held to the same rule as the whole table: the one inclined case of the
+/// table that CI runs (about 2 min per model on one core).
+#[test]
+fn the_underlined_scenario_matches_table_5_in_both_models() {
+    let (v0, b0) = (1000.0, 946.0);
+    let (_, models) = TABLE.into_iter().find(|(v, _)| *v == v0).unwrap();
+    let column = B0_KM.into_iter().position(|b| b == b0).unwrap();
+    let misses: Vec<String> = [false, true]
+        .into_iter()
+        .zip(models)
+        .filter_map(|(solid, row)| {
+            let model = if solid { "solid" } else { "hydro" };
+            let name = format!("{model}/{v0}/{b0}");
+            compare(&name, v0, b0, row[column], approach(v0, b0, solid))
+        })
+        .collect();
     assert!(misses.is_empty(), "{}", misses.join("; "));
 }
 
