@@ -5,8 +5,26 @@ use super::{ViewCache, Workbench};
 use crate::gui::colour::{ColorMode, ColorRange, categorical, colour_of, ramp, swatch};
 use crate::gui::live::LiveRun;
 use crate::gui::render::{Camera, Instance, linear};
+use crate::outcome::ImpactRecord;
 use crate::stream::ParticleFrame;
 use eframe::egui;
+
+/// A viewport's clock: the run's time and, once its bodies have touched,
+/// the time since and the conditions its run met at first contact (the
+/// sliders set them for point masses; the bodies' tides and their
+/// lattice's surface move them, docs/validation.md).
+fn clock_text(t_s: f64, impact: Option<&ImpactRecord>) -> String {
+    let t = t_s / 60.0;
+    match impact {
+        Some(i) => format!(
+            "t = {t:.0} min, {:.0} min since impact at {:.1} deg, {:.2} v_esc",
+            t - i.t_s / 60.0,
+            i.angle_deg,
+            i.speed_vesc
+        ),
+        None => format!("t = {t:.0} min, before contact"),
+    }
+}
 
 impl Workbench {
     pub(super) fn overlay_text(&self) -> String {
@@ -39,13 +57,7 @@ impl Workbench {
         let side = &self.sides[k];
         let st = side.run.as_ref().map(LiveRun::status);
         let clock = match (&side.frame, &st) {
-            (Some(f), Some(st)) => {
-                let t = f.summary.t_s / 60.0;
-                match st.impact {
-                    Some(i) => format!("t = {t:.0} min, {:.0} min since impact", t - i.t_s / 60.0),
-                    None => format!("t = {t:.0} min, before contact"),
-                }
-            }
+            (Some(f), Some(st)) => clock_text(f.summary.t_s, st.impact.as_ref()),
             _ => String::new(),
         };
         ui.label(egui::RichText::new(format!("{}   {clock}", side.name())).strong());
@@ -258,4 +270,26 @@ pub fn pick(
         }
     }
     best.map(|(_, i)| i)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_clock_shows_the_contact_its_run_met() {
+        assert_eq!(clock_text(1800.0, None), "t = 30 min, before contact");
+        let i = ImpactRecord {
+            t_s: 660.0,
+            r_km: 1030.7,
+            speed_mps: 771.1,
+            speed_vesc: 1.5213,
+            angle_deg: 44.76,
+            b_km: 725.7,
+        };
+        assert_eq!(
+            clock_text(1800.0, Some(&i)),
+            "t = 30 min, 19 min since impact at 44.8 deg, 1.52 v_esc"
+        );
+    }
 }
