@@ -12,13 +12,13 @@
 //!   `sqrt(2 G M_tot / (R_P + R_T))`) and angle at contact; the start is put
 //!   `start_separation` (in units of `R_P + R_T`) apart on the two-body orbit
 //!   that reaches contact with exactly those values (energy and angular
-//!   momentum of point masses), so the approach is short. Contact is where
-//!   the run detects it (Sect. 4.1: particles within `h`); the orbit is
-//!   aimed at a centre distance of `R_P + R_T + h - dx`, as if the
-//!   outermost particles lay half a spacing inside each surface. On the
-//!   cubic lattice they lie 2 to 3 km inside (20k particles), so detection
-//!   comes about `dx` earlier and the angle a little below the one asked
-//!   for (44.65 deg for 45 at 1.5 v_esc; docs/validation.md).
+//!   momentum of point masses of the lattice's masses), so the approach is
+//!   short. Contact is where the run detects it (Sect. 4.1: particles
+//!   within `h`), so the orbit is aimed at the distance where it brings the
+//!   two undeformed lattices within `h` ([`aim_at_lattice_contact`]).
+//!   Bodies that deform on the way in (the fluid's tides, the solid's
+//!   damaged ice) touch a little earlier, at a smaller angle: 0.1-0.7 deg
+//!   for 45 deg at 1.5 v_esc (docs/validation.md).
 //!
 //! Both are then moved to the barycentric frame.
 
@@ -219,47 +219,40 @@ pub fn build(
     );
     let radii = c.radii(rp, rc, rs);
     let dx = c.spacing_m(&radii);
-    let contact = radii.projectile_m + radii.target_m + (h_m - dx).max(0.0);
-    let (rel_x, rel_v) = initial_relative_state(impact, &radii, 2.0 * c.mass_kg, contact)?;
+    let lattice = [
+        lattice_ball(radii.projectile_m, dx),
+        lattice_ball(radii.target_m, dx),
+    ];
+    let material = |body: usize, o: &[f64; 3]| match body {
+        0 => (pm, rp),
+        _ if norm(o) <= radii.core_m => (cm, rc),
+        _ => (sm, rs),
+    };
+    // The lattice's own masses, which the orbit's energy must use (0.8 %
+    // below the nominal 2 M at 20k particles).
+    let m_tot: f64 = (0..2)
+        .flat_map(|b| lattice[b].iter().map(move |o| (b, o)))
+        .map(|(b, o)| material(b, o).1 * dx * dx * dx)
+        .sum();
+    let (rel_x, rel_v) = if impact.v0_mps.is_some() {
+        initial_relative_state(impact, &radii, m_tot, f64::NAN)?
+    } else {
+        aim_at_lattice_contact(impact, &radii, m_tot, &lattice, h_m, dx)?
+    };
     let mut p = Particles::<3>::empty();
-    let n = (radii.target_m.max(radii.projectile_m) / dx).ceil() as i64 + 1;
-    for (body, radius, centre, velocity) in [
-        (0u16, radii.projectile_m, rel_x, rel_v),
-        (1, radii.target_m, [0.0; 3], [0.0; 3]),
-    ] {
-        for i in -n..=n {
-            for j in -n..=n {
-                for k in -n..=n {
-                    let off = [
-                        (i as f64 + 0.5) * dx,
-                        (j as f64 + 0.5) * dx,
-                        (k as f64 + 0.5) * dx,
-                    ];
-                    let r = (off[0] * off[0] + off[1] * off[1] + off[2] * off[2]).sqrt();
-                    if r > radius {
-                        continue;
-                    }
-                    let (mat, density) = match body {
-                        0 => (pm, rp),
-                        _ if r <= radii.core_m => (cm, rc),
-                        _ => (sm, rs),
-                    };
-                    p.push(NewParticle {
-                        pos: Vector::<3>::new(
-                            centre[0] + off[0],
-                            centre[1] + off[1],
-                            centre[2] + off[2],
-                        ),
-                        vel: Vector::<3>::new(velocity[0], velocity[1], velocity[2]),
-                        mass: density * dx * dx * dx,
-                        rho: density,
-                        u: 0.0,
-                        material: mat,
-                        body,
-                        frozen: false,
-                    });
-                }
-            }
+    for (body, centre, velocity) in [(0u16, rel_x, rel_v), (1, [0.0; 3], [0.0; 3])] {
+        for off in &lattice[body as usize] {
+            let (mat, density) = material(body as usize, off);
+            p.push(NewParticle {
+                pos: Vector::<3>::new(centre[0] + off[0], centre[1] + off[1], centre[2] + off[2]),
+                vel: Vector::<3>::new(velocity[0], velocity[1], velocity[2]),
+                mass: density * dx * dx * dx,
+                rho: density,
+                u: 0.0,
+                material: mat,
+                body,
+                frozen: false,
+            });
         }
     }
     // Barycentric frame.
@@ -275,4 +268,148 @@ pub fn build(
         p.vel[i] -= vcom;
     }
     Ok(p)
+}
+
+fn norm(o: &[f64; 3]) -> f64 {
+    (o[0] * o[0] + o[1] * o[1] + o[2] * o[2]).sqrt()
+}
+
+/// Offsets from a body's centre of the cell-centred cubic lattice of
+/// spacing `dx` inside `radius`, in a fixed order.
+fn lattice_ball(radius: f64, dx: f64) -> Vec<[f64; 3]> {
+    let n = (radius / dx).ceil() as i64 + 1;
+    let mut out = Vec::new();
+    for i in -n..=n {
+        for j in -n..=n {
+            for k in -n..=n {
+                let off = [
+                    (i as f64 + 0.5) * dx,
+                    (j as f64 + 0.5) * dx,
+                    (k as f64 + 0.5) * dx,
+                ];
+                if norm(&off) <= radius {
+                    out.push(off);
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The contact form's start state, aimed so that the two undeformed
+/// lattices first come within `h_m` of each other (where the run detects
+/// contact, Sect. 4.1) at the requested angle and speed. The orbit is that
+/// of point masses; the distance at which it is asked to meet those
+/// conditions is iterated to where that orbit brings the lattices' nearest
+/// particles within `h_m` (a few km more or less than `R_P + R_T + h`,
+/// as the lattice's surface lies in the approach's direction). Bodies that
+/// deform before they touch (the fluid's tides) still meet a little
+/// earlier, at a smaller angle (docs/validation.md).
+fn aim_at_lattice_contact(
+    impact: &Impact,
+    radii: &Radii,
+    m_tot: f64,
+    lattice: &[Vec<[f64; 3]>; 2],
+    h_m: f64,
+    dx: f64,
+) -> Result<([f64; 3], [f64; 3]), SetupError> {
+    // Only the outermost layers can hold the nearest pair.
+    let skin = |offsets: &[[f64; 3]]| -> Vec<[f64; 3]> {
+        let outer = offsets.iter().map(norm).fold(0.0, f64::max);
+        offsets
+            .iter()
+            .copied()
+            .filter(|o| norm(o) > outer - 1.5 * dx)
+            .collect()
+    };
+    let (sp, st) = (skin(&lattice[0]), skin(&lattice[1]));
+    let reach = |s: &[[f64; 3]]| s.iter().map(norm).fold(0.0, f64::max);
+    let reach_m = reach(&sp) + reach(&st) + h_m;
+    // Smallest distance between the lattices with the projectile's centre
+    // at `x` from the target's, over the pairs that face each other.
+    let gap = |x: [f64; 3]| -> f64 {
+        let r = norm(&x);
+        let n = [x[0] / r, x[1] / r, x[2] / r];
+        let dot = |o: &[f64; 3]| o[0] * n[0] + o[1] * n[1] + o[2] * n[2];
+        let near_t: Vec<&[f64; 3]> = st.iter().filter(|o| dot(o) > 0.0).collect();
+        let mut best = f64::INFINITY;
+        for o in sp.iter().filter(|o| dot(o) < 0.0) {
+            let q = [x[0] + o[0], x[1] + o[1], x[2] + o[2]];
+            for t in &near_t {
+                let d2 = (q[0] - t[0]).powi(2) + (q[1] - t[1]).powi(2) + (q[2] - t[2]).powi(2);
+                best = best.min(d2);
+            }
+        }
+        best.sqrt()
+    };
+    let mut contact_m = radii.projectile_m + radii.target_m + (h_m - dx).max(0.0);
+    let mut start = initial_relative_state(impact, radii, m_tot, contact_m)?;
+    for _ in 0..6 {
+        let Some(met_m) = lattice_contact_distance(start, m_tot, reach_m, h_m, dx, &gap) else {
+            break;
+        };
+        let converged = (met_m - contact_m).abs() < 1e-4 * dx;
+        contact_m = met_m;
+        start = initial_relative_state(impact, radii, m_tot, contact_m)?;
+        if converged {
+            break;
+        }
+    }
+    Ok(start)
+}
+
+/// The centre distance at which point masses started at `(x, v)` bring
+/// two rigid lattices within `h_m` (`gap` of the relative position), or
+/// `None` where they never do. The orbit is integrated by leapfrog in steps
+/// of about a tenth of a spacing of relative motion, the lattices tested
+/// once the centres are within `reach_m`, and the crossing bisected.
+fn lattice_contact_distance(
+    (x0, v0): ([f64; 3], [f64; 3]),
+    m_tot: f64,
+    reach_m: f64,
+    h_m: f64,
+    dx: f64,
+    gap: &dyn Fn([f64; 3]) -> f64,
+) -> Option<f64> {
+    let gm = G_SI * m_tot;
+    let step = |(x, v): ([f64; 3], [f64; 3]), dt: f64| {
+        let acc = |x: &[f64; 3]| {
+            let r = norm(x);
+            let f = -gm / (r * r * r);
+            [f * x[0], f * x[1], f * x[2]]
+        };
+        let a = acc(&x);
+        let vh = [0, 1, 2].map(|d| v[d] + 0.5 * dt * a[d]);
+        let x1 = [0, 1, 2].map(|d| x[d] + dt * vh[d]);
+        let a1 = acc(&x1);
+        (x1, [0, 1, 2].map(|d| vh[d] + 0.5 * dt * a1[d]))
+    };
+    let mut state = (x0, v0);
+    let mut closing = true;
+    for _ in 0..1_000_000 {
+        let dt = 0.1 * dx / norm(&state.1).max(1e-9);
+        let next = step(state, dt);
+        let r = norm(&next.0);
+        if r < reach_m && gap(next.0) <= h_m {
+            // Bisect the step for the crossing.
+            let (mut lo, mut hi) = (0.0, dt);
+            for _ in 0..30 {
+                let mid = 0.5 * (lo + hi);
+                if gap(step(state, mid).0) <= h_m {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            return Some(norm(&step(state, hi).0));
+        }
+        // Receding from beyond reach: the orbit misses.
+        let receding = r > norm(&state.0);
+        if receding && !closing && r > reach_m {
+            return None;
+        }
+        closing = !receding;
+        state = next;
+    }
+    None
 }

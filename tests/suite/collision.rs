@@ -129,13 +129,15 @@ fn contact_form_reaches_the_requested_angle_and_speed() {
         assert!(sim.t_s < 1e4, "no contact");
     };
     eprintln!("{hit:?}");
+    // Aimed at the lattices' first touch, with their own masses: what is
+    // left is the fluid bodies' tides (docs/validation.md).
     assert!(
-        (hit.angle_deg - 45.0).abs() < 1.0,
+        (hit.angle_deg - 45.0).abs() < 0.5,
         "angle {}",
         hit.angle_deg
     );
     assert!(
-        (hit.speed_vesc / 1.5 - 1.0).abs() < 0.01,
+        (hit.speed_vesc / 1.5 - 1.0).abs() < 0.005,
         "speed {} v_esc",
         hit.speed_vesc
     );

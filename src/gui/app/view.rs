@@ -11,8 +11,8 @@ use eframe::egui;
 
 /// A viewport's clock: the run's time and, once its bodies have touched,
 /// the time since and the conditions its run met at first contact (the
-/// sliders set them for point masses; the bodies' tides and their
-/// lattice's surface move them, docs/validation.md).
+/// sliders set them for the undeformed bodies; their deformation on the
+/// way in moves them, docs/validation.md).
 fn clock_text(t_s: f64, impact: Option<&ImpactRecord>) -> String {
     let t = t_s / 60.0;
     match impact {
