@@ -235,6 +235,7 @@ pub fn build(
         .map(|(b, o)| material(b, o).1 * dx * dx * dx)
         .sum();
     let (rel_x, rel_v) = if impact.v0_mps.is_some() {
+        // The paper's form has no contact distance to aim at.
         initial_relative_state(impact, &radii, m_tot, f64::NAN)?
     } else {
         aim_at_lattice_contact(impact, &radii, m_tot, &lattice, h_m, dx)?
