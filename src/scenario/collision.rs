@@ -314,18 +314,19 @@ fn aim_at_lattice_contact(
     h_m: f64,
     dx: f64,
 ) -> Result<([f64; 3], [f64; 3]), SetupError> {
-    // Only the outermost layers can hold the nearest pair.
-    let skin = |offsets: &[[f64; 3]]| -> Vec<[f64; 3]> {
+    // Only the outermost layers can hold the nearest pair: each body's
+    // outer radius and the particles within 1.5 spacings of it.
+    let skin = |offsets: &[[f64; 3]]| -> (f64, Vec<[f64; 3]>) {
         let outer = offsets.iter().map(norm).fold(0.0, f64::max);
-        offsets
+        let layer = offsets
             .iter()
             .copied()
             .filter(|o| norm(o) > outer - 1.5 * dx)
-            .collect()
+            .collect();
+        (outer, layer)
     };
-    let (sp, st) = (skin(&lattice[0]), skin(&lattice[1]));
-    let reach = |s: &[[f64; 3]]| s.iter().map(norm).fold(0.0, f64::max);
-    let reach_m = reach(&sp) + reach(&st) + h_m;
+    let ((outer_p, sp), (outer_t, st)) = (skin(&lattice[0]), skin(&lattice[1]));
+    let reach_m = outer_p + outer_t + h_m;
     // Smallest distance between the lattices with the projectile's centre
     // at `x` from the target's, over the pairs that face each other.
     let gap = |x: [f64; 3]| -> f64 {
