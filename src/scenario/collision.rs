@@ -327,27 +327,39 @@ fn aim_at_lattice_contact(
     };
     let ((outer_p, sp), (outer_t, st)) = (skin(&lattice[0]), skin(&lattice[1]));
     let reach_m = outer_p + outer_t + h_m;
-    // Smallest distance between the lattices with the projectile's centre
-    // at `x` from the target's, over the pairs that face each other.
-    let gap = |x: [f64; 3]| -> f64 {
+    // Whether the lattices, the projectile's centre at `x` from the
+    // target's, hold a pair within `h_m`, among the pairs that face each
+    // other. Such a pair has its projectile particle within `outer_t + h_m`
+    // of the target's centre and its target particle within `outer_p + h_m`
+    // of the projectile's: only those few are paired (with a margin for
+    // rounding, so the answer is that of all pairs).
+    let touching = |x: [f64; 3]| -> bool {
         let r = norm(&x);
         let n = [x[0] / r, x[1] / r, x[2] / r];
         let dot = |o: &[f64; 3]| o[0] * n[0] + o[1] * n[1] + o[2] * n[2];
-        let near_t: Vec<&[f64; 3]> = st.iter().filter(|o| dot(o) > 0.0).collect();
-        let mut best = f64::INFINITY;
-        for o in sp.iter().filter(|o| dot(o) < 0.0) {
-            let q = [x[0] + o[0], x[1] + o[1], x[2] + o[2]];
-            for t in &near_t {
-                let d2 = (q[0] - t[0]).powi(2) + (q[1] - t[1]).powi(2) + (q[2] - t[2]).powi(2);
-                best = best.min(d2);
-            }
-        }
-        best.sqrt()
+        let margin = 1e-6 * dx;
+        let near_t: Vec<&[f64; 3]> = st
+            .iter()
+            .filter(|t| {
+                dot(t) > 0.0
+                    && norm(&[t[0] - x[0], t[1] - x[1], t[2] - x[2]]) <= outer_p + h_m + margin
+            })
+            .collect();
+        sp.iter()
+            .filter(|o| dot(o) < 0.0)
+            .map(|o| [x[0] + o[0], x[1] + o[1], x[2] + o[2]])
+            .filter(|q| norm(q) <= outer_t + h_m + margin)
+            .any(|q| {
+                near_t.iter().any(|t| {
+                    let d2 = (q[0] - t[0]).powi(2) + (q[1] - t[1]).powi(2) + (q[2] - t[2]).powi(2);
+                    d2.sqrt() <= h_m
+                })
+            })
     };
     let mut contact_m = radii.projectile_m + radii.target_m + (h_m - dx).max(0.0);
     let mut start = initial_relative_state(impact, radii, m_tot, contact_m)?;
     for _ in 0..6 {
-        let Some(met_m) = lattice_contact_distance(start, m_tot, reach_m, h_m, dx, &gap) else {
+        let Some(met_m) = lattice_contact_distance(start, m_tot, reach_m, dx, &touching) else {
             break;
         };
         let converged = (met_m - contact_m).abs() < 1e-4 * dx;
@@ -361,17 +373,17 @@ fn aim_at_lattice_contact(
 }
 
 /// The centre distance at which point masses started at `(x, v)` bring
-/// two rigid lattices within `h_m` (`gap` of the relative position), or
-/// `None` where they never do. The orbit is integrated by leapfrog in steps
-/// of about a tenth of a spacing of relative motion, the lattices tested
-/// once the centres are within `reach_m`, and the crossing bisected.
+/// two rigid lattices within `h` of each other (`touching` of the relative
+/// position), or `None` where they never do. The orbit is integrated by
+/// leapfrog in steps of about a tenth of a spacing of relative motion, the
+/// lattices tested once the centres are within `reach_m`, and the crossing
+/// bisected.
 fn lattice_contact_distance(
     (x0, v0): ([f64; 3], [f64; 3]),
     m_tot: f64,
     reach_m: f64,
-    h_m: f64,
     dx: f64,
-    gap: &dyn Fn([f64; 3]) -> f64,
+    touching: &dyn Fn([f64; 3]) -> bool,
 ) -> Option<f64> {
     let gm = G_SI * m_tot;
     let step = |(x, v): ([f64; 3], [f64; 3]), dt: f64| {
@@ -392,12 +404,12 @@ fn lattice_contact_distance(
         let dt = 0.1 * dx / norm(&state.1).max(1e-9);
         let next = step(state, dt);
         let r = norm(&next.0);
-        if r < reach_m && gap(next.0) <= h_m {
+        if r < reach_m && touching(next.0) {
             // Bisect the step for the crossing.
             let (mut lo, mut hi) = (0.0, dt);
             for _ in 0..30 {
                 let mid = 0.5 * (lo + hi);
-                if gap(step(state, mid).0) <= h_m {
+                if touching(step(state, mid).0) {
                     hi = mid;
                 } else {
                     lo = mid;
