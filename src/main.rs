@@ -578,13 +578,15 @@ fn exit_code(e: &anyhow::Error) -> u8 {
         }
         if let Some(r) = cause.downcast_ref::<RunError>() {
             return match r {
-                RunError::Sim { .. } => 1,
+                RunError::Sim { .. } | RunError::Aim { .. } => 1,
                 _ => 2,
             };
         }
         if let Some(v) = cause.downcast_ref::<shatter::validation::ValidationError>() {
             return match v {
-                shatter::validation::ValidationError::Run(RunError::Sim { .. }) => 1,
+                shatter::validation::ValidationError::Run(
+                    RunError::Sim { .. } | RunError::Aim { .. },
+                ) => 1,
                 _ => 2,
             };
         }

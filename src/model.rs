@@ -32,8 +32,9 @@ impl<const D: usize> SphContext<'_, D> {
     }
 }
 
-/// A rheology: the hydro model or the solid model of the paper.
-pub trait Model<const D: usize>: Send + Sync {
+/// A rheology: the hydro model or the solid model of the paper. Cloned
+/// for each of the shooting aim's approaches (`crate::run::aim`).
+pub trait Model<const D: usize>: Clone + Send + Sync {
     /// Extra per-particle fields evolved in time.
     type Fields: Fields;
     /// `"hydro"` or `"solid"`.

@@ -8,9 +8,10 @@ use crate::material::Material;
 use crate::model::Model;
 use crate::outcome::{ImpactRecord, detect_impact};
 use crate::particles::Fields as _;
+use crate::run::aimed_simulation;
 use crate::run::analysis::CollisionAnalysis;
 use crate::run::outputs::{fragments_of, frame_of};
-use crate::run::simulation_with;
+use crate::scenario::collision::Aim;
 use crate::scenario::{ModelKind, Scenario};
 use crate::stream::{Frame, Latest, Sink};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -41,6 +42,8 @@ pub struct Status {
     pub error: Option<String>,
     pub finished: bool,
     pub recording: bool,
+    /// Running the shooting aim's approaches (no frame yet).
+    pub aiming: bool,
 }
 
 pub struct LiveRun {
@@ -158,8 +161,17 @@ fn drive<const D: usize, M: Model<D>>(
         status,
         stop,
     } = link;
-    let mut sim =
-        simulation_with::<D, M>(s, materials, model, &s.run.name).map_err(|e| e.to_string())?;
+    // A shooting aim runs its approaches here, before the first frame.
+    if let Ok(mut st) = status.lock() {
+        st.aiming = s.impact.as_ref().is_some_and(|i| i.aim == Some(Aim::Shoot));
+    }
+    let cancelled = || stop.load(Ordering::Relaxed);
+    let (mut sim, _) =
+        aimed_simulation::<D, M>(s, materials, model, &s.run.name, frame_dt_s, &cancelled)
+            .map_err(|e| e.to_string())?;
+    if let Ok(mut st) = status.lock() {
+        st.aiming = false;
+    }
     let analysis = CollisionAnalysis::new(s, materials, &sim.state);
     let has_damage = sim.state.fields.mean_damage().is_some();
     let mut impact = None;

@@ -148,6 +148,20 @@ pub fn until_contact<const D: usize, M: Model<D>>(
     every_s: f64,
     t_max_s: f64,
 ) -> Result<Approach, SimError> {
+    approach(sim, v_esc_mps, every_s, t_max_s, false, &|| false)
+}
+
+/// [`until_contact`], returning at the first contact (`watch.first`, after
+/// the step that made it) when `at_first`, and as `Undecided` as soon as
+/// `cancelled()` says so (checked after every step).
+pub(crate) fn approach<const D: usize, M: Model<D>>(
+    sim: &mut Simulation<'_, D, M>,
+    v_esc_mps: f64,
+    every_s: f64,
+    t_max_s: f64,
+    at_first: bool,
+    cancelled: &dyn Fn() -> bool,
+) -> Result<Approach, SimError> {
     let mut watch = ImpactWatch::default();
     let mut k = (sim.t_s / every_s).floor() as u64;
     let mut closest = (f64::INFINITY, sim.t_s);
@@ -183,6 +197,12 @@ pub fn until_contact<const D: usize, M: Model<D>>(
             sim.step_toward(t_out)?;
             watch.after_step(&sim.state, sim.neighbours(), sim.t_s, v_esc_mps);
             note_distance(sim);
+            if at_first && watch.first.is_some() {
+                return Ok(Approach::Contact(watch));
+            }
+            if cancelled() {
+                return Ok(Approach::Undecided { t_s: sim.t_s });
+            }
         }
     }
 }

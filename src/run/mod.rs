@@ -1,9 +1,11 @@
 //! The headless runner: sets up a scenario, steps it to the end and writes
 //! the outputs. The only place (with the CLI) that does I/O or owns threads.
 
+pub mod aim;
 pub(crate) mod analysis;
 pub(crate) mod outputs;
 
+pub use aim::{AimReport, aimed_simulation};
 pub use analysis::{Approach, until_contact};
 
 use crate::hydro::Hydro;
@@ -64,6 +66,9 @@ pub enum RunError {
     Setup { origin: String, source: SetupError },
     #[error("run stopped (last good state written to {snapshot})")]
     Sim { source: SimError, snapshot: PathBuf },
+    /// A shooting aim's approach failed (before the run wrote anything).
+    #[error("the shooting aim's approach {attempt} stopped")]
+    Aim { attempt: usize, source: SimError },
     #[error("cannot resume the run in {dir}: {message}")]
     Resume { dir: PathBuf, message: String },
     #[error("output stream")]
@@ -275,15 +280,35 @@ pub fn simulation_with<'m, const D: usize, M: Model<D>>(
     model: M,
     origin: &str,
 ) -> Result<Simulation<'m, D, M>, RunError> {
-    let h_m = smoothing_length_m(s, materials);
-    let particles: Particles<D> =
-        setup::build::<D>(s, materials, h_m).map_err(|source| RunError::Setup {
+    let particles =
+        initial_particles::<D>(s, materials, None).map_err(|source| RunError::Setup {
             origin: origin.to_string(),
             source,
         })?;
+    Ok(simulation_from(s, materials, model, particles))
+}
+
+/// The scenario's initial particles, the contact form's orbit replaced by
+/// `orbit` where given.
+fn initial_particles<const D: usize>(
+    s: &Scenario,
+    materials: &[Material],
+    orbit: Option<&crate::scenario::collision::PointOrbit>,
+) -> Result<Particles<D>, SetupError> {
+    setup::build_aimed::<D>(s, materials, smoothing_length_m(s, materials), orbit)
+}
+
+/// A simulation of `model` from the set-up's `particles`.
+fn simulation_from<'m, const D: usize, M: Model<D>>(
+    s: &Scenario,
+    materials: &'m [Material],
+    model: M,
+    particles: Particles<D>,
+) -> Simulation<'m, D, M> {
+    let h_m = smoothing_length_m(s, materials);
     let fields = model.init_fields(&particles, materials);
     let particles = particles.with_fields(fields);
-    Ok(Simulation::new(
+    Simulation::new(
         model,
         materials,
         s.sph.kernel,
@@ -293,7 +318,7 @@ pub fn simulation_with<'m, const D: usize, M: Model<D>>(
         s.time_step.clone(),
         particles,
         s.gravity.clone(),
-    ))
+    )
 }
 
 /// Evolves a validated hydro scenario in `D` dimensions to its end time,

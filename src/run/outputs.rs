@@ -5,7 +5,8 @@
 
 use super::analysis::CollisionAnalysis;
 use super::{
-    Recording, RunError, RunOptions, RunReport, prepare_output, run_json, simulation_with,
+    Recording, RunError, RunOptions, RunReport, aimed_simulation, prepare_output, run_json,
+    simulation_with,
 };
 use crate::fragments::{Fragment, find_fragments};
 use crate::material::Material;
@@ -38,9 +39,28 @@ pub(super) fn run_dim<const D: usize, M: Model<D>>(
 ) -> Result<RunReport, RunError> {
     let mut progress = Progress::new(opts.progress);
     prepare_output(&opts.out_dir, true)?;
-    let mut sim = simulation_with::<D, M>(s, materials, model, &opts.scenario_origin)?;
+    let origin = &opts.scenario_origin;
+    let (mut sim, aim) = match checkpoint {
+        None => {
+            let every_s = s.time.output_interval_s;
+            let (sim, aim) =
+                aimed_simulation::<D, M>(s, materials, model, origin, every_s, &|| false)?;
+            (
+                sim,
+                aim.map(|a| serde_json::to_value(a).expect("plain data")),
+            )
+        }
+        // The checkpoint holds the state; the aim is the first part's.
+        Some(_) => (
+            simulation_with::<D, M>(s, materials, model, origin)?,
+            previous_aim(&opts.out_dir),
+        ),
+    };
     let n_out = (s.time.t_end_s / s.time.output_interval_s).ceil() as usize;
     let mut out = Outputs::new(s, materials, opts, threads, &sim, n_out);
+    if let (Some(a), Some(o)) = (aim, out.outputs_json.as_object_mut()) {
+        o.insert("aim".into(), a);
+    }
     out.write_run_json("running", json!({}))?;
     let resumed_at = match checkpoint {
         Some(bytes) => Some(out.restore(&mut sim, bytes)?),
@@ -69,6 +89,13 @@ pub(super) fn run_dim<const D: usize, M: Model<D>>(
     }
     progress.bar.finish_and_clear();
     out.finish(&sim, progress)
+}
+
+/// The shooting aim's report in the run.json of the run being resumed.
+fn previous_aim(dir: &Path) -> Option<serde_json::Value> {
+    let bytes = std::fs::read(dir.join("run.json")).ok()?;
+    let run: serde_json::Value = serde_json::from_slice(&bytes).ok()?;
+    run.get("aim").filter(|a| !a.is_null()).cloned()
 }
 
 /// The progress bar, and which criterion set each step (before output

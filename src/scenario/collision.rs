@@ -18,7 +18,10 @@
 //!   two undeformed lattices within `h` ([`aim_at_lattice_contact`]).
 //!   Bodies that deform on the way in (the fluid's tides, the solid's
 //!   damaged ice) touch a little earlier, at a smaller angle: 0.1-0.7 deg
-//!   for 45 deg at 1.5 v_esc (docs/validation.md).
+//!   for 45 deg at 1.5 v_esc (docs/validation.md). `aim = "shoot"` takes
+//!   those out too: the runner runs the approach and re-aims the orbit
+//!   ([`PointOrbit`]) until its own first contact meets the request
+//!   (`crate::run::aim`).
 //!
 //! Both are then moved to the barycentric frame.
 
@@ -69,6 +72,47 @@ pub struct Impact {
     /// Contact form: starting distance in units of R_P + R_T (default 1.5).
     #[serde(default)]
     pub start_separation: Option<f64>,
+    /// Contact form: how the orbit is aimed (default `lattices`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub aim: Option<Aim>,
+    /// `aim = "shoot"`: the largest accepted miss of the angle [deg]
+    /// (default [`DEFAULT_AIM_TOLERANCE_DEG`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub aim_tolerance_deg: Option<f64>,
+    /// `aim = "shoot"`: the largest accepted relative miss of the speed
+    /// (default [`DEFAULT_AIM_TOLERANCE_SPEED`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub aim_tolerance_speed: Option<f64>,
+}
+
+/// The contact form's start distance in units of R_P + R_T.
+pub const DEFAULT_START_SEPARATION: f64 = 1.5;
+pub const DEFAULT_AIM_TOLERANCE_DEG: f64 = 0.1;
+pub const DEFAULT_AIM_TOLERANCE_SPEED: f64 = 1e-3;
+
+/// How the contact form aims the orbit.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Aim {
+    /// At the first touch of the two undeformed lattices: set-up only.
+    /// Bodies that deform on the way in touch a little early.
+    #[default]
+    Lattices,
+    /// Start from `lattices`, run the approach to the first contact and
+    /// re-aim until that contact meets the requested angle and speed
+    /// within the tolerances: one approach per try.
+    Shoot,
+}
+
+/// The relative orbit of the two bodies as point masses, per unit reduced
+/// mass: what fixes a start state at a given distance (two-body energy and
+/// angular momentum; Fig. 1's conservation of `b v`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct PointOrbit {
+    /// `v^2 / 2 - G M / r` [J/kg].
+    pub energy_jkg: f64,
+    /// `|r x v|` [m^2/s].
+    pub angular_momentum_m2ps: f64,
 }
 
 /// Radii of the bodies [m]: projectile, target, target core.
@@ -158,7 +202,7 @@ pub fn initial_relative_state(
         }
     };
     let alpha = impact.angle_deg.unwrap_or(0.0).to_radians();
-    let rs = impact.start_separation.unwrap_or(1.5) * sum;
+    let rs = impact.start_separation.unwrap_or(DEFAULT_START_SEPARATION) * sum;
     if rs <= contact_m {
         return Err(err(
             "start_separation",
@@ -169,31 +213,47 @@ pub fn initial_relative_state(
         ));
     }
     // Point-mass orbit: energy and angular momentum at contact, then at rs.
-    let energy = 0.5 * speed * speed - G_SI * m_tot / contact_m;
-    let l = contact_m * speed * alpha.sin();
-    let v2 = 2.0 * (energy + G_SI * m_tot / rs);
-    let vt = l / rs;
+    let orbit = PointOrbit {
+        energy_jkg: 0.5 * speed * speed - G_SI * m_tot / contact_m,
+        angular_momentum_m2ps: contact_m * speed * alpha.sin(),
+    };
+    start_on_orbit(&orbit, m_tot, rs, sum)
+}
+
+/// The start state at centre distance `rs` on `orbit`: the projectile
+/// below the target, moving up (+y) and sideways (+x). `sum` is R_P + R_T,
+/// for the error.
+pub fn start_on_orbit(
+    orbit: &PointOrbit,
+    m_tot: f64,
+    rs: f64,
+    sum: f64,
+) -> Result<([f64; 3], [f64; 3]), SetupError> {
+    let v2 = 2.0 * (orbit.energy_jkg + G_SI * m_tot / rs);
+    let vt = orbit.angular_momentum_m2ps / rs;
     let vr2 = v2 - vt * vt;
-    if vr2 < 0.0 {
-        return Err(err(
-            "start_separation",
-            format!(
+    if !(vr2 >= 0.0) {
+        return Err(SetupError {
+            key: "impact.start_separation".into(),
+            message: format!(
                 "this orbit does not reach {} (R_P + R_T); it turns back before: start closer",
                 rs / sum
             ),
-        ));
+        });
     }
-    // Projectile below the target, moving up (+y) and sideways (+x).
     Ok(([0.0, -rs, 0.0], [vt, vr2.sqrt(), 0.0]))
 }
 
 /// Builds the scene: particles of both bodies in the barycentric frame.
+/// `orbit`, for the contact form only, replaces its aim (the shooting aim's
+/// tries); the start distance stays `impact.start_separation`.
 pub fn build(
     c: &Collision,
     impact: &Impact,
     materials: &[Material],
     id_of: &dyn Fn(&str) -> u16,
     h_m: f64,
+    orbit: Option<&PointOrbit>,
 ) -> Result<Particles<3>, SetupError> {
     let (pm, cm, sm) = (
         id_of(&c.projectile_material),
@@ -237,6 +297,14 @@ pub fn build(
     let (rel_x, rel_v) = if impact.v0_mps.is_some() {
         // The paper's form has no contact distance to aim at.
         initial_relative_state(impact, &radii, m_tot, f64::NAN)?
+    } else if let Some(o) = orbit {
+        let sum = radii.projectile_m + radii.target_m;
+        start_on_orbit(
+            o,
+            m_tot,
+            impact.start_separation.unwrap_or(DEFAULT_START_SEPARATION) * sum,
+            sum,
+        )?
     } else {
         aim_at_lattice_contact(impact, &radii, m_tot, &lattice, h_m, dx)?
     };

@@ -539,6 +539,25 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
                         format!("must exceed 1 (bodies touching), got {f}"),
                     ));
                 }
+                if let Some(t) = i.aim_tolerance_deg {
+                    positive("impact.aim_tolerance_deg", t)?;
+                }
+                if let Some(t) = i.aim_tolerance_speed {
+                    positive("impact.aim_tolerance_speed", t)?;
+                }
+            }
+            let tolerances = i.aim_tolerance_deg.is_some() || i.aim_tolerance_speed.is_some();
+            if paper && (i.aim.is_some() || tolerances) {
+                return Err((
+                    "impact.aim".into(),
+                    "aims the contact form (angle_deg, speed_mps / speed_vesc); the paper's form (v0_mps, b0_km) is not aimed".into(),
+                ));
+            }
+            if tolerances && i.aim != Some(super::collision::Aim::Shoot) {
+                return Err((
+                    "impact.aim_tolerance_deg".into(),
+                    "the aim tolerances need aim = \"shoot\"".into(),
+                ));
             }
         }
     }
@@ -653,6 +672,17 @@ pub fn build<const D: usize>(
     materials: &[Material],
     h_m: f64,
 ) -> Result<Particles<D>, SetupError> {
+    build_aimed(s, materials, h_m, None)
+}
+
+/// [`build`], with a collision scene's contact-form orbit replaced by
+/// `orbit` where given (the shooting aim's tries, `crate::run::aim`).
+pub fn build_aimed<const D: usize>(
+    s: &Scenario,
+    materials: &[Material],
+    h_m: f64,
+    orbit: Option<&super::collision::PointOrbit>,
+) -> Result<Particles<D>, SetupError> {
     let id_of = |name: &str| {
         s.materials
             .keys()
@@ -672,6 +702,7 @@ pub fn build<const D: usize>(
             materials,
             &id_of,
             h_m,
+            orbit,
         )?;
         return Ok(to_dim::<D>(p3));
     }

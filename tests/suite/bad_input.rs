@@ -192,6 +192,48 @@ fn override_and_file_errors() {
         err.contains("collision") && err.contains("shock_tube"),
         "{err}"
     );
+    // The contact form's aim: a known name, not on the paper's form, and
+    // tolerances only for the shooting aim, each positive.
+    let live = repo("scenarios/maindl2015/live.toml");
+    let live = live.to_str().unwrap();
+    let err = set_error(live, "impact.aim=sideways");
+    assert!(
+        err.contains("key `impact.aim`") && err.contains("`lattices`") && err.contains("`shoot`"),
+        "{err}"
+    );
+    let err = set_error("maindl2015", "impact.aim=shoot");
+    assert!(
+        err.contains("key `impact.aim`") && err.contains("paper's form"),
+        "{err}"
+    );
+    let err = input_error(&[
+        "run",
+        live,
+        "--out",
+        out,
+        "-q",
+        "--set",
+        "impact.aim=lattices",
+        "--set",
+        "impact.aim_tolerance_deg=0.5",
+    ]);
+    assert!(
+        err.contains("key `impact.aim_tolerance_deg`") && err.contains("aim = \"shoot\""),
+        "{err}"
+    );
+    let err = input_error(&[
+        "run",
+        live,
+        "--out",
+        out,
+        "-q",
+        "--set",
+        "impact.aim_tolerance_speed=-1e-3",
+    ]);
+    assert!(
+        err.contains("key `impact.aim_tolerance_speed`") && err.contains("positive"),
+        "{err}"
+    );
     // A start geometry on a scene that is not a collision would be ignored.
     let err = set_error("sod", "impact.v0_mps=1000");
     assert!(

@@ -143,6 +143,66 @@ fn contact_form_reaches_the_requested_angle_and_speed() {
     );
 }
 
+/// The shooting aim (`impact.aim = "shoot"`) takes out what the lattices'
+/// aim leaves: the bodies' deformation on the way in. 60 deg at 0.8 v_esc
+/// is met 1.7 deg (hydro) and 0.3 deg (solid) low by the lattices' aim; the run
+/// re-aims until its own first contact is within the tolerances, and the
+/// run's first contact is the accepted try's, bit for bit.
+#[test]
+fn shooting_aim_meets_the_requested_contact_in_both_models() {
+    let root = tempfile::tempdir().unwrap();
+    for (model, angle, speed) in [("hydro", 60.0, 0.8), ("solid", 60.0, 0.8)] {
+        let out = root.path().join(model);
+        let o = shatter(&[
+            "run",
+            repo("scenarios/maindl2015/live.toml").to_str().unwrap(),
+            "--set",
+            &format!("run.model={model}"),
+            "--set",
+            "impact.aim=shoot",
+            "--set",
+            &format!("impact.angle_deg={angle}"),
+            "--set",
+            &format!("impact.speed_vesc={speed}"),
+            "--t-end-s",
+            "2400",
+            "--no-rrd",
+            "-q",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let read = |f: &str| -> serde_json::Value {
+            serde_json::from_slice(&std::fs::read(out.join(f)).unwrap()).unwrap()
+        };
+        let (impact, aim) = (
+            read("outcome.json")["impact"].clone(),
+            read("run.json")["aim"].clone(),
+        );
+        let tries = aim["tries"].as_array().unwrap();
+        let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap();
+        for t in tries {
+            eprintln!("{model}: try {}", t["met"]);
+        }
+        let chosen = aim["chosen"].as_u64().unwrap() as usize;
+        assert_eq!(aim["converged"], true, "{aim}");
+        assert_eq!(
+            tries[chosen]["met"], impact,
+            "the run's contact is the try's"
+        );
+        // Within the default tolerances: 0.1 deg and 0.1 %.
+        assert!((f(&impact, "angle_deg") - angle).abs() <= 0.1, "{impact}");
+        assert!(
+            (f(&impact, "speed_vesc") / speed - 1.0).abs() <= 1e-3,
+            "{impact}"
+        );
+        // The first try is the lattices' aim, which misses the request.
+        let lattices = &tries[0]["met"];
+        assert!((f(lattices, "angle_deg") - angle).abs() > 0.1, "{lattices}");
+        assert!(chosen > 0 && tries.len() <= 4, "{} tries", tries.len());
+    }
+}
+
 fn uniform(seed: &mut u64) -> f64 {
     *seed = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
     let mut z = *seed;

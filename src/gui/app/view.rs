@@ -57,6 +57,7 @@ impl Workbench {
         let side = &self.sides[k];
         let st = side.run.as_ref().map(LiveRun::status);
         let clock = match (&side.frame, &st) {
+            (_, Some(st)) if st.aiming => "aiming at the requested contact...".to_string(),
             (Some(f), Some(st)) => clock_text(f.summary.t_s, st.impact.as_ref()),
             _ => String::new(),
         };
