@@ -163,3 +163,36 @@ fn finished_run_extends_bit_identically() {
     let run = resume_matches(&a, &b, &["--t-end-s", "6000"]);
     assert_eq!(run["scenario"]["time"]["t_end_s"], 6000.0);
 }
+
+/// A run started by the shooting aim resumes from its checkpoint without
+/// aiming again: the extension ends bit for bit where one run to the later
+/// end ends, and run.json keeps the aim's record.
+#[test]
+fn a_shooting_aim_run_extends_bit_identically_and_keeps_its_aim() {
+    let root = tempfile::tempdir().unwrap();
+    let (a, b) = (root.path().join("a"), root.path().join("b"));
+    let live = repo("scenarios/maindl2015/live.toml");
+    let run = |dir: &Path, t_end: &str| {
+        shatter_ok(&[
+            "run",
+            live.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+            "-q",
+            "--snapshots",
+            "--no-rrd",
+            "--threads",
+            "2",
+            "--t-end-s",
+            t_end,
+        ])
+    };
+    run(&a, "2520");
+    // Past the first contact (about 650 s), so the aim is done.
+    run(&b, "1200");
+    let run_b = resume_matches(&a, &b, &["--t-end-s", "2520"]);
+    let run_a: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(a.join("run.json")).unwrap()).unwrap();
+    assert!(run_a["aim"]["tries"].as_array().unwrap().len() >= 2);
+    assert_eq!(run_a["aim"], run_b["aim"]);
+}
