@@ -177,7 +177,9 @@ pub fn aimed_simulation<'m, const D: usize, M: Model<D>>(
             "shooting aim: no try met the tolerances; the run starts from the closest"
         );
     }
-    let start = starts.swap_remove(chosen).expect("the chosen try was built");
+    let start = starts
+        .swap_remove(chosen)
+        .expect("the chosen try was built");
     let sim = simulation_from(s, materials, model, start);
     let report = AimReport {
         angle_deg: want_deg,

@@ -206,30 +206,15 @@ fn override_and_file_errors() {
         err.contains("key `impact.aim`") && err.contains("paper's form"),
         "{err}"
     );
-    let err = input_error(&[
-        "run",
+    let err = set_error(
         live,
-        "--out",
-        out,
-        "-q",
-        "--set",
-        "impact.aim=lattices",
-        "--set",
-        "impact.aim_tolerance_deg=0.5",
-    ]);
+        "impact={ angle_deg = 45.0, speed_vesc = 1.5, aim_tolerance_deg = 0.5 }",
+    );
     assert!(
         err.contains("key `impact.aim_tolerance_deg`") && err.contains("aim = \"shoot\""),
         "{err}"
     );
-    let err = input_error(&[
-        "run",
-        live,
-        "--out",
-        out,
-        "-q",
-        "--set",
-        "impact.aim_tolerance_speed=-1e-3",
-    ]);
+    let err = set_error(live, "impact.aim_tolerance_speed=-1e-3");
     assert!(
         err.contains("key `impact.aim_tolerance_speed`") && err.contains("positive"),
         "{err}"
