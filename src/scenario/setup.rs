@@ -554,10 +554,12 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
                 ));
             }
             if tolerances && i.aim != Some(super::collision::Aim::Shoot) {
-                return Err((
-                    "impact.aim_tolerance_deg".into(),
-                    "the aim tolerances need aim = \"shoot\"".into(),
-                ));
+                let key = if i.aim_tolerance_deg.is_some() {
+                    "impact.aim_tolerance_deg"
+                } else {
+                    "impact.aim_tolerance_speed"
+                };
+                return Err((key.into(), "the aim tolerances need aim = \"shoot\"".into()));
             }
         }
     }

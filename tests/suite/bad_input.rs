@@ -214,6 +214,14 @@ fn override_and_file_errors() {
         err.contains("key `impact.aim_tolerance_deg`") && err.contains("aim = \"shoot\""),
         "{err}"
     );
+    let err = set_error(
+        live,
+        "impact={ angle_deg = 45.0, speed_vesc = 1.5, aim_tolerance_speed = 1e-2 }",
+    );
+    assert!(
+        err.contains("key `impact.aim_tolerance_speed`") && err.contains("aim = \"shoot\""),
+        "{err}"
+    );
     let err = set_error(live, "impact.aim_tolerance_speed=-1e-3");
     assert!(
         err.contains("key `impact.aim_tolerance_speed`") && err.contains("positive"),
