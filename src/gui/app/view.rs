@@ -10,9 +10,9 @@ use crate::stream::ParticleFrame;
 use eframe::egui;
 
 /// A viewport's clock: the run's time and, once its bodies have touched,
-/// the time since and the conditions its run met at first contact (the
-/// sliders set them for the undeformed bodies; their deformation on the
-/// way in moves them, docs/validation.md).
+/// the time since and the conditions its run met at first contact (with
+/// the contact sliders, theirs within the shooting aim's tolerances, or
+/// near grazing its closest try; docs/validation.md).
 fn clock_text(t_s: f64, impact: Option<&ImpactRecord>) -> String {
     let t = t_s / 60.0;
     match impact {
