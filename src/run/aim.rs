@@ -109,10 +109,10 @@ pub fn aimed_simulation<'m, const D: usize, M: Model<D>>(
     };
 
     let mut tries: Vec<AimTry> = Vec::new();
-    // The start states of the tries (the first is the lattices' aim; none
-    // where the orbit turned back before the start distance).
-    let mut starts: Vec<Option<Particles<D>>> = Vec::new();
-    let mut particles = Some(first);
+    // The first try starts from the lattices' aim; later ones are rebuilt
+    // from their orbits (the chosen one again at the end: cheap, and the
+    // same bits).
+    let mut particles = Some(first.clone());
     let mut newton = Secant::new(want_deg.to_radians(), want_v);
     while tries.len() < MAX_TRIES {
         let p = match particles.take() {
@@ -123,14 +123,12 @@ pub fn aimed_simulation<'m, const D: usize, M: Model<D>>(
                 // much angular momentum for it, as a fly-by.
                 Err(_) if !tries.is_empty() => {
                     tries.push(AimTry { orbit, met: None });
-                    starts.push(None);
                     orbit = newton.back_off(orbit);
                     continue;
                 }
                 Err(e) => return Err(setup_err(e)),
             },
         };
-        starts.push(Some(p.clone()));
         let mut sim = simulation_from(s, materials, model.clone(), p);
         let outcome = approach(&mut sim, v_esc, every_s, s.time.t_end_s, true, cancelled).map_err(
             |source| RunError::Aim {
@@ -160,9 +158,9 @@ pub fn aimed_simulation<'m, const D: usize, M: Model<D>>(
             None => newton.back_off(orbit),
         };
     }
+    // The closest try; the first (the lattices' aim) where none made contact.
     let score = |t: &AimTry| t.met.as_ref().map_or(f64::INFINITY, miss);
     let chosen = (0..tries.len())
-        .filter(|&k| starts[k].is_some())
         .min_by(|&a, &b| score(&tries[a]).total_cmp(&score(&tries[b])))
         .unwrap_or(0);
     let converged = score(&tries[chosen]) <= 1.0;
@@ -177,9 +175,11 @@ pub fn aimed_simulation<'m, const D: usize, M: Model<D>>(
             "shooting aim: no try met the tolerances; the run starts from the closest"
         );
     }
-    let start = starts
-        .swap_remove(chosen)
-        .expect("the chosen try was built");
+    let start = if chosen == 0 {
+        first
+    } else {
+        initial_particles::<D>(s, materials, Some(&tries[chosen].orbit)).map_err(setup_err)?
+    };
     let sim = simulation_from(s, materials, model, start);
     let report = AimReport {
         angle_deg: want_deg,
