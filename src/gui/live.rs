@@ -8,6 +8,7 @@ use crate::material::Material;
 use crate::model::Model;
 use crate::outcome::{ImpactRecord, detect_impact};
 use crate::particles::Fields as _;
+use crate::run::aim::AimTry;
 use crate::run::aimed_simulation;
 use crate::run::analysis::CollisionAnalysis;
 use crate::run::outputs::{fragments_of, frame_of};
@@ -42,8 +43,27 @@ pub struct Status {
     pub error: Option<String>,
     pub finished: bool,
     pub recording: bool,
-    /// Running the shooting aim's approaches (no frame yet).
-    pub aiming: bool,
+    /// The shooting aim's progress; `None` for a scene without one.
+    pub aim: Option<AimStatus>,
+}
+
+/// The shooting aim (`impact.aim = "shoot"`) as the workbench shows it.
+#[derive(Clone, Debug, Default)]
+pub struct AimStatus {
+    /// Tries ended so far (approaches, and aims refused as fly-bys).
+    pub tries: usize,
+    /// `None` while aiming (no frame yet); then whether the start chosen
+    /// meets the tolerances, or is only the closest try (near grazing).
+    pub converged: Option<bool>,
+    pub tolerance_deg: f64,
+    pub tolerance_speed: f64,
+}
+
+impl Status {
+    /// Whether the run is still running its shooting aim's approaches.
+    pub fn aiming(&self) -> bool {
+        self.aim.as_ref().is_some_and(|a| a.converged.is_none())
+    }
 }
 
 pub struct LiveRun {
@@ -162,15 +182,37 @@ fn drive<const D: usize, M: Model<D>>(
         stop,
     } = link;
     // A shooting aim runs its approaches here, before the first frame.
-    if let Ok(mut st) = status.lock() {
-        st.aiming = s.impact.as_ref().is_some_and(|i| i.aim == Some(Aim::Shoot));
+    if let (Some(_), Ok(mut st)) = (
+        s.impact.as_ref().filter(|i| i.aim == Some(Aim::Shoot)),
+        status.lock(),
+    ) {
+        st.aim = Some(AimStatus::default());
     }
     let cancelled = || stop.load(Ordering::Relaxed);
-    let (mut sim, _) =
-        aimed_simulation::<D, M>(s, materials, model, &s.run.name, frame_dt_s, &cancelled)
-            .map_err(|e| e.to_string())?;
+    let on_try = |tries: &[AimTry]| {
+        if let Ok(mut st) = status.lock()
+            && let Some(a) = &mut st.aim
+        {
+            a.tries = tries.len();
+        }
+    };
+    let (mut sim, report) = aimed_simulation::<D, M>(
+        s,
+        materials,
+        model,
+        &s.run.name,
+        frame_dt_s,
+        &cancelled,
+        &on_try,
+    )
+    .map_err(|e| e.to_string())?;
     if let Ok(mut st) = status.lock() {
-        st.aiming = false;
+        st.aim = report.map(|r| AimStatus {
+            tries: r.tries.len(),
+            converged: Some(r.converged),
+            tolerance_deg: r.tolerance_deg,
+            tolerance_speed: r.tolerance_speed,
+        });
     }
     let analysis = CollisionAnalysis::new(s, materials, &sim.state);
     let has_damage = sim.state.fields.mean_damage().is_some();

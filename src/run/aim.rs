@@ -72,7 +72,8 @@ pub struct AimReport {
 /// shooting's accepted try, with the report. `every_s` is the caller's
 /// output interval, so that the tries step as its run will; `cancelled` is
 /// polled after every step (a workbench restart), and a cancelled shooting
-/// returns the closest try so far.
+/// returns the closest try so far; `on_try` hears of each try as it ends,
+/// with the tries so far (the workbench's progress).
 pub fn aimed_simulation<'m, const D: usize, M: Model<D>>(
     s: &Scenario,
     materials: &'m [Material],
@@ -80,6 +81,7 @@ pub fn aimed_simulation<'m, const D: usize, M: Model<D>>(
     origin: &str,
     every_s: f64,
     cancelled: &dyn Fn() -> bool,
+    on_try: &dyn Fn(&[AimTry]),
 ) -> Result<(Simulation<'m, D, M>, Option<AimReport>), RunError> {
     let setup_err = |source| RunError::Setup {
         origin: origin.to_string(),
@@ -123,6 +125,7 @@ pub fn aimed_simulation<'m, const D: usize, M: Model<D>>(
                 // much angular momentum for it, as a fly-by.
                 Err(_) if !tries.is_empty() => {
                     tries.push(AimTry { orbit, met: None });
+                    on_try(&tries);
                     orbit = newton.back_off(orbit);
                     continue;
                 }
@@ -145,6 +148,7 @@ pub fn aimed_simulation<'m, const D: usize, M: Model<D>>(
             }
         };
         tries.push(AimTry { orbit, met });
+        on_try(&tries);
         tracing::info!(
             model = origin,
             attempt = tries.len(),

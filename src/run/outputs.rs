@@ -44,7 +44,7 @@ pub(super) fn run_dim<const D: usize, M: Model<D>>(
         None => {
             let every_s = s.time.output_interval_s;
             let (sim, aim) =
-                aimed_simulation::<D, M>(s, materials, model, origin, every_s, &|| false)?;
+                aimed_simulation::<D, M>(s, materials, model, origin, every_s, &|| false, &|_| {})?;
             (
                 sim,
                 aim.map(|a| serde_json::to_value(a).expect("plain data")),

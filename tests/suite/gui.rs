@@ -424,3 +424,38 @@ fn the_hover_text_names_the_particles_state() {
         assert!(text.contains(part), "{part:?} missing from {text:?}");
     }
 }
+
+/// The workbench's scene shoots (`impact.aim = "shoot"`): each side's
+/// status says how many tries its aim took and that they met the request,
+/// no miss note is shown, and the contact its clock reports is the one
+/// asked for, within the tolerances.
+#[test]
+fn each_side_reports_its_shooting_aim_and_meets_the_requested_contact() {
+    let mut h = harness(true);
+    let mut impacts = [None, None];
+    for _ in 0..40 {
+        h.step();
+        impacts = h.state().statuses().map(|s| s.and_then(|s| s.impact));
+        if impacts.iter().all(Option::is_some) {
+            break;
+        }
+    }
+    for (side, st) in h.state().statuses().iter().enumerate() {
+        let st = st.as_ref().unwrap();
+        assert!(!st.aiming(), "side {side} still aiming");
+        let aim = st.aim.as_ref().expect("the live scene shoots");
+        assert_eq!(aim.converged, Some(true), "side {side}: {aim:?}");
+        assert!((1..=shatter::run::aim::MAX_TRIES).contains(&aim.tries));
+        let i = impacts[side].expect("contact within 40 frames");
+        assert!((i.angle_deg - 45.0).abs() <= aim.tolerance_deg, "{i:?}");
+        assert!(
+            (i.speed_vesc / 1.5 - 1.0).abs() <= aim.tolerance_speed,
+            "{i:?}"
+        );
+    }
+    assert!(
+        h.query_by_label_contains("None of the shooting aim's")
+            .is_none(),
+        "no miss note when the aim converged"
+    );
+}

@@ -3,9 +3,10 @@
 
 use super::{ViewCache, Workbench};
 use crate::gui::colour::{ColorMode, ColorRange, categorical, colour_of, ramp, swatch};
-use crate::gui::live::LiveRun;
+use crate::gui::live::{AimStatus, LiveRun};
 use crate::gui::render::{Camera, Instance, linear};
 use crate::outcome::ImpactRecord;
+use crate::run::aim::MAX_TRIES;
 use crate::stream::ParticleFrame;
 use eframe::egui;
 
@@ -24,6 +25,31 @@ fn clock_text(t_s: f64, impact: Option<&ImpactRecord>) -> String {
         ),
         None => format!("t = {t:.0} min, before contact"),
     }
+}
+
+/// The clock while the shooting aim runs its approaches.
+fn aiming_text(a: &AimStatus) -> String {
+    format!(
+        "aiming at the requested contact: approach {} of at most {MAX_TRIES}...",
+        a.tries + 1
+    )
+}
+
+/// Said under the clock when the shooting aim took its closest try, which
+/// near grazing can miss the request by a degree or more (the clock shows
+/// what the run met).
+fn aim_miss_note(a: &AimStatus) -> Option<String> {
+    (a.converged == Some(false)).then(|| {
+        format!(
+            "None of the shooting aim's {} tries met the request within {:.2} deg and \
+             {:.2} % of the speed; the run starts from the closest (the clock shows what it \
+             met). Near grazing the angle at first contact jumps with which surface \
+             particles touch first.",
+            a.tries,
+            a.tolerance_deg,
+            100.0 * a.tolerance_speed,
+        )
+    })
 }
 
 impl Workbench {
@@ -57,7 +83,7 @@ impl Workbench {
         let side = &self.sides[k];
         let st = side.run.as_ref().map(LiveRun::status);
         let clock = match (&side.frame, &st) {
-            (_, Some(st)) if st.aiming => "aiming at the requested contact...".to_string(),
+            (_, Some(st)) if st.aiming() => st.aim.as_ref().map(aiming_text).unwrap_or_default(),
             (Some(f), Some(st)) => clock_text(f.summary.t_s, st.impact.as_ref()),
             _ => String::new(),
         };
@@ -68,6 +94,13 @@ impl Workbench {
             .or(st.as_ref().and_then(|s| s.error.as_ref()))
         {
             ui.colored_label(egui::Color32::LIGHT_RED, note);
+        }
+        if let Some(note) = st
+            .as_ref()
+            .and_then(|s| s.aim.as_ref())
+            .and_then(aim_miss_note)
+        {
+            ui.colored_label(egui::Color32::from_rgb(230, 180, 60), note);
         }
         let size = ui.available_size() - egui::vec2(0.0, 4.0);
         let (rect, response) = ui.allocate_exact_size(size, egui::Sense::click_and_drag());
@@ -291,6 +324,34 @@ mod tests {
         assert_eq!(
             clock_text(1800.0, Some(&i)),
             "t = 30 min, 19 min since impact at 44.8 deg, 1.52 v_esc"
+        );
+    }
+
+    /// While aiming the clock counts the approaches; afterwards only a
+    /// start that is the closest try, not a met request, gets a note.
+    #[test]
+    fn the_shooting_aim_is_counted_and_a_missed_request_is_said() {
+        let mut a = AimStatus {
+            tries: 2,
+            converged: None,
+            tolerance_deg: 0.1,
+            tolerance_speed: 1e-3,
+        };
+        assert_eq!(
+            aiming_text(&a),
+            "aiming at the requested contact: approach 3 of at most 10..."
+        );
+        assert_eq!(aim_miss_note(&a), None);
+        a.converged = Some(true);
+        assert_eq!(aim_miss_note(&a), None);
+        a.converged = Some(false);
+        a.tries = 10;
+        let note = aim_miss_note(&a).unwrap();
+        assert!(
+            note.starts_with(
+                "None of the shooting aim's 10 tries met the request within 0.10 deg and 0.10 %"
+            ),
+            "{note}"
         );
     }
 }
