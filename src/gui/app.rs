@@ -167,6 +167,13 @@ impl Workbench {
         [0, 1].map(|k| self.sides[k].started_angle_deg)
     }
 
+    /// The mutual escape speed the speed slider's m/s are shown with: that
+    /// of the applied scene's bodies as their lattice builds them, the
+    /// unit its runs aim and report `speed_vesc` in.
+    pub fn escape_speed_mps(&self) -> f64 {
+        self.v_esc_mps
+    }
+
     pub fn statuses(&self) -> [Option<Status>; 2] {
         [0, 1].map(|k| self.sides[k].run.as_ref().map(LiveRun::status))
     }
@@ -383,16 +390,13 @@ impl Workbench {
     }
 }
 
-/// The escape speed of a collision scene's bodies [m/s].
+/// The escape speed of a collision scene's bodies [m/s], of the masses
+/// their lattice gives them (what the set-up converts `speed_vesc` with).
 fn escape_speed(s: &Scenario, m: &[Material]) -> Option<f64> {
     let crate::scenario::setup::Setup::Collision(c) = &s.setup else {
         return None;
     };
-    let r = c.radii_by_name(&s.reference_density(m));
-    Some(crate::outcome::escape_speed_mps(
-        2.0 * c.mass_kg,
-        r.projectile_m + r.target_m,
-    ))
+    Some(c.lattice_escape_speed_mps(&s.reference_density(m)))
 }
 
 impl eframe::App for Workbench {

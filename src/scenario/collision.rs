@@ -135,6 +135,24 @@ impl Collision {
         )
     }
 
+    /// The mutual escape speed of the bodies as the lattice builds them,
+    /// `(2 G M / (R_P + R_T))^(1/2)` with `M` their particles' mass (0.8 %
+    /// below the nominal 2 M at 20k particles, 3.5 % at 2000): the unit of
+    /// the contact form's `speed_vesc` and of the impact's `speed_vesc`.
+    /// Densities by name as [`Self::radii_by_name`].
+    pub fn lattice_escape_speed_mps(&self, density: &dyn Fn(&str) -> Option<f64>) -> f64 {
+        let d = |name: &str| density(name).unwrap_or(f64::NAN);
+        let rho = [
+            d(&self.projectile_material),
+            d(&self.core_material),
+            d(&self.shell_material),
+        ];
+        let radii = self.radii(rho[0], rho[1], rho[2]);
+        let dx = self.spacing_m(&radii);
+        let m = lattice_mass_kg(&lattices(&radii, dx), &radii, rho, dx);
+        (2.0 * G_SI * m / (radii.projectile_m + radii.target_m)).sqrt()
+    }
+
     /// Eq. (12) for the target, a uniform sphere for the projectile.
     pub fn radii(&self, rho_projectile: f64, rho_core: f64, rho_shell: f64) -> Radii {
         let c = self.shell_mass_fraction;
@@ -279,21 +297,11 @@ pub fn build(
     );
     let radii = c.radii(rp, rc, rs);
     let dx = c.spacing_m(&radii);
-    let lattice = [
-        lattice_ball(radii.projectile_m, dx),
-        lattice_ball(radii.target_m, dx),
-    ];
-    let material = |body: usize, o: &[f64; 3]| match body {
-        0 => (pm, rp),
-        _ if norm(o) <= radii.core_m => (cm, rc),
-        _ => (sm, rs),
-    };
-    // The lattice's own masses, which the orbit's energy must use (0.8 %
-    // below the nominal 2 M at 20k particles).
-    let m_tot: f64 = (0..2)
-        .flat_map(|b| lattice[b].iter().map(move |o| (b, o)))
-        .map(|(b, o)| material(b, o).1 * dx * dx * dx)
-        .sum();
+    let lattice = lattices(&radii, dx);
+    let layers = [(pm, rp), (cm, rc), (sm, rs)];
+    let material = |body: usize, o: &[f64; 3]| layers[layer(body, o, &radii)];
+    // The lattice's own masses, which the orbit's energy must use.
+    let m_tot = lattice_mass_kg(&lattice, &radii, [rp, rc, rs], dx);
     let (rel_x, rel_v) = if impact.v0_mps.is_some() {
         // The paper's form has no contact distance to aim at.
         initial_relative_state(impact, &radii, m_tot, f64::NAN)?
@@ -341,6 +349,33 @@ pub fn build(
 
 fn norm(o: &[f64; 3]) -> f64 {
     (o[0] * o[0] + o[1] * o[1] + o[2] * o[2]).sqrt()
+}
+
+/// Both bodies' lattice offsets at spacing `dx`: projectile, target.
+fn lattices(radii: &Radii, dx: f64) -> [Vec<[f64; 3]>; 2] {
+    [
+        lattice_ball(radii.projectile_m, dx),
+        lattice_ball(radii.target_m, dx),
+    ]
+}
+
+/// The layer a lattice offset `o` of `body` (0: projectile) lies in: 0 the
+/// projectile, 1 the target's core, 2 its shell.
+fn layer(body: usize, o: &[f64; 3], radii: &Radii) -> usize {
+    match body {
+        0 => 0,
+        _ if norm(o) <= radii.core_m => 1,
+        _ => 2,
+    }
+}
+
+/// The total mass of both lattices, each particle's density (`rho`, by
+/// [`layer`]) times the spacing cubed, summed in the set-up's order.
+fn lattice_mass_kg(lattice: &[Vec<[f64; 3]>; 2], radii: &Radii, rho: [f64; 3], dx: f64) -> f64 {
+    (0..2)
+        .flat_map(|b| lattice[b].iter().map(move |o| (b, o)))
+        .map(|(b, o)| rho[layer(b, o, radii)] * dx * dx * dx)
+        .sum()
 }
 
 /// Offsets from a body's centre of the cell-centred cubic lattice of

@@ -447,6 +447,13 @@ fn each_side_reports_its_shooting_aim_and_meets_the_requested_contact() {
         assert_eq!(aim.converged, Some(true), "side {side}: {aim:?}");
         assert!((1..=shatter::run::aim::MAX_TRIES).contains(&aim.tries));
         let i = impacts[side].expect("contact within 40 frames");
+        // The slider's m/s use the run's own escape speed (its lattice's
+        // masses, 3.5 % below the nominal at 2000 particles).
+        let v_esc = h.state().escape_speed_mps();
+        assert!(
+            (i.speed_mps / i.speed_vesc / v_esc - 1.0).abs() < 1e-9,
+            "{i:?} against v_esc = {v_esc}"
+        );
         assert!((i.angle_deg - 45.0).abs() <= aim.tolerance_deg, "{i:?}");
         assert!(
             (i.speed_vesc / 1.5 - 1.0).abs() <= aim.tolerance_speed,
