@@ -26,6 +26,7 @@
 //! Both are then moved to the barycentric frame.
 
 use super::SetupError;
+use super::lattice::cell_centred_ball;
 use crate::material::Material;
 use crate::math::{G_SI, Vector};
 use crate::particles::{NewParticle, Particles};
@@ -351,12 +352,10 @@ fn norm(o: &[f64; 3]) -> f64 {
     (o[0] * o[0] + o[1] * o[1] + o[2] * o[2]).sqrt()
 }
 
-/// Both bodies' lattice offsets at spacing `dx`: projectile, target.
+/// Both bodies' lattice offsets from their centres at spacing `dx`:
+/// projectile, target.
 fn lattices(radii: &Radii, dx: f64) -> [Vec<[f64; 3]>; 2] {
-    [
-        lattice_ball(radii.projectile_m, dx),
-        lattice_ball(radii.target_m, dx),
-    ]
+    [radii.projectile_m, radii.target_m].map(|r| cell_centred_ball(3, r, dx).collect())
 }
 
 /// The layer a lattice offset `o` of `body` (0: projectile) lies in: 0 the
@@ -376,28 +375,6 @@ fn lattice_mass_kg(lattice: &[Vec<[f64; 3]>; 2], radii: &Radii, rho: [f64; 3], d
         .flat_map(|b| lattice[b].iter().map(move |o| (b, o)))
         .map(|(b, o)| rho[layer(b, o, radii)] * dx * dx * dx)
         .sum()
-}
-
-/// Offsets from a body's centre of the cell-centred cubic lattice of
-/// spacing `dx` inside `radius`, in a fixed order.
-fn lattice_ball(radius: f64, dx: f64) -> Vec<[f64; 3]> {
-    let n = (radius / dx).ceil() as i64 + 1;
-    let mut out = Vec::new();
-    for i in -n..=n {
-        for j in -n..=n {
-            for k in -n..=n {
-                let off = [
-                    (i as f64 + 0.5) * dx,
-                    (j as f64 + 0.5) * dx,
-                    (k as f64 + 0.5) * dx,
-                ];
-                if norm(&off) <= radius {
-                    out.push(off);
-                }
-            }
-        }
-    }
-    out
 }
 
 /// The contact form's start state, aimed so that the two undeformed

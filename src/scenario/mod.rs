@@ -7,6 +7,7 @@
 pub mod block;
 pub mod collision;
 pub mod grid;
+mod lattice;
 mod load;
 pub mod setup;
 

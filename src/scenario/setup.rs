@@ -1,6 +1,7 @@
 //! Initial conditions. Each set-up reports its particle spacing, from which
 //! the smoothing length follows when the scenario does not give one.
 
+use super::lattice::cell_centred_ball;
 use super::{Scenario, SetupError};
 use crate::eos::Eos;
 use crate::material::Material;
@@ -92,7 +93,7 @@ impl Spheres {
         (volume / n).powf(1.0 / dim as f64)
     }
 
-    /// Number of lattice points of [`Self::lattice`] in the shell between
+    /// Number of lattice points (in spacings) in the shell between
     /// `inner_dx` and `radius_dx` spacings, counted without storing them
     /// (validation runs before any allocation); `usize::MAX` when the
     /// sphere's volume alone exceeds [`MAX_PARTICLES`].
@@ -105,26 +106,9 @@ impl Spheres {
         if !(volume.is_finite() && volume <= 2.0 * MAX_PARTICLES as f64) {
             return usize::MAX;
         }
-        Self::lattice(dim, radius_dx)
+        cell_centred_ball(dim, radius_dx, 1.0)
             .filter(|p| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() >= inner_dx)
             .count()
-    }
-
-    /// Lattice offsets (in spacings) inside a sphere of `radius / dx`
-    /// spacings, on a cell-centred lattice (offsets of half a spacing).
-    fn lattice(dim: usize, radius_dx: f64) -> impl Iterator<Item = [f64; 3]> {
-        let n = radius_dx.ceil() as i64 + 1;
-        let range = move |d: usize| if d < dim { -n..=n } else { 0..=0 };
-        range(0)
-            .flat_map(move |i| range(1).flat_map(move |j| range(2).map(move |k| (i, j, k))))
-            .map(move |(i, j, k)| {
-                [
-                    i as f64 + 0.5,
-                    if dim > 1 { j as f64 + 0.5 } else { 0.0 },
-                    if dim > 2 { k as f64 + 0.5 } else { 0.0 },
-                ]
-            })
-            .filter(move |p| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() <= radius_dx)
     }
 }
 
@@ -855,7 +839,7 @@ fn build_spheres<const D: usize>(
             }
             None => None,
         };
-        for off in Spheres::lattice(D, b.radius_m / dx) {
+        for off in cell_centred_ball(D, b.radius_m / dx, 1.0) {
             let r = (off[0] * off[0] + off[1] * off[1] + off[2] * off[2]).sqrt() * dx;
             if b.inner_radius_m.is_some_and(|ri| r < ri) {
                 continue;
