@@ -15,7 +15,7 @@
 //! ask for an orbit whose point-mass periapsis lies beyond the lattices'
 //! touch. The first try is the lattices' aim; each next one is a secant
 //! (Broyden) step on the miss of angle and speed ([`Secant`]), a try that
-//! flies by halves the step. Near grazing the angle met rises steeply and
+//! flies by, or makes no contact before the run's end, halves the step. Near grazing the angle met rises steeply and
 //! not smoothly with `L` (which particles touch first changes), so there
 //! the tolerance may not be met in [`MAX_TRIES`]: the closest try is then
 //! taken and the report says so.
@@ -141,11 +141,13 @@ pub fn aimed_simulation<'m, const D: usize, M: Model<D>>(
         )?;
         let met = match outcome {
             Approach::Contact(w) => w.first,
-            Approach::FlyBy { .. } => None,
-            Approach::Undecided { .. } => {
+            Approach::Undecided { .. } if cancelled() => {
                 tries.push(AimTry { orbit, met: None });
                 break;
             }
+            // No contact before the run's end (a slow, near-grazing orbit)
+            // is a miss on the same side as a fly-by.
+            Approach::FlyBy { .. } | Approach::Undecided { .. } => None,
         };
         tries.push(AimTry { orbit, met });
         on_try(&tries);
@@ -204,8 +206,8 @@ pub fn aimed_simulation<'m, const D: usize, M: Model<D>>(
 /// then learn what it leaves out, the distance of contact moving with the
 /// aim (near grazing, most of the slope). Steps are capped at 0.05 in
 /// these units (5 % of the requested speed squared over two, and of the
-/// angular momentum of a grazing contact); a fly-by halves the last step
-/// from the last try that made contact.
+/// angular momentum of a grazing contact); a try without contact halves
+/// the last step from the last try that made contact.
 struct Secant {
     scale: [f64; 2],
     want_rad: f64,

@@ -203,6 +203,48 @@ fn shooting_aim_meets_the_requested_contact_in_both_models() {
     }
 }
 
+/// A try whose approach makes no contact before the run's end is a miss on
+/// the grazing side, like a fly-by: the shooting backs off and goes on. It
+/// used to stop there and start the run from the lattices' aim, 11.5 deg
+/// short of 85 deg when the run was 2000 s long.
+#[test]
+fn a_try_without_contact_before_the_run_ends_does_not_end_the_shooting() {
+    let out = tempfile::tempdir().unwrap();
+    let o = shatter(&[
+        "run",
+        repo("scenarios/maindl2015/live.toml").to_str().unwrap(),
+        "--set",
+        "impact.angle_deg=85",
+        "--t-end-s",
+        "2000",
+        "--no-rrd",
+        "-q",
+        "--out",
+        out.path().to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let run: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.path().join("run.json")).unwrap()).unwrap();
+    let aim = &run["aim"];
+    let tries = aim["tries"].as_array().unwrap();
+    let angle = |k: usize| tries[k]["met"]["angle_deg"].as_f64();
+    let missed = (0..tries.len()).find(|&k| angle(k).is_none());
+    let missed = missed.expect("an approach that ran out of time (the case under test)");
+    assert!(
+        missed + 1 < tries.len(),
+        "the shooting stopped at try {missed}: {aim}"
+    );
+    let chosen = aim["chosen"].as_u64().unwrap() as usize;
+    let off = |k: usize| (angle(k).unwrap() - 85.0).abs();
+    assert!(chosen > 0 && off(chosen) < off(0), "{aim}");
+    let impact: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.path().join("outcome.json")).unwrap()).unwrap();
+    assert_eq!(
+        tries[chosen]["met"], impact["impact"],
+        "the run's contact is the try's"
+    );
+}
+
 fn uniform(seed: &mut u64) -> f64 {
     *seed = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
     let mut z = *seed;
