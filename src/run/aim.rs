@@ -83,9 +83,9 @@ pub fn aimed_simulation<'m, const D: usize, M: Model<D>>(
     cancelled: &dyn Fn() -> bool,
     on_try: &dyn Fn(&[AimTry]),
 ) -> Result<(Simulation<'m, D, M>, Option<AimReport>), RunError> {
-    let setup_err = |source| RunError::Setup {
+    let setup_err = |error| RunError::Setup {
         origin: origin.to_string(),
-        source,
+        error,
     };
     let first = initial_particles::<D>(s, materials, None).map_err(setup_err)?;
     let shoot = s.impact.as_ref().filter(|i| i.aim == Some(Aim::Shoot));
@@ -121,8 +121,8 @@ pub fn aimed_simulation<'m, const D: usize, M: Model<D>>(
             Some(p) => p,
             None => match initial_particles::<D>(s, materials, Some(&orbit)) {
                 Ok(p) => p,
-                // An orbit that turns back before the start distance: too
-                // much angular momentum for it, as a fly-by.
+                // An orbit that cannot start apart from the other body, or
+                // never comes within the start distance: as a fly-by.
                 Err(_) if !tries.is_empty() => {
                     tries.push(AimTry { orbit, met: None });
                     on_try(&tries);

@@ -62,8 +62,9 @@ pub enum RunError {
         path: PathBuf,
         source: std::io::Error,
     },
-    #[error("{origin}: {source}")]
-    Setup { origin: String, source: SetupError },
+    /// (Not a `source`: the message is the set-up error's, said once.)
+    #[error("{origin}: {error}")]
+    Setup { origin: String, error: SetupError },
     #[error("run stopped (last good state written to {snapshot})")]
     Sim { source: SimError, snapshot: PathBuf },
     /// A shooting aim's approach failed (before the run wrote anything).
@@ -281,9 +282,9 @@ pub fn simulation_with<'m, const D: usize, M: Model<D>>(
     origin: &str,
 ) -> Result<Simulation<'m, D, M>, RunError> {
     let particles =
-        initial_particles::<D>(s, materials, None).map_err(|source| RunError::Setup {
+        initial_particles::<D>(s, materials, None).map_err(|error| RunError::Setup {
             origin: origin.to_string(),
-            source,
+            error,
         })?;
     Ok(simulation_from(s, materials, model, particles))
 }

@@ -13,7 +13,8 @@
 //!   `start_separation` (in units of `R_P + R_T`) apart on the two-body orbit
 //!   that reaches contact with exactly those values (energy and angular
 //!   momentum of point masses of the lattice's masses), so the approach is
-//!   short. Contact is where the run detects it (Sect. 4.1: particles
+//!   short; below the escape speed the orbit is bound, and where its
+//!   apoapsis is nearer, it starts there. Contact is where the run detects it (Sect. 4.1: particles
 //!   within `h`), so the orbit is aimed at the distance where it brings the
 //!   two undeformed lattices within `h` ([`aim_at_lattice_contact`]).
 //!   Bodies that deform on the way in (the fluid's tides, the solid's
@@ -70,7 +71,8 @@ pub struct Impact {
     /// Contact form: speed at contact in units of the mutual escape speed.
     #[serde(default)]
     pub speed_vesc: Option<f64>,
-    /// Contact form: starting distance in units of R_P + R_T (default 1.5).
+    /// Contact form: starting distance in units of R_P + R_T (default 1.5);
+    /// a bound orbit whose apoapsis lies nearer starts there.
     #[serde(default)]
     pub start_separation: Option<f64>,
     /// Contact form: how the orbit is aimed (default `lattices`).
@@ -239,28 +241,43 @@ pub fn initial_relative_state(
     start_on_orbit(&orbit, m_tot, rs, sum)
 }
 
-/// The start state at centre distance `rs` on `orbit`: the projectile
-/// below the target, moving up (+y) and sideways (+x). `sum` is R_P + R_T,
-/// for the error.
+/// The start state on `orbit` at centre distance `rs`, the projectile
+/// below the target, moving up (+y) and sideways (+x); `sum` is R_P + R_T.
+/// A bound orbit (contact slower than the escape speed) whose apoapsis lies
+/// inside `rs` starts at its apoapsis instead, at rest radially: the pair
+/// released at its widest, the longest approach the orbit has.
 pub fn start_on_orbit(
     orbit: &PointOrbit,
     m_tot: f64,
     rs: f64,
     sum: f64,
 ) -> Result<([f64; 3], [f64; 3]), SetupError> {
-    let v2 = 2.0 * (orbit.energy_jkg + G_SI * m_tot / rs);
-    let vt = orbit.angular_momentum_m2ps / rs;
-    let vr2 = v2 - vt * vt;
-    if !(vr2 >= 0.0) {
-        return Err(SetupError {
-            key: "impact.start_separation".into(),
-            message: format!(
-                "this orbit does not reach {} (R_P + R_T); it turns back before: start closer",
-                rs / sum
-            ),
-        });
-    }
-    Ok(([0.0, -rs, 0.0], [vt, vr2.sqrt(), 0.0]))
+    let (e, l, gm) = (orbit.energy_jkg, orbit.angular_momentum_m2ps, G_SI * m_tot);
+    let radial_v2 = |r: f64| 2.0 * (e + gm / r) - (l / r) * (l / r);
+    let err = |message: String| SetupError {
+        key: "impact.start_separation".into(),
+        message,
+    };
+    let r = if radial_v2(rs) >= 0.0 {
+        rs
+    } else if e < 0.0 {
+        // The larger root of 2 E r^2 + 2 G M r - L^2 = 0.
+        let apoapsis = (gm + (gm * gm + 2.0 * e * l * l).max(0.0).sqrt()) / (-2.0 * e);
+        if !(apoapsis > sum) {
+            return Err(err(format!(
+                "this orbit's apoapsis lies within R_P + R_T ({} km): the bodies cannot start apart",
+                sum / 1e3
+            )));
+        }
+        apoapsis
+    } else {
+        return Err(err(format!(
+            "this orbit never comes within {} (R_P + R_T): start farther out",
+            rs / sum
+        )));
+    };
+    let vt = l / r;
+    Ok(([0.0, -r, 0.0], [vt, radial_v2(r).max(0.0).sqrt(), 0.0]))
 }
 
 /// Builds the scene: particles of both bodies in the barycentric frame.

@@ -245,6 +245,87 @@ fn a_try_without_contact_before_the_run_ends_does_not_end_the_shooting() {
     );
 }
 
+/// Contact slower than the mutual escape speed needs a bound orbit, whose
+/// apoapsis may lie inside the start distance: the pair then starts at its
+/// apoapsis, at rest radially, on the same orbit (energy and angular
+/// momentum). An orbit that cannot start apart, or a hyperbolic one that
+/// never comes within the start distance, is refused by key.
+#[test]
+fn a_bound_orbit_that_turns_back_inside_the_start_distance_starts_at_its_apoapsis() {
+    use shatter::scenario::collision::{PointOrbit, start_on_orbit};
+    let (m_tot, sum): (f64, f64) = (1.886e21, 946e3);
+    let gm = shatter::math::G_SI * m_tot;
+    // 0.5 v_esc at 1.1 (R_P + R_T), 30 deg: apoapsis near 1.44 (R_P + R_T).
+    let (v, rc) = (0.5 * (2.0 * gm / sum).sqrt(), 1.1 * sum);
+    let orbit = PointOrbit {
+        energy_jkg: 0.5 * v * v - gm / rc,
+        angular_momentum_m2ps: rc * v * 30f64.to_radians().sin(),
+    };
+    let (x, u) = start_on_orbit(&orbit, m_tot, 1.5 * sum, sum).unwrap();
+    let r = (x[0] * x[0] + x[1] * x[1]).sqrt();
+    assert!(r > rc && r < 1.5 * sum, "r = {} (R_P + R_T)", r / sum);
+    // At rest radially: the velocity is perpendicular to the separation.
+    assert!((x[0] * u[0] + x[1] * u[1]).abs() < 1e-9 * r * u[0].abs());
+    let energy = 0.5 * (u[0] * u[0] + u[1] * u[1]) - gm / r;
+    let ang = (x[0] * u[1] - x[1] * u[0]).abs();
+    assert!((energy / orbit.energy_jkg - 1.0).abs() < 1e-12, "{energy}");
+    assert!(
+        (ang / orbit.angular_momentum_m2ps - 1.0).abs() < 1e-12,
+        "{ang}"
+    );
+    // Where the orbit reaches the start distance, it starts there.
+    let fast = PointOrbit {
+        energy_jkg: 0.5 * (2.0 * v) * (2.0 * v) - gm / rc,
+        ..orbit
+    };
+    let (x, _) = start_on_orbit(&fast, m_tot, 1.5 * sum, sum).unwrap();
+    assert_eq!(x, [0.0, -1.5 * sum, 0.0]);
+    // Too slow to start apart; too fast and wide to come within 1.5.
+    let stuck = PointOrbit {
+        energy_jkg: -gm / (0.9 * sum),
+        angular_momentum_m2ps: 0.0,
+    };
+    let e = start_on_orbit(&stuck, m_tot, 1.5 * sum, sum).unwrap_err();
+    assert_eq!(e.key, "impact.start_separation");
+    assert!(e.message.contains("apoapsis"), "{}", e.message);
+    let wide = PointOrbit {
+        energy_jkg: 1e6,
+        angular_momentum_m2ps: 2.0 * sum * 2e3,
+    };
+    let e = start_on_orbit(&wide, m_tot, 1.5 * sum, sum).unwrap_err();
+    assert!(e.message.contains("never comes within"), "{}", e.message);
+}
+
+/// The workbench's slowest contact, 0.5 v_esc head-on, used to be refused
+/// ("this orbit does not reach 1.5 (R_P + R_T)"); it starts at the bound
+/// orbit's apoapsis and the shooting meets it.
+#[test]
+fn the_slowest_slider_contact_runs_and_is_met() {
+    let out = tempfile::tempdir().unwrap();
+    let o = shatter(&[
+        "run",
+        repo("scenarios/maindl2015/live.toml").to_str().unwrap(),
+        "--set",
+        "impact.angle_deg=0",
+        "--set",
+        "impact.speed_vesc=0.5",
+        "--t-end-s",
+        "3000",
+        "--no-rrd",
+        "-q",
+        "--out",
+        out.path().to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let read = |f: &str| -> serde_json::Value {
+        serde_json::from_slice(&std::fs::read(out.path().join(f)).unwrap()).unwrap()
+    };
+    let (run, outcome) = (read("run.json"), read("outcome.json"));
+    assert_eq!(run["aim"]["converged"], true, "{}", run["aim"]);
+    let v = outcome["impact"]["speed_vesc"].as_f64().unwrap();
+    assert!((v / 0.5 - 1.0).abs() <= 1e-3, "{v}");
+}
+
 fn uniform(seed: &mut u64) -> f64 {
     *seed = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
     let mut z = *seed;
