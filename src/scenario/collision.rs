@@ -14,9 +14,10 @@
 //!   that reaches contact with exactly those values (energy and angular
 //!   momentum of point masses of the lattice's masses), so the approach is
 //!   short; below the escape speed the orbit is bound, and where its
-//!   apoapsis is nearer, it starts there. Contact is where the run detects it (Sect. 4.1: particles
-//!   within `h`), so the orbit is aimed at the distance where it brings the
-//!   two undeformed lattices within `h` ([`aim_at_lattice_contact`]).
+//!   apoapsis is nearer, it starts there. Contact is where the run detects
+//!   it (Sect. 4.1: particles within `h`), so the orbit is aimed at the
+//!   distance where it brings the two undeformed lattices within `h`
+//!   ([`aim_at_lattice_contact`]).
 //!   Bodies that deform on the way in (the fluid's tides, the solid's
 //!   damaged ice) touch a little earlier, at a smaller angle: 0.1-0.7 deg
 //!   for 45 deg at 1.5 v_esc (docs/validation.md). `aim = "shoot"` takes
@@ -258,23 +259,25 @@ pub fn start_on_orbit(
         key: "impact.start_separation".into(),
         message,
     };
-    let r = if radial_v2(rs) >= 0.0 {
-        rs
-    } else if e < 0.0 {
-        // The larger root of 2 E r^2 + 2 G M r - L^2 = 0.
-        let apoapsis = (gm + (gm * gm + 2.0 * e * l * l).max(0.0).sqrt()) / (-2.0 * e);
-        if !(apoapsis > sum) {
+    // A bound orbit's apoapsis: the larger root of 2 E r^2 + 2 G M r - L^2.
+    let apoapsis =
+        (e < 0.0).then(|| (gm + (gm * gm + 2.0 * e * l * l).max(0.0).sqrt()) / (-2.0 * e));
+    let r = match apoapsis {
+        _ if radial_v2(rs) >= 0.0 => rs,
+        Some(a) if a < rs && a > sum => a,
+        Some(a) if a < rs => {
             return Err(err(format!(
                 "this orbit's apoapsis lies within R_P + R_T ({} km): the bodies cannot start apart",
                 sum / 1e3
             )));
         }
-        apoapsis
-    } else {
-        return Err(err(format!(
-            "this orbit never comes within {} (R_P + R_T): start farther out",
-            rs / sum
-        )));
+        // Its periapsis lies beyond the start distance.
+        _ => {
+            return Err(err(format!(
+                "this orbit never comes within {} (R_P + R_T): start farther out",
+                rs / sum
+            )));
+        }
     };
     let vt = l / r;
     Ok(([0.0, -r, 0.0], [vt, radial_v2(r).max(0.0).sqrt(), 0.0]))
