@@ -15,10 +15,13 @@
 //! ask for an orbit whose point-mass periapsis lies beyond the lattices'
 //! touch. The first try is the lattices' aim; each next one is a secant
 //! (Broyden) step on the miss of angle and speed ([`Secant`]), a try that
-//! flies by, or makes no contact before the run's end, halves the step. Near grazing the angle met rises steeply and
-//! not smoothly with `L` (which particles touch first changes), so there
-//! the tolerance may not be met in [`MAX_TRIES`]: the closest try is then
-//! taken and the report says so.
+//! flies by, or makes no contact before the run's end where an earlier
+//! one did, halves the step; a run that ends before any contact ends the
+//! shooting.
+//! Near grazing the angle met rises steeply and not smoothly with `L`
+//! (which particles touch first changes), so there the tolerance may not
+//! be met in [`MAX_TRIES`]: the closest try is then taken and the report
+//! says so.
 //!
 //! The tries step exactly as the run does afterwards (landing on the same
 //! output times), so the run's first contact is the accepted try's, bit
@@ -141,12 +144,14 @@ pub fn aimed_simulation<'m, const D: usize, M: Model<D>>(
         )?;
         let met = match outcome {
             Approach::Contact(w) => w.first,
-            Approach::Undecided { .. } if cancelled() => {
+            // Stopped, or no contact before the run's end while no try has
+            // made one: the run ends before any contact there is to aim.
+            Approach::Undecided { .. } if cancelled() || tries.iter().all(|t| t.met.is_none()) => {
                 tries.push(AimTry { orbit, met: None });
                 break;
             }
-            // No contact before the run's end (a slow, near-grazing orbit)
-            // is a miss on the same side as a fly-by.
+            // Once a try has touched within the run, one that does not (a
+            // slow, near-grazing orbit) is a miss on the side of a fly-by.
             Approach::FlyBy { .. } | Approach::Undecided { .. } => None,
         };
         tries.push(AimTry { orbit, met });

@@ -245,6 +245,31 @@ fn a_try_without_contact_before_the_run_ends_does_not_end_the_shooting() {
     );
 }
 
+/// A run that ends before any contact (a short look at the approach) has
+/// nothing to aim: one try, and the run goes on from it, instead of ten
+/// approaches to the same end.
+#[test]
+fn a_run_that_ends_before_any_contact_stops_the_shooting_after_one_try() {
+    let out = tempfile::tempdir().unwrap();
+    let o = shatter(&[
+        "run",
+        repo("scenarios/maindl2015/live.toml").to_str().unwrap(),
+        "--t-end-s",
+        "300",
+        "--no-rrd",
+        "-q",
+        "--out",
+        out.path().to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let run: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.path().join("run.json")).unwrap()).unwrap();
+    let aim = &run["aim"];
+    assert_eq!(aim["tries"].as_array().unwrap().len(), 1, "{aim}");
+    assert!(aim["tries"][0]["met"].is_null(), "{aim}");
+    assert_eq!(aim["converged"], false);
+}
+
 /// Contact slower than the mutual escape speed needs a bound orbit, whose
 /// apoapsis may lie inside the start distance: the pair then starts at its
 /// apoapsis, at rest radially, on the same orbit (energy and angular
