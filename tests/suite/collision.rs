@@ -143,6 +143,30 @@ fn contact_form_reaches_the_requested_angle_and_speed() {
     );
 }
 
+/// `shatter run` of the workbench's scene (`scenarios/maindl2015/live.toml`,
+/// which shoots) with `args` added, quiet and without a recording: its
+/// run.json and outcome.json.
+fn run_live(args: &[&str]) -> (serde_json::Value, serde_json::Value) {
+    let out = tempfile::tempdir().unwrap();
+    let live = repo("scenarios/maindl2015/live.toml");
+    let dir = out.path().to_str().unwrap();
+    let mut all = vec![
+        "run",
+        live.to_str().unwrap(),
+        "--no-rrd",
+        "-q",
+        "--out",
+        dir,
+    ];
+    all.extend_from_slice(args);
+    let o = shatter(&all);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let read = |f: &str| -> serde_json::Value {
+        serde_json::from_slice(&std::fs::read(out.path().join(f)).unwrap()).unwrap()
+    };
+    (read("run.json"), read("outcome.json"))
+}
+
 /// The shooting aim (`impact.aim = "shoot"`) takes out what the lattices'
 /// aim leaves: the bodies' deformation on the way in. 60 deg at 0.8 v_esc
 /// is met 1.7 deg (hydro) and 0.3 deg (solid) low by the lattices' aim; the run
@@ -150,12 +174,8 @@ fn contact_form_reaches_the_requested_angle_and_speed() {
 /// run's first contact is the accepted try's, bit for bit.
 #[test]
 fn shooting_aim_meets_the_requested_contact_in_both_models() {
-    let root = tempfile::tempdir().unwrap();
     for (model, angle, speed) in [("hydro", 60.0, 0.8), ("solid", 60.0, 0.8)] {
-        let out = root.path().join(model);
-        let o = shatter(&[
-            "run",
-            repo("scenarios/maindl2015/live.toml").to_str().unwrap(),
+        let (run, outcome) = run_live(&[
             "--set",
             &format!("run.model={model}"),
             "--set",
@@ -166,19 +186,8 @@ fn shooting_aim_meets_the_requested_contact_in_both_models() {
             &format!("impact.speed_vesc={speed}"),
             "--t-end-s",
             "2400",
-            "--no-rrd",
-            "-q",
-            "--out",
-            out.to_str().unwrap(),
         ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let read = |f: &str| -> serde_json::Value {
-            serde_json::from_slice(&std::fs::read(out.join(f)).unwrap()).unwrap()
-        };
-        let (impact, aim) = (
-            read("outcome.json")["impact"].clone(),
-            read("run.json")["aim"].clone(),
-        );
+        let (impact, aim) = (outcome["impact"].clone(), run["aim"].clone());
         let tries = aim["tries"].as_array().unwrap();
         let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap();
         for t in tries {
@@ -209,22 +218,7 @@ fn shooting_aim_meets_the_requested_contact_in_both_models() {
 /// short of 85 deg when the run was 2000 s long.
 #[test]
 fn a_try_without_contact_before_the_run_ends_does_not_end_the_shooting() {
-    let out = tempfile::tempdir().unwrap();
-    let o = shatter(&[
-        "run",
-        repo("scenarios/maindl2015/live.toml").to_str().unwrap(),
-        "--set",
-        "impact.angle_deg=85",
-        "--t-end-s",
-        "2000",
-        "--no-rrd",
-        "-q",
-        "--out",
-        out.path().to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let run: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(out.path().join("run.json")).unwrap()).unwrap();
+    let (run, outcome) = run_live(&["--set", "impact.angle_deg=85", "--t-end-s", "2000"]);
     let aim = &run["aim"];
     let tries = aim["tries"].as_array().unwrap();
     let angle = |k: usize| tries[k]["met"]["angle_deg"].as_f64();
@@ -237,10 +231,8 @@ fn a_try_without_contact_before_the_run_ends_does_not_end_the_shooting() {
     let chosen = aim["chosen"].as_u64().unwrap() as usize;
     let off = |k: usize| (angle(k).unwrap() - 85.0).abs();
     assert!(chosen > 0 && off(chosen) < off(0), "{aim}");
-    let impact: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(out.path().join("outcome.json")).unwrap()).unwrap();
     assert_eq!(
-        tries[chosen]["met"], impact["impact"],
+        tries[chosen]["met"], outcome["impact"],
         "the run's contact is the try's"
     );
 }
@@ -250,20 +242,7 @@ fn a_try_without_contact_before_the_run_ends_does_not_end_the_shooting() {
 /// approaches to the same end.
 #[test]
 fn a_run_that_ends_before_any_contact_stops_the_shooting_after_one_try() {
-    let out = tempfile::tempdir().unwrap();
-    let o = shatter(&[
-        "run",
-        repo("scenarios/maindl2015/live.toml").to_str().unwrap(),
-        "--t-end-s",
-        "300",
-        "--no-rrd",
-        "-q",
-        "--out",
-        out.path().to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let run: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(out.path().join("run.json")).unwrap()).unwrap();
+    let (run, _) = run_live(&["--t-end-s", "300"]);
     let aim = &run["aim"];
     assert_eq!(aim["tries"].as_array().unwrap().len(), 1, "{aim}");
     assert!(aim["tries"][0]["met"].is_null(), "{aim}");
@@ -326,26 +305,14 @@ fn a_bound_orbit_that_turns_back_inside_the_start_distance_starts_at_its_apoapsi
 /// orbit's apoapsis and the shooting meets it.
 #[test]
 fn the_slowest_slider_contact_runs_and_is_met() {
-    let out = tempfile::tempdir().unwrap();
-    let o = shatter(&[
-        "run",
-        repo("scenarios/maindl2015/live.toml").to_str().unwrap(),
+    let (run, outcome) = run_live(&[
         "--set",
         "impact.angle_deg=0",
         "--set",
         "impact.speed_vesc=0.5",
         "--t-end-s",
         "3000",
-        "--no-rrd",
-        "-q",
-        "--out",
-        out.path().to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let read = |f: &str| -> serde_json::Value {
-        serde_json::from_slice(&std::fs::read(out.path().join(f)).unwrap()).unwrap()
-    };
-    let (run, outcome) = (read("run.json"), read("outcome.json"));
     assert_eq!(run["aim"]["converged"], true, "{}", run["aim"]);
     let v = outcome["impact"]["speed_vesc"].as_f64().unwrap();
     assert!((v / 0.5 - 1.0).abs() <= 1e-3, "{v}");
