@@ -31,6 +31,7 @@ use super::SetupError;
 use super::lattice::cell_centred_ball;
 use crate::material::Material;
 use crate::math::{G_SI, Vector};
+use crate::outcome::escape_speed_mps;
 use crate::particles::{NewParticle, Particles};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -131,12 +132,19 @@ impl Collision {
     /// [`Self::radii`] with each material's reference density looked up by
     /// name (NaN where a material has none, as before validation).
     pub fn radii_by_name(&self, density: &dyn Fn(&str) -> Option<f64>) -> Radii {
-        let d = |name: &str| density(name).unwrap_or(f64::NAN);
-        self.radii(
-            d(&self.projectile_material),
-            d(&self.core_material),
-            d(&self.shell_material),
-        )
+        let [p, c, s] = self.densities_by_name(density);
+        self.radii(p, c, s)
+    }
+
+    /// The reference densities of projectile, core and shell, by name (NaN
+    /// where a material has none).
+    fn densities_by_name(&self, density: &dyn Fn(&str) -> Option<f64>) -> [f64; 3] {
+        [
+            &self.projectile_material,
+            &self.core_material,
+            &self.shell_material,
+        ]
+        .map(|name| density(name).unwrap_or(f64::NAN))
     }
 
     /// The mutual escape speed of the bodies as the lattice builds them,
@@ -145,16 +153,11 @@ impl Collision {
     /// the contact form's `speed_vesc` and of the impact's `speed_vesc`.
     /// Densities by name as [`Self::radii_by_name`].
     pub fn lattice_escape_speed_mps(&self, density: &dyn Fn(&str) -> Option<f64>) -> f64 {
-        let d = |name: &str| density(name).unwrap_or(f64::NAN);
-        let rho = [
-            d(&self.projectile_material),
-            d(&self.core_material),
-            d(&self.shell_material),
-        ];
+        let rho = self.densities_by_name(density);
         let radii = self.radii(rho[0], rho[1], rho[2]);
         let dx = self.spacing_m(&radii);
         let m = lattice_mass_kg(&lattices(&radii, dx), &radii, rho, dx);
-        (2.0 * G_SI * m / (radii.projectile_m + radii.target_m)).sqrt()
+        escape_speed_mps(m, radii.projectile_m + radii.target_m)
     }
 
     /// Eq. (12) for the target, a uniform sphere for the projectile.
@@ -212,7 +215,7 @@ pub fn initial_relative_state(
         }
         return Ok(([b0, -(r0 * r0 - b0 * b0).sqrt(), 0.0], [0.0, v0, 0.0]));
     }
-    let v_esc = (2.0 * G_SI * m_tot / sum).sqrt();
+    let v_esc = escape_speed_mps(m_tot, sum);
     let speed = match (impact.speed_mps, impact.speed_vesc) {
         (Some(v), None) => v,
         (None, Some(f)) => f * v_esc,
