@@ -178,6 +178,89 @@ impl Collision {
         let volume = 4.0 / 3.0 * PI * (r.projectile_m.powi(3) + r.target_m.powi(3));
         (volume / self.particles as f64).cbrt()
     }
+
+    /// The particles [`build`] places in the projectile, the target's core
+    /// and its shell, counted without storing them. Densities by name as
+    /// [`Self::radii_by_name`].
+    pub fn layer_counts(&self, density: &dyn Fn(&str) -> Option<f64>) -> [usize; 3] {
+        let radii = self.radii_by_name(density);
+        let dx = self.spacing_m(&radii);
+        let mut n = [0; 3];
+        for (body, r) in [radii.projectile_m, radii.target_m].into_iter().enumerate() {
+            for o in cell_centred_ball(3, r, dx) {
+                n[layer(body, &o, &radii)] += 1;
+            }
+        }
+        n
+    }
+
+    /// Refuses a particle count whose lattice leaves a layer of the scene
+    /// without particles: a run of such a scene would lose that body or its
+    /// water without a word (`--particles 3` gave an empty run that ended
+    /// as a "fly-by"). The error says how many particles the scene needs,
+    /// where [`MAX_PARTICLES`](super::setup::MAX_PARTICLES) allows it.
+    pub fn check_layers(
+        &self,
+        density: &dyn Fn(&str) -> Option<f64>,
+    ) -> Result<(), (String, String)> {
+        // The shell is asked for only with a mass; the core always is.
+        let wanted = [true, true, self.shell_mass_fraction > 0.0];
+        let empty = |c: &Self| {
+            let n = c.layer_counts(density);
+            (0..3).find(|&k| wanted[k] && n[k] == 0)
+        };
+        let Some(k) = empty(self) else {
+            return Ok(());
+        };
+        let radii = self.radii_by_name(density);
+        // Three figures at least, for a shell thinner than a kilometre.
+        let km = |m: f64| {
+            let decimals = if m >= 1e4 { 1 } else { 3 };
+            format!("{:.*} km", decimals, m / 1e3)
+        };
+        let what = match k {
+            0 => format!("the projectile (radius {})", km(radii.projectile_m)),
+            1 => format!("the target's core (radius {})", km(radii.core_m)),
+            _ => format!(
+                "the target's shell ({} thick)",
+                km(radii.target_m - radii.core_m)
+            ),
+        };
+        // The smallest count that fills every layer: double, then bisect
+        // (the lattice's count is not strictly monotonic in the spacing, so
+        // this is the first such count the search meets).
+        let with = |n: usize| Self {
+            particles: n,
+            ..self.clone()
+        };
+        let max = super::setup::MAX_PARTICLES;
+        let mut ok = self.particles.max(1);
+        while ok <= max && empty(&with(ok)).is_some() {
+            ok = ok.saturating_mul(2);
+        }
+        let advice = if ok > max && empty(&with(max)).is_some() {
+            format!("no count up to {max} fills it")
+        } else {
+            let (mut bad, mut good) = (ok / 2, ok.min(max));
+            while good - bad > 1 {
+                let mid = bad + (good - bad) / 2;
+                if empty(&with(mid)).is_some() {
+                    bad = mid;
+                } else {
+                    good = mid;
+                }
+            }
+            format!("ask for at least {good}")
+        };
+        Err((
+            "setup.particles".into(),
+            format!(
+                "{} particles give a lattice spacing of {}, which leaves {what} without a particle; {advice}",
+                self.particles,
+                km(self.spacing_m(&radii))
+            ),
+        ))
+    }
 }
 
 /// Relative position and velocity (projectile minus target) at the start.

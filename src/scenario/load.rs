@@ -109,7 +109,11 @@ pub(crate) fn locate(text: &str, key: &str) -> Option<usize> {
     let mut item = doc.as_item();
     let mut span = None;
     for part in key.split('.') {
-        item = item.get(part)?;
+        // Array elements by index (`setup.bodies.0.radius_m`).
+        item = match part.parse::<usize>() {
+            Ok(i) => item.get(i).or_else(|| item.get(part))?,
+            Err(_) => item.get(part)?,
+        };
         span = item.span().or(span);
     }
     span.map(|s| line_of(text, s.start))
@@ -341,6 +345,7 @@ pub fn parse_scenario(
     };
     super::setup::validate(&scenario).map_err(|(k, m)| invalid(k, m))?;
     let materials = resolve_materials(&scenario, base_dir, &origin_full, &effective)?;
+    super::setup::validate_with_materials(&scenario, &materials).map_err(|(k, m)| invalid(k, m))?;
     Ok((scenario, materials))
 }
 

@@ -112,6 +112,19 @@ impl Spheres {
     }
 }
 
+impl SphereBody {
+    /// Where the lattice point `off` (in spacings `dx` from the centre) lies
+    /// in this body: `None` in a hollow body's cavity, else whether in its
+    /// core. The one rule the set-up and its check share.
+    fn site(&self, off: &[f64; 3], dx: f64) -> Option<bool> {
+        let r = (off[0] * off[0] + off[1] * off[1] + off[2] * off[2]).sqrt() * dx;
+        if self.inner_radius_m.is_some_and(|ri| r < ri) {
+            return None;
+        }
+        Some(self.core.as_ref().is_some_and(|c| r <= c.radius_m))
+    }
+}
+
 /// A uniform fluid state.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -600,6 +613,7 @@ fn validate_spheres(sp: &Spheres, dim: usize) -> Result<(), (String, String)> {
                 ));
             }
         }
+        check_sphere_sites(sp, b, dim, &key)?;
         if !b.spin_radps.is_finite() {
             return Err((key("spin_radps"), "must be finite".into()));
         }
@@ -649,6 +663,80 @@ fn ideal_gamma(m: &Material, key: &str) -> Result<f64, SetupError> {
             ),
         }),
     }
+}
+
+/// The checks that need the resolved materials: a collision scene's
+/// lattice must give each of its layers particles (their radii follow from
+/// the materials' densities). A material without a reference density is
+/// left to the set-up, which names it.
+pub fn validate_with_materials(
+    s: &Scenario,
+    materials: &[Material],
+) -> Result<(), (String, String)> {
+    if let Setup::Collision(c) = &s.setup {
+        let density = s.reference_density(materials);
+        let names = [&c.projectile_material, &c.core_material, &c.shell_material];
+        if names.iter().all(|n| density(n).is_some()) {
+            c.check_layers(&density)?;
+        }
+    }
+    Ok(())
+}
+
+/// Refuses a body, core or mantle of a `spheres` set-up that the lattice
+/// leaves without particles (a body smaller than the spacing vanished from
+/// the run without a word). Called after the radii are checked positive.
+fn check_sphere_sites(
+    sp: &Spheres,
+    b: &SphereBody,
+    dim: usize,
+    key: &dyn Fn(&str) -> String,
+) -> Result<(), (String, String)> {
+    let dx = sp.spacing_m(dim);
+    let spacing = match (sp.spacing_m, sp.particles) {
+        (Some(_), _) => format!("setup.spacing_m = {dx:.4e} m"),
+        (None, n) => format!(
+            "a spacing of {dx:.4e} m (setup.particles = {})",
+            n.unwrap_or(0)
+        ),
+    };
+    let (mut core, mut rest) = (false, false);
+    for off in cell_centred_ball(dim, b.radius_m / dx, 1.0) {
+        match b.site(&off, dx) {
+            Some(true) => core = true,
+            Some(false) => rest = true,
+            None => {}
+        }
+        if rest && (core || b.core.is_none()) {
+            return Ok(());
+        }
+    }
+    let (k, what, advice) = match (core, rest) {
+        (false, false) if b.inner_radius_m.is_some() => (
+            "inner_radius_m",
+            "the hollow body's wall holds no particle",
+            "make the wall thicker",
+        ),
+        (false, false) => (
+            "radius_m",
+            "the body holds no particle",
+            "make the body larger",
+        ),
+        (false, true) => (
+            "core.radius_m",
+            "its core holds no particle",
+            "make the core larger",
+        ),
+        _ => (
+            "core.radius_m",
+            "its core takes every particle: none lies between core and surface",
+            "make the core smaller",
+        ),
+    };
+    Err((
+        key(k),
+        format!("{what} on the lattice of {spacing}; {advice} or the spacing smaller"),
+    ))
 }
 
 /// Builds the particles of a validated scenario in `D` dimensions.
@@ -835,15 +923,14 @@ fn build_spheres<const D: usize>(
                             c.material
                         ),
                     })?;
-                Some((c.radius_m, cm, crho))
+                Some((cm, crho))
             }
             None => None,
         };
         for off in cell_centred_ball(D, b.radius_m / dx, 1.0) {
-            let r = (off[0] * off[0] + off[1] * off[1] + off[2] * off[2]).sqrt() * dx;
-            if b.inner_radius_m.is_some_and(|ri| r < ri) {
+            let Some(in_core) = b.site(&off, dx) else {
                 continue;
-            }
+            };
             let mut x = Vector::<D>::zeros();
             let mut v = Vector::<D>::zeros();
             // Rigid rotation about z: v = omega x (r - c).
@@ -853,7 +940,7 @@ fn build_spheres<const D: usize>(
                 v[d] = b.velocity_mps[d] + spin[d];
             }
             let (material, rho) = match core {
-                Some((rc, cm, crho)) if r <= rc => (cm, crho),
+                Some((cm, crho)) if in_core => (cm, crho),
                 _ => (mat, rho),
             };
             p.push(NewParticle {

@@ -396,3 +396,109 @@ fn overrides_reach_into_arrays_of_bodies() {
         "{err}"
     );
 }
+
+/// A lattice too coarse for a body, or for one of its layers, is refused
+/// before the run, naming the key, its line and what would do: such a run
+/// used to go on without that body (`--particles 3` ran 0 particles to a
+/// "fly-by"; `--particles 10` a target without its core).
+#[test]
+fn a_lattice_that_leaves_a_body_or_a_layer_empty_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let out = out.to_str().unwrap();
+    let particles = |n: &str| input_error(&["run", "demo", "--out", out, "-q", "--particles", n]);
+    let err = particles("3");
+    for f in [
+        "key `setup.particles`",
+        "3 particles give a lattice spacing of 670.0 km",
+        "leaves the projectile (radius 436.9 km) without a particle",
+        "ask for at least 32",
+    ] {
+        assert!(err.contains(f), "`{f}` missing in: {err}");
+    }
+    let err = particles("10");
+    assert!(
+        err.contains("the target's core") && err.contains("ask for at least 32"),
+        "{err}"
+    );
+    // The count it names does fill every layer.
+    let o = shatter_ok(&[
+        "run",
+        "demo",
+        "--out",
+        out,
+        "-q",
+        "--particles",
+        "32",
+        "--t-end-s",
+        "30",
+    ]);
+    assert!(o.status.success());
+    let (s, m) = shatter::scenario::load_scenario(
+        &repo("scenarios/maindl2015/demo.toml"),
+        &["setup.particles=32".to_string()],
+    )
+    .unwrap();
+    let shatter::scenario::setup::Setup::Collision(c) = &s.setup else {
+        panic!("demo is a collision scene");
+    };
+    let density = s.reference_density(&m);
+    let counts = c.layer_counts(&density);
+    assert!(counts.iter().all(|&n| n > 0), "{counts:?}");
+    let fewer = shatter::scenario::collision::Collision {
+        particles: 31,
+        ..c.clone()
+    };
+    assert!(fewer.layer_counts(&density).contains(&0));
+    // A shell too thin for the lattice would lose the target's water.
+    let err = input_error(&[
+        "run",
+        "demo",
+        "--out",
+        out,
+        "-q",
+        "--set",
+        "setup.shell_mass_fraction=1e-4",
+    ]);
+    assert!(
+        err.contains("the target's shell (0.043 km thick) without a particle"),
+        "{err}"
+    );
+    // A body of a `spheres` set-up smaller than the spacing, and a core
+    // too small for it, named with the body's line.
+    let scene = repo("scenarios/validation/two_body_fall.toml");
+    let text = std::fs::read_to_string(&scene).unwrap();
+    let body_line = text[..text.find("{ material = \"basalt\", radius_m").unwrap()]
+        .matches('\n')
+        .count()
+        + 1;
+    let scene = scene.to_str().unwrap();
+    let err = input_error(&[
+        "run",
+        scene,
+        "--out",
+        out,
+        "-q",
+        "--set",
+        "setup.bodies.0.radius_m=1.0",
+    ]);
+    assert!(
+        err.contains(&format!(":{body_line}: key `setup.bodies.0.radius_m`"))
+            && err.contains("the body holds no particle"),
+        "{err}"
+    );
+    let err = input_error(&[
+        "run",
+        scene,
+        "--out",
+        out,
+        "-q",
+        "--set",
+        "setup.bodies.0.core={ material = \"basalt\", radius_m = 1.0 }",
+    ]);
+    assert!(
+        err.contains("key `setup.bodies.0.core.radius_m`")
+            && err.contains("its core holds no particle"),
+        "{err}"
+    );
+}
