@@ -38,7 +38,7 @@ pub enum BenchError {
     Sim(#[from] crate::sim::SimError),
     #[error(transparent)]
     Validation(#[from] crate::validation::ValidationError),
-    #[error("cannot start {threads} worker threads: {source}")]
+    #[error("cannot start {threads} worker threads")]
     Pool {
         threads: usize,
         source: rayon::ThreadPoolBuildError,

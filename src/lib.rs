@@ -49,3 +49,17 @@ pub const EMBEDDED_SCENARIOS: &[(&str, &str)] = &[
     ("sod", include_str!("../scenarios/validation/sod.toml")),
     ("sedov", include_str!("../scenarios/validation/sedov.toml")),
 ];
+
+/// An error and its sources as one line, `outer: inner: ...`, as the
+/// command line prints them: for the messages the workbench shows and a
+/// sweep's catalog stores, where the source would otherwise be lost.
+pub fn error_chain(e: &dyn std::error::Error) -> String {
+    let mut s = e.to_string();
+    let mut src = e.source();
+    while let Some(c) = src {
+        s.push_str(": ");
+        s.push_str(&c.to_string());
+        src = c.source();
+    }
+    s
+}

@@ -577,21 +577,43 @@ fn exit_code(e: &anyhow::Error) -> u8 {
             return 2;
         }
         if let Some(r) = cause.downcast_ref::<RunError>() {
-            return match r {
-                RunError::Sim { .. } | RunError::Aim { .. } => 1,
-                _ => 2,
-            };
+            return run_exit_code(r);
         }
         if let Some(v) = cause.downcast_ref::<shatter::validation::ValidationError>() {
-            return match v {
-                shatter::validation::ValidationError::Run(
-                    RunError::Sim { .. } | RunError::Aim { .. },
-                ) => 1,
-                _ => 2,
+            return validation_exit_code(v);
+        }
+        // The bench's wrappers are transparent, so the chain does not show
+        // what they hold: its input errors are bad input too.
+        if let Some(b) = cause.downcast_ref::<shatter::bench::BenchError>() {
+            use shatter::bench::BenchError as B;
+            return match b {
+                B::Scenario(_)
+                | B::Plot(_)
+                | B::Model(_)
+                | B::Reference { .. }
+                | B::State { .. } => 2,
+                B::Run(r) => run_exit_code(r),
+                B::Validation(v) => validation_exit_code(v),
+                B::Sim(_) | B::Pool { .. } | B::NoImpact(_) => 1,
             };
         }
     }
     1
+}
+
+/// A run that failed in its physics (1) or on its input (2).
+fn run_exit_code(r: &RunError) -> u8 {
+    match r {
+        RunError::Sim { .. } | RunError::Aim { .. } => 1,
+        _ => 2,
+    }
+}
+
+fn validation_exit_code(v: &shatter::validation::ValidationError) -> u8 {
+    match v {
+        shatter::validation::ValidationError::Run(r) => run_exit_code(r),
+        _ => 2,
+    }
 }
 
 #[derive(Debug, thiserror::Error)]

@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 pub enum SweepError {
     #[error(transparent)]
     Grid(#[from] GridError),
-    #[error("catalog {path}: {source}")]
+    #[error("catalog {path}")]
     Catalog {
         path: PathBuf,
         source: rusqlite::Error,
@@ -566,7 +566,7 @@ fn execute(
     if resume {
         return crate::run::resume(opts)
             .map(|_| ())
-            .map_err(|e| error_chain(&e));
+            .map_err(|e| crate::error_chain(&e));
     }
     if r.dir.exists() {
         std::fs::remove_dir_all(&r.dir)
@@ -574,23 +574,12 @@ fn execute(
     }
     let overrides: Vec<String> = r.point.overrides.iter().chain(extra).cloned().collect();
     let (s, materials) =
-        crate::scenario::load_scenario(base, &overrides).map_err(|e| error_chain(&e))?;
+        crate::scenario::load_scenario(base, &overrides).map_err(|e| crate::error_chain(&e))?;
     let mut o = opts.clone();
     o.scenario_origin = format!("{} ({})", base.display(), r.point.name);
     crate::run::run(&s, &materials, &o)
         .map(|_| ())
-        .map_err(|e| error_chain(&e))
-}
-
-fn error_chain(e: &dyn std::error::Error) -> String {
-    let mut s = e.to_string();
-    let mut src = e.source();
-    while let Some(c) = src {
-        s.push_str(": ");
-        s.push_str(&c.to_string());
-        src = c.source();
-    }
-    s
+        .map_err(|e| crate::error_chain(&e))
 }
 
 #[cfg(test)]

@@ -224,7 +224,7 @@ impl Workbench {
             overrides.push("solid.damage=false".into());
         }
         let (mut s, m) =
-            parse_scenario(text, p.name, &overrides, None).map_err(|e| e.to_string())?;
+            parse_scenario(text, p.name, &overrides, None).map_err(|e| crate::error_chain(&e))?;
         if !st.gravity {
             s.gravity = None;
         }
@@ -354,6 +354,9 @@ impl Workbench {
                     return;
                 }
             };
+            // Both recorders first, so that a failure records neither run
+            // and is not hidden by the message that recording started.
+            let mut recorders = Vec::new();
             for side in &self.sides {
                 let Some(run) = &side.run else { continue };
                 let info = crate::stream::RunInfo {
@@ -369,9 +372,19 @@ impl Workbench {
                     &info,
                     1,
                 ) {
-                    Ok(r) => run.send(Command::Record(Some(Box::new(r)))),
-                    Err(e) => self.message = Some(e.to_string()),
+                    Ok(r) => recorders.push((run, r)),
+                    Err(e) => {
+                        self.message = Some(format!(
+                            "cannot record the {} run: {}",
+                            side.name(),
+                            crate::error_chain(&e)
+                        ));
+                        return;
+                    }
                 }
+            }
+            for (run, r) in recorders {
+                run.send(Command::Record(Some(Box::new(r))));
             }
             self.message = Some(format!("recording both runs to {}", path.display()));
             self.recording = Some(path);

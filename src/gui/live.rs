@@ -121,7 +121,7 @@ impl LiveRun {
                             (d, _) => Err(format!("dimension {d}")),
                         }
                     }),
-                    Err(e) => Err(e.to_string()),
+                    Err(e) => Err(crate::error_chain(&e)),
                 };
                 if let (Err(e), Ok(mut st)) = (result, st2.lock()) {
                     st.error = Some(e);
@@ -205,7 +205,7 @@ fn drive<const D: usize, M: Model<D>>(
         &cancelled,
         &on_try,
     )
-    .map_err(|e| e.to_string())?;
+    .map_err(|e| crate::error_chain(&e))?;
     if let Ok(mut st) = status.lock() {
         st.aim = report.map(|r| AimStatus {
             tries: r.tries.len(),
@@ -236,7 +236,7 @@ fn drive<const D: usize, M: Model<D>>(
             has_damage,
         ));
         if let Some(r) = recorder {
-            r.frame(&f).map_err(|e| e.to_string())?;
+            r.frame(&f).map_err(|e| crate::error_chain(&e))?;
         }
         latest.put(Arc::clone(&f));
         Ok(f)
@@ -266,7 +266,7 @@ fn drive<const D: usize, M: Model<D>>(
                 }
                 Command::Record(r) => {
                     if let Some(mut old) = recorder.take() {
-                        old.finish().map_err(|e| e.to_string())?;
+                        old.finish().map_err(|e| crate::error_chain(&e))?;
                     }
                     recorder = r;
                     if let Ok(mut st) = status.lock() {
@@ -275,7 +275,7 @@ fn drive<const D: usize, M: Model<D>>(
                 }
                 Command::Stop => {
                     if let Some(mut r) = recorder.take() {
-                        r.finish().map_err(|e| e.to_string())?;
+                        r.finish().map_err(|e| crate::error_chain(&e))?;
                     }
                     return Ok(());
                 }
@@ -304,11 +304,12 @@ fn drive<const D: usize, M: Model<D>>(
         while sim.t_s < t_next {
             if stop.load(Ordering::Relaxed) {
                 if let Some(mut r) = recorder.take() {
-                    r.finish().map_err(|e| e.to_string())?;
+                    r.finish().map_err(|e| crate::error_chain(&e))?;
                 }
                 return Ok(());
             }
-            sim.step_toward(t_next).map_err(|e| e.to_string())?;
+            sim.step_toward(t_next)
+                .map_err(|e| crate::error_chain(&e))?;
             if let (Some(a), None) = (&analysis, &impact) {
                 impact = detect_impact(&sim.state, sim.neighbours(), sim.t_s, a.v_esc_mps);
             }

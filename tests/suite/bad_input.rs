@@ -502,3 +502,24 @@ fn a_lattice_that_leaves_a_body_or_a_layer_empty_is_refused() {
         "{err}"
     );
 }
+
+/// An error's cause is printed once, and a missing input is bad input
+/// (code 2): `plot` and `bench tree` on a folder without outputs said "No
+/// such file or directory" twice (the message repeated its source, which
+/// the command line prints as well), and `bench tree` exited with 1.
+#[test]
+fn a_missing_file_s_cause_is_said_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let empty = dir.path().to_str().unwrap();
+    for args in [vec!["plot", empty], vec!["bench", "tree", "--state", empty]] {
+        let out = shatter(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(!err.contains("panicked"), "{err}");
+        assert_eq!(
+            err.matches("No such file or directory").count(),
+            1,
+            "{args:?}: {err}"
+        );
+    }
+}

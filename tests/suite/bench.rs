@@ -56,7 +56,7 @@ fn throughput_table_covers_every_case() {
         "--out",
         out,
     ]);
-    assert_eq!(o.status.code(), Some(1), "unknown model fails");
+    assert_eq!(o.status.code(), Some(2), "an unknown model is bad input");
     assert!(String::from_utf8_lossy(&o.stderr).contains("`hydro` and `solid`"));
 }
 
