@@ -196,6 +196,10 @@ pub fn resume_to(opts: &RunOptions, t_end_s: Option<f64>) -> Result<RunReport, R
             ));
         }
         s.time.t_end_s = t_end;
+        // The new end must pass what a run's scene is held to (the count
+        // of outputs it asks for).
+        crate::scenario::setup::validate(&s)
+            .map_err(|(k, m)| bad("--t-end-s", format!("key `{k}`: {m}")))?;
     }
     let threads = opts
         .threads

@@ -13,6 +13,12 @@ use serde::{Deserialize, Serialize};
 /// intent, and the memory would not fit the machines shatter targets.
 pub const MAX_PARTICLES: usize = 50_000_000;
 
+/// Most output times a run may ask for: each writes a summary row (and a
+/// snapshot where asked), and an interval a million times too small (a
+/// unit slip) filled a disk with files instead of failing. The paper's
+/// runs have 4000 (2000 min at 30 s).
+pub const MAX_OUTPUTS: usize = 1_000_000;
+
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Setup {
@@ -307,6 +313,16 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
     }
     positive("time.t_end_s", s.time.t_end_s)?;
     positive("time.output_interval_s", s.time.output_interval_s)?;
+    let outputs = s.time.t_end_s / s.time.output_interval_s;
+    if outputs > MAX_OUTPUTS as f64 {
+        return Err((
+            "time.output_interval_s".into(),
+            format!(
+                "{:e} s gives {outputs:.3e} outputs to t_end = {:e} s (a summary row each, and a snapshot with `snapshots`); allowed: at most {MAX_OUTPUTS}",
+                s.time.output_interval_s, s.time.t_end_s
+            ),
+        ));
+    }
     let ts = &s.time_step;
     positive("time_step.cfl", ts.cfl)?;
     positive("time_step.acc_factor", ts.acc_factor)?;

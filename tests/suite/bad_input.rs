@@ -156,6 +156,22 @@ fn override_and_file_errors() {
         err.contains("key `time.t_end_s`") && err.contains("(with --set)"),
         "{err}"
     );
+    // An output interval a unit slip too small: refused, not a disk filled
+    // with rows and snapshots.
+    let err = input_error(&[
+        "run",
+        "demo",
+        "--out",
+        out,
+        "-q",
+        "--set",
+        "time.output_interval_s=1e-9",
+    ]);
+    assert!(
+        err.contains("key `time.output_interval_s`") && err.contains("at most 1000000"),
+        "{err}"
+    );
+    assert!(!Path::new(out).exists(), "nothing is written for it");
     let err = input_error(&["run", "sod", "--out", out, "-q", "--set", "nonsense"]);
     assert!(
         err.contains("--set nonsense") && err.contains("KEY.PATH=VALUE"),

@@ -160,6 +160,15 @@ fn finished_run_extends_bit_identically() {
         err.contains("--t-end-s") && err.contains("3000") && err.contains("2000"),
         "{err}"
     );
+    // An end that asks for more outputs than any run may, refused as in
+    // `run`, before anything is written.
+    let out = shatter(&["resume", b.to_str().unwrap(), "-q", "--t-end-s", "1e12"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("key `time.output_interval_s`") && err.contains("at most 1000000"),
+        "{err}"
+    );
     let run = resume_matches(&a, &b, &["--t-end-s", "6000"]);
     assert_eq!(run["scenario"]["time"]["t_end_s"], 6000.0);
 }
