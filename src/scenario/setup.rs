@@ -689,14 +689,42 @@ pub fn validate_with_materials(
     s: &Scenario,
     materials: &[Material],
 ) -> Result<(), (String, String)> {
+    let density = s.reference_density(materials);
     if let Setup::Collision(c) = &s.setup {
-        let density = s.reference_density(materials);
         let names = [&c.projectile_material, &c.core_material, &c.shell_material];
-        if names.iter().all(|n| density(n).is_some()) {
-            c.check_layers(&density)?;
+        if !names.iter().all(|n| density(n).is_some()) {
+            return Ok(());
         }
+        c.check_layers(&density)?;
     }
-    Ok(())
+    check_support_radius(s, &density)
+}
+
+/// Refuses a kernel support radius that does not reach the nearest lattice
+/// neighbour: every particle would then see only itself, so densities stay
+/// at their self-contribution, no force acts, and the run spends its steps
+/// (the Courant limit scales with `h`) computing nothing.
+fn check_support_radius(
+    s: &Scenario,
+    density: &dyn Fn(&str) -> Option<f64>,
+) -> Result<(), (String, String)> {
+    let dx = s.setup.spacing_m(s.run.dimension, density);
+    let h = s.smoothing_length_m(density);
+    if !(dx.is_finite() && dx > 0.0) || h > dx {
+        return Ok(());
+    }
+    let key = match s.sph.smoothing_length_m {
+        Some(_) => "sph.smoothing_length_m",
+        None => "sph.h_over_spacing",
+    };
+    Err((
+        key.into(),
+        format!(
+            "the kernel's support radius h = {h:.4e} m does not exceed the particle \
+             spacing {dx:.4e} m, so no particle has a neighbour; allowed: h above one \
+             spacing (h_over_spacing 2 to 3 is usual)"
+        ),
+    ))
 }
 
 /// Refuses a body, core or mantle of a `spheres` set-up that the lattice

@@ -539,3 +539,55 @@ fn a_missing_file_s_cause_is_said_once() {
         );
     }
 }
+
+/// A support radius that does not reach the nearest neighbour is refused,
+/// under the key that set it: `--set sph.smoothing_length_m=1` on the demo
+/// scene ran for minutes of Courant steps (dt scales with h) in which no
+/// particle saw another. Every shipped scenario passes the check.
+#[test]
+fn a_support_radius_below_the_spacing_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let out = out.to_str().unwrap();
+    let err = input_error(&[
+        "run",
+        "demo",
+        "--out",
+        out,
+        "-q",
+        "--set",
+        "sph.smoothing_length_m=1",
+    ]);
+    for f in [
+        "key `sph.smoothing_length_m`",
+        "h = 1.0000e0 m does not exceed the particle spacing",
+        "no particle has a neighbour",
+    ] {
+        assert!(err.contains(f), "`{f}` missing in: {err}");
+    }
+    let sod = write_variant(
+        dir.path(),
+        "h.toml",
+        "h_over_spacing = ",
+        "h_over_spacing = 0.5 #",
+    );
+    let err = input_error(&["run", &sod, "--out", out, "-q"]);
+    assert!(
+        err.contains(&format!(
+            ":{}: key `sph.h_over_spacing`",
+            line_of("h_over_spacing")
+        )) && err.contains("h = 2.2500e-3 m does not exceed the particle spacing 4.5000e-3 m"),
+        "{err}"
+    );
+    for sub in ["hard", "maindl2015", "validation"] {
+        for f in std::fs::read_dir(repo("scenarios").join(sub)).unwrap() {
+            let p = f.unwrap().path();
+            if p.file_name().is_some_and(|n| n == "grid.toml") {
+                continue; // a sweep grid, not a scene
+            }
+            if let Err(e) = shatter::scenario::load_scenario(&p, &[]) {
+                panic!("{}: {e}", p.display());
+            }
+        }
+    }
+}
