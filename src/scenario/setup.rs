@@ -325,6 +325,17 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
     }
     let ts = &s.time_step;
     positive("time_step.cfl", ts.cfl)?;
+    if ts.cfl > 1.0 {
+        // dt = cfl (h/2) / v_sig: above 1 a signal crosses more than a
+        // smoothing length (about one spacing) per step, past the CFL bound.
+        return Err((
+            "time_step.cfl".into(),
+            format!(
+                "must be at most 1 (a signal may cross at most one smoothing length h/2 per step), got {}; 0.3 is usual",
+                ts.cfl
+            ),
+        ));
+    }
     positive("time_step.acc_factor", ts.acc_factor)?;
     non_negative("time_step.max_rel_change_rho", ts.max_rel_change_rho)?;
     non_negative("time_step.max_rel_change_u", ts.max_rel_change_u)?;

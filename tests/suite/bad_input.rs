@@ -193,6 +193,11 @@ fn override_and_file_errors() {
         err.contains("key `gravity.substeps`") && err.contains("1 to 64"),
         "{err}"
     );
+    let err = set_error("sod", "time_step.cfl=1.5");
+    assert!(
+        err.contains("key `time_step.cfl`") && err.contains("at most 1"),
+        "{err}"
+    );
     let err = set_error("maindl2015", "time.integrator=\"rk2\"");
     assert!(
         err.contains("gravity.substeps") && err.contains("leapfrog"),
