@@ -278,21 +278,21 @@ pub fn initial_relative_state(
     if let Some(v0) = impact.v0_mps {
         let b0 = impact.b0_km.unwrap_or(0.0) * 1e3;
         let r0 = impact.r0_km.map_or(5.0 * sum, |r| r * 1e3);
-        if b0 >= r0 {
-            return Err(err(
-                "b0_km",
-                format!(
-                    "must be smaller than the start distance r0 = {} km",
-                    r0 / 1e3
-                ),
-            ));
-        }
         if r0 <= sum {
             return Err(err(
                 "r0_km",
                 format!(
                     "the bodies overlap at the start: r0 must exceed R_P + R_T = {} km",
                     sum / 1e3
+                ),
+            ));
+        }
+        if b0 >= r0 {
+            return Err(err(
+                "b0_km",
+                format!(
+                    "must be smaller than the start distance r0 = {} km",
+                    r0 / 1e3
                 ),
             ));
         }

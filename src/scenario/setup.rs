@@ -707,6 +707,19 @@ pub fn validate_with_materials(
             return Ok(());
         }
         c.check_layers(&density)?;
+        check_support_radius(s, &density)?;
+        if let Some(impact) = &s.impact {
+            // The start geometry's checks (r0 and b0, the contact form's
+            // speed and start distance), here so that their errors carry
+            // the key's line. The lattice's mass and contact distance
+            // differ from these by a fraction of a spacing.
+            let radii = c.radii_by_name(&density);
+            let (h, dx) = (s.smoothing_length_m(&density), c.spacing_m(&radii));
+            let contact_m = radii.projectile_m + radii.target_m + (h - dx).max(0.0);
+            super::collision::initial_relative_state(impact, &radii, 2.0 * c.mass_kg, contact_m)
+                .map_err(|e| (e.key, e.message))?;
+        }
+        return Ok(());
     }
     check_support_radius(s, &density)
 }

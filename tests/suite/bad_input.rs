@@ -193,6 +193,18 @@ fn override_and_file_errors() {
         err.contains("key `gravity.substeps`") && err.contains("1 to 64"),
         "{err}"
     );
+    // The start geometry is checked with the scenario, so its errors carry
+    // the key's line (they had none when found while building).
+    let err = set_error("maindl2015", "impact.r0_km=500");
+    assert!(
+        err.contains("(with --set):") && err.contains(": key `impact.r0_km`: the bodies overlap"),
+        "{err}"
+    );
+    let err = set_error("maindl2015", "impact.b0_km=1e9");
+    assert!(
+        err.contains("(with --set):") && err.contains(": key `impact.b0_km`: must be smaller"),
+        "{err}"
+    );
     let err = set_error("sod", "time_step.cfl=1.5");
     assert!(
         err.contains("key `time_step.cfl`") && err.contains("at most 1"),
