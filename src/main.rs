@@ -189,12 +189,12 @@ struct SweepArgs {
 struct EosArgs {
     /// Built-in material (basalt, ice) or a material file.
     material: String,
-    /// Density [kg/m^3].
-    #[arg(long)]
-    rho: f64,
-    /// Specific internal energy [J/kg].
-    #[arg(long)]
-    u: f64,
+    /// Density [kg/m^3] (also `--rho`).
+    #[arg(long = "rho-kgm3", alias = "rho", allow_negative_numbers = true)]
+    rho_kgm3: f64,
+    /// Specific internal energy [J/kg] (also `--u`).
+    #[arg(long = "u-jkg", alias = "u", allow_negative_numbers = true)]
+    u_jkg: f64,
     /// Print a JSON object.
     #[arg(long)]
     json: bool,
@@ -876,19 +876,19 @@ fn sweep(args: SweepArgs) -> anyhow::Result<()> {
 fn eos(args: EosArgs) -> anyhow::Result<()> {
     let EosArgs {
         material,
-        rho,
-        u,
+        rho_kgm3: rho,
+        u_jkg: u,
         json,
     } = args;
     if !(rho > 0.0 && rho.is_finite()) {
         return Err(InputError(format!(
-            "--rho must be a positive finite density in kg/m^3, got {rho}"
+            "--rho-kgm3 must be a positive finite density in kg/m^3, got {rho}"
         ))
         .into());
     }
     if !u.is_finite() {
         return Err(InputError(format!(
-            "--u must be a finite specific energy in J/kg, got {u}"
+            "--u-jkg must be a finite specific energy in J/kg, got {u}"
         ))
         .into());
     }

@@ -212,7 +212,15 @@ fn hydro_model_carries_no_tension_below_the_cutoff() {
 fn cli_eos_json_agrees_with_the_paper() {
     let t = tillotson("basalt");
     let (rho, u) = (3000.0, 2.0e6);
-    let out = shatter_ok(&["eos", "basalt", "--rho", "3000", "--u", "2e6", "--json"]);
+    let out = shatter_ok(&[
+        "eos",
+        "basalt",
+        "--rho-kgm3",
+        "3000",
+        "--u-jkg",
+        "2e6",
+        "--json",
+    ]);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let p = v["pressure_pa"].as_f64().unwrap();
     let want = paper_pressure(&t, rho, u);
@@ -244,4 +252,11 @@ fn cli_eos_rejects_bad_input_with_exit_code_2() {
         assert!(err.starts_with("error: "), "{err}");
         assert!(!err.contains("panicked"), "{err}");
     }
+    // A negative density is ours to refuse, not taken for a flag.
+    let out = shatter(&["eos", "basalt", "--rho-kgm3", "-5", "--u-jkg", "1"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--rho-kgm3 must be a positive finite density in kg/m^3, got -5"),
+        "{err}"
+    );
 }
