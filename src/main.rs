@@ -31,11 +31,13 @@ enum Command {
     Resume {
         /// The run's output folder.
         dir: PathBuf,
+        /// Worker threads (default: all cores; results do not depend on it).
         #[arg(long)]
         threads: Option<usize>,
         /// Move the run's end to this simulated time [s] (extends a finished run).
         #[arg(long)]
         t_end_s: Option<f64>,
+        /// No progress bar.
         #[arg(long, short)]
         quiet: bool,
     },
@@ -44,8 +46,10 @@ enum Command {
         /// Scenario file or embedded scene (sod, sedov; a spinning body:
         /// scenarios/validation/maclaurin_spheroid.toml).
         scenario: String,
+        /// Override a scenario key, e.g. --set setup.particles=800 (repeatable).
         #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
         overrides: Vec<String>,
+        /// Worker threads (default: all cores; results do not depend on it).
         #[arg(long)]
         threads: Option<usize>,
         /// Print a JSON object.
@@ -65,6 +69,7 @@ enum Command {
         /// Snapshot indices to show side by side (default: first, thirds, last).
         #[arg(long, value_delimiter = ',')]
         frames: Vec<usize>,
+        /// What colours the particles of the xy projections.
         #[arg(long, value_enum, default_value = "material")]
         color: shatter::plot::ColorBy,
     },
@@ -110,9 +115,10 @@ enum Command {
         /// Start paused.
         #[arg(long)]
         paused: bool,
-        /// Screenshot size in points.
+        /// Screenshot width in points.
         #[arg(long, default_value_t = 1600.0)]
         width: f32,
+        /// Screenshot height in points.
         #[arg(long, default_value_t = 1000.0)]
         height: f32,
     },
@@ -180,6 +186,7 @@ struct SweepArgs {
     /// Write a rerun recording (run.rrd) in every run folder.
     #[arg(long)]
     rrd: bool,
+    /// No progress bars.
     #[arg(long, short)]
     quiet: bool,
 }
@@ -203,6 +210,7 @@ struct EosArgs {
 /// `shatter bench`: what to measure and on what.
 #[derive(clap::Args)]
 struct BenchArgs {
+    /// What to measure.
     #[arg(value_enum, default_value_t = BenchWhat::Throughput)]
     what: BenchWhat,
     /// Output folder for the tables and plots.
@@ -227,6 +235,7 @@ struct BenchArgs {
     /// intervals).
     #[arg(long, default_value_t = 20)]
     steps: u64,
+    /// Untimed steps before the timed ones (throughput).
     #[arg(long, default_value_t = 3)]
     warmup: u64,
     /// Accuracy: the seconds-long sweep (small problems, few settings).
@@ -951,4 +960,29 @@ fn plot(
         .with_context(|| format!("writing {}", out.display()))?;
     println!("{}", out.display());
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Cli;
+    use clap::CommandFactory;
+
+    /// Every command, argument and flag says what it is in `--help`.
+    #[test]
+    fn every_argument_has_help() {
+        let cli = Cli::command();
+        cli.clone().debug_assert();
+        let mut missing = Vec::new();
+        for cmd in cli.get_subcommands() {
+            if cmd.get_about().is_none() {
+                missing.push(cmd.get_name().to_string());
+            }
+            for arg in cmd.get_arguments() {
+                if arg.get_help().is_none() && arg.get_id() != "help" {
+                    missing.push(format!("{} {}", cmd.get_name(), arg.get_id()));
+                }
+            }
+        }
+        assert!(missing.is_empty(), "no help text: {missing:?}");
+    }
 }
