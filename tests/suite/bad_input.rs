@@ -29,6 +29,13 @@ fn input_error(args: &[&str]) -> String {
     err
 }
 
+/// Asserts that `err` says each of `wants`.
+fn says(err: &str, wants: &[&str]) {
+    for w in wants {
+        assert!(err.contains(w), "`{w}` missing in: {err}");
+    }
+}
+
 #[test]
 fn scenario_errors_name_file_line_and_key() {
     let dir = tempfile::tempdir().unwrap();
@@ -184,88 +191,85 @@ fn override_and_file_errors() {
         err.contains("cannot read scenario /definitely/missing.toml"),
         "{err}"
     );
-    // Gravity sub-stepping: a count from 1 to 64, leapfrog only; presets:
-    // the known names, and only for collision scenes.
-    let set_error =
-        |scene: &str, set: &str| input_error(&["run", scene, "--out", out, "-q", "--set", set]);
-    let err = set_error("maindl2015", "gravity.substeps=0");
-    assert!(
-        err.contains("key `gravity.substeps`") && err.contains("1 to 64"),
-        "{err}"
-    );
-    // The start geometry is checked with the scenario, so its errors carry
-    // the key's line (they had none when found while building).
-    let err = set_error("maindl2015", "impact.r0_km=500");
-    assert!(
-        err.contains("(with --set):") && err.contains(": key `impact.r0_km`: the bodies overlap"),
-        "{err}"
-    );
-    let err = set_error("maindl2015", "impact.b0_km=1e9");
-    assert!(
-        err.contains("(with --set):") && err.contains(": key `impact.b0_km`: must be smaller"),
-        "{err}"
-    );
-    let err = set_error("sod", "time_step.cfl=1.5");
-    assert!(
-        err.contains("key `time_step.cfl`") && err.contains("at most 1"),
-        "{err}"
-    );
-    let err = set_error("maindl2015", "time.integrator=\"rk2\"");
-    assert!(
-        err.contains("gravity.substeps") && err.contains("leapfrog"),
-        "{err}"
-    );
-    let err = set_error("maindl2015", "run.preset=fast");
-    assert!(
-        err.contains("key `run.preset`") && err.contains("`interactive`, `survey`, `publication`"),
-        "{err}"
-    );
-    let err = set_error("sod", "run.preset=survey");
-    assert!(
-        err.contains("collision") && err.contains("shock_tube"),
-        "{err}"
-    );
-    // The contact form's aim: a known name, not on the paper's form, and
-    // tolerances only for the shooting aim, each positive.
     let live = repo("scenarios/maindl2015/live.toml");
     let live = live.to_str().unwrap();
-    let err = set_error(live, "impact.aim=sideways");
-    assert!(
-        err.contains("key `impact.aim`") && err.contains("`lattices`") && err.contains("`shoot`"),
-        "{err}"
-    );
-    let err = set_error("maindl2015", "impact.aim=shoot");
-    assert!(
-        err.contains("key `impact.aim`") && err.contains("paper's form"),
-        "{err}"
-    );
-    let err = set_error(
-        live,
-        "impact={ angle_deg = 45.0, speed_vesc = 1.5, aim_tolerance_deg = 0.5 }",
-    );
-    assert!(
-        err.contains("key `impact.aim_tolerance_deg`") && err.contains("aim = \"shoot\""),
-        "{err}"
-    );
-    let err = set_error(
-        live,
-        "impact={ angle_deg = 45.0, speed_vesc = 1.5, aim_tolerance_speed = 1e-2 }",
-    );
-    assert!(
-        err.contains("key `impact.aim_tolerance_speed`") && err.contains("aim = \"shoot\""),
-        "{err}"
-    );
-    let err = set_error(live, "impact.aim_tolerance_speed=-1e-3");
-    assert!(
-        err.contains("key `impact.aim_tolerance_speed`") && err.contains("positive"),
-        "{err}"
-    );
-    // A start geometry on a scene that is not a collision would be ignored.
-    let err = set_error("sod", "impact.v0_mps=1000");
-    assert!(
-        err.contains("key `impact`") && err.contains("collision") && err.contains("(with --set)"),
-        "{err}"
-    );
+    // (scene, --set, what the error must say)
+    let cases: &[(&str, &str, &[&str])] = &[
+        // Gravity sub-stepping: a count from 1 to 64, leapfrog only.
+        (
+            "maindl2015",
+            "gravity.substeps=0",
+            &["key `gravity.substeps`", "1 to 64"],
+        ),
+        (
+            "maindl2015",
+            "time.integrator=\"rk2\"",
+            &["gravity.substeps", "leapfrog"],
+        ),
+        // The start geometry is checked with the scenario, so its errors
+        // carry the key's line (they had none when found while building).
+        (
+            "maindl2015",
+            "impact.r0_km=500",
+            &["(with --set):", ": key `impact.r0_km`: the bodies overlap"],
+        ),
+        (
+            "maindl2015",
+            "impact.b0_km=1e9",
+            &["(with --set):", ": key `impact.b0_km`: must be smaller"],
+        ),
+        (
+            "sod",
+            "time_step.cfl=1.5",
+            &["key `time_step.cfl`", "at most 1"],
+        ),
+        // Presets: the known names, and only for collision scenes.
+        (
+            "maindl2015",
+            "run.preset=fast",
+            &["key `run.preset`", "`interactive`, `survey`, `publication`"],
+        ),
+        ("sod", "run.preset=survey", &["collision", "shock_tube"]),
+        // The contact form's aim: a known name, not on the paper's form,
+        // and tolerances only for the shooting aim, each positive.
+        (
+            live,
+            "impact.aim=sideways",
+            &["key `impact.aim`", "`lattices`", "`shoot`"],
+        ),
+        (
+            "maindl2015",
+            "impact.aim=shoot",
+            &["key `impact.aim`", "paper's form"],
+        ),
+        (
+            live,
+            "impact={ angle_deg = 45.0, speed_vesc = 1.5, aim_tolerance_deg = 0.5 }",
+            &["key `impact.aim_tolerance_deg`", "aim = \"shoot\""],
+        ),
+        (
+            live,
+            "impact={ angle_deg = 45.0, speed_vesc = 1.5, aim_tolerance_speed = 1e-2 }",
+            &["key `impact.aim_tolerance_speed`", "aim = \"shoot\""],
+        ),
+        (
+            live,
+            "impact.aim_tolerance_speed=-1e-3",
+            &["key `impact.aim_tolerance_speed`", "positive"],
+        ),
+        // A start geometry on a scene that is not a collision would be ignored.
+        (
+            "sod",
+            "impact.v0_mps=1000",
+            &["key `impact`", "collision", "(with --set)"],
+        ),
+    ];
+    for (scene, set, wants) in cases {
+        says(
+            &input_error(&["run", scene, "--out", out, "-q", "--set", set]),
+            wants,
+        );
+    }
     let err = input_error(&["run", "sod", "--out", out, "-q", "--threads", "0"]);
     assert!(err.contains("--threads"), "{err}");
     // More threads than cores is allowed (the results are the same) but
@@ -440,15 +444,15 @@ fn a_lattice_that_leaves_a_body_or_a_layer_empty_is_refused() {
     let out = dir.path().join("out");
     let out = out.to_str().unwrap();
     let particles = |n: &str| input_error(&["run", "demo", "--out", out, "-q", "--particles", n]);
-    let err = particles("3");
-    for f in [
-        "key `setup.particles`",
-        "3 particles give a lattice spacing of 670.0 km",
-        "leaves the projectile (radius 436.9 km) without a particle",
-        "ask for at least 32",
-    ] {
-        assert!(err.contains(f), "`{f}` missing in: {err}");
-    }
+    says(
+        &particles("3"),
+        &[
+            "key `setup.particles`",
+            "3 particles give a lattice spacing of 670.0 km",
+            "leaves the projectile (radius 436.9 km) without a particle",
+            "ask for at least 32",
+        ],
+    );
     let err = particles("10");
     assert!(
         err.contains("the target's core") && err.contains("ask for at least 32"),
@@ -566,22 +570,15 @@ fn a_support_radius_below_the_spacing_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
     let out = out.to_str().unwrap();
-    let err = input_error(&[
-        "run",
-        "demo",
-        "--out",
-        out,
-        "-q",
-        "--set",
-        "sph.smoothing_length_m=1",
-    ]);
-    for f in [
-        "key `sph.smoothing_length_m`",
-        "h = 1.0000e0 m does not exceed the particle spacing",
-        "no particle has a neighbour",
-    ] {
-        assert!(err.contains(f), "`{f}` missing in: {err}");
-    }
+    let demo = ["run", "demo", "--out", out, "-q", "--set"];
+    says(
+        &input_error(&[&demo[..], &["sph.smoothing_length_m=1"]].concat()),
+        &[
+            "key `sph.smoothing_length_m`",
+            "h = 1.0000e0 m does not exceed the particle spacing",
+            "no particle has a neighbour",
+        ],
+    );
     let sod = write_variant(
         dir.path(),
         "h.toml",
