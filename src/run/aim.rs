@@ -35,10 +35,10 @@ use crate::model::Model;
 use crate::outcome::ImpactRecord;
 use crate::particles::{Fields, Particles};
 use crate::run::analysis::{Approach, CollisionAnalysis, approach};
-use crate::scenario::Scenario;
 use crate::scenario::collision::{
     Aim, DEFAULT_AIM_TOLERANCE_DEG, DEFAULT_AIM_TOLERANCE_SPEED, PointOrbit,
 };
+use crate::scenario::{Scenario, SetupError};
 use crate::sim::Simulation;
 use serde::Serialize;
 
@@ -175,6 +175,29 @@ pub fn aimed_simulation<'m, const D: usize, M: Model<D>>(
         .min_by(|&a, &b| score(&tries[a]).total_cmp(&score(&tries[b])))
         .unwrap_or(0);
     let converged = score(&tries[chosen]) <= 1.0;
+    // Touching at the start of the best try: a speed so far below escape
+    // that its bound orbit turns back (apoapsis) where the lattices, a
+    // support radius wider than the spheres, already touch. Its "contact"
+    // is the start state itself, not an impact at the requested angle.
+    if let Some(m) = tries[chosen].met.filter(|m| m.t_s == 0.0 && !converged) {
+        let key = if impact.speed_mps.is_some() {
+            "impact.speed_mps"
+        } else {
+            "impact.speed_vesc"
+        };
+        return Err(setup_err(SetupError {
+            key: key.into(),
+            message: format!(
+                "{want_v:.1} m/s ({:.3} v_esc) at {want_deg} deg: every try ({}) starts in \
+                 contact, {:.0} km apart, where the lattices already touch (a bound orbit this \
+                 slow turns back there); allowed: a higher speed (how slow a start apart can be \
+                 depends on the lattice and its support radius)",
+                want_v / v_esc,
+                tries.len(),
+                m.r_km
+            ),
+        }));
+    }
     if !converged {
         tracing::warn!(
             model = origin,

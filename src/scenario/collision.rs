@@ -555,6 +555,33 @@ fn aim_at_lattice_contact(
             break;
         }
     }
+    // A speed so far below escape that the bound orbit turns back where the
+    // lattices already touch: the run would start in contact, its "impact"
+    // the start state, at rest radially (90 deg), which is what was asked
+    // only of a grazing request (the shooting aim tries other orbits first).
+    let grazing = (90.0 - impact.angle_deg.unwrap_or(0.0)).abs()
+        <= impact
+            .aim_tolerance_deg
+            .unwrap_or(DEFAULT_AIM_TOLERANCE_DEG);
+    if impact.aim != Some(Aim::Shoot) && !grazing && touching(start.0) {
+        let v_esc = escape_speed_mps(m_tot, radii.projectile_m + radii.target_m);
+        let (key, speed) = match (impact.speed_mps, impact.speed_vesc) {
+            (Some(v), _) => ("impact.speed_mps", v),
+            (None, f) => ("impact.speed_vesc", f.unwrap_or(0.0) * v_esc),
+        };
+        return Err(SetupError {
+            key: key.into(),
+            message: format!(
+                "{speed:.1} m/s ({:.3} v_esc) at {} deg: the bound orbit turns back {:.0} km \
+                 apart, where the lattices already touch, so the run would start in contact; \
+                 allowed: a higher speed (how slow a start apart can be depends on the lattice \
+                 and its support radius)",
+                speed / v_esc,
+                impact.angle_deg.unwrap_or(0.0),
+                norm(&start.0) / 1e3
+            ),
+        });
+    }
     Ok(start)
 }
 

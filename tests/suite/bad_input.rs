@@ -257,6 +257,36 @@ fn override_and_file_errors() {
             "impact.aim_tolerance_speed=-1e-3",
             &["key `impact.aim_tolerance_speed`", "positive"],
         ),
+        // A contact speed so far below escape that the bound orbit turns
+        // back where the lattices already touch: the run started in
+        // contact and reported an impact at 90 deg and 0.07 v_esc for
+        // 45 deg at 0.1 (the lattices' aim), or every shooting try did.
+        (
+            live,
+            "impact={ angle_deg = 45.0, speed_vesc = 0.1 }",
+            &[
+                "key `impact.speed_vesc`",
+                "(0.100 v_esc) at 45 deg",
+                "would start in contact",
+            ],
+        ),
+        (
+            live,
+            "impact.speed_vesc=0.1",
+            &[
+                "key `impact.speed_vesc`",
+                "every try (10) starts in contact",
+            ],
+        ),
+        (
+            live,
+            "impact={ angle_deg = 45.0, speed_mps = 50.0, aim = \"shoot\" }",
+            &[
+                "key `impact.speed_mps`",
+                "starts in contact",
+                "allowed: a higher speed",
+            ],
+        ),
         // A start geometry on a scene that is not a collision would be ignored.
         (
             "sod",
