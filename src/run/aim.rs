@@ -35,10 +35,10 @@ use crate::model::Model;
 use crate::outcome::ImpactRecord;
 use crate::particles::{Fields, Particles};
 use crate::run::analysis::{Approach, CollisionAnalysis, approach};
+use crate::scenario::Scenario;
 use crate::scenario::collision::{
     Aim, DEFAULT_AIM_TOLERANCE_DEG, DEFAULT_AIM_TOLERANCE_SPEED, PointOrbit,
 };
-use crate::scenario::{Scenario, SetupError};
 use crate::sim::Simulation;
 use serde::Serialize;
 
@@ -180,34 +180,13 @@ pub fn aimed_simulation<'m, const D: usize, M: Model<D>>(
     // support radius wider than the spheres, already touch. Its "contact"
     // is the start state itself, not an impact at the requested angle.
     if let Some(m) = tries[chosen].met.filter(|m| m.t_s == 0.0 && !converged) {
-        let key = if impact.speed_mps.is_some() {
-            "impact.speed_mps"
-        } else {
-            "impact.speed_vesc"
-        };
-        return Err(setup_err(SetupError {
-            key: key.into(),
-            message: format!(
-                "{want_v:.1} m/s ({:.3} v_esc) at {want_deg} deg: every try ({}) starts in \
-                 contact, {:.0} km apart, where the lattices already touch (a bound orbit this \
-                 slow turns back there); allowed: a higher speed (how slow a start apart can be \
-                 depends on the lattice and its support radius)",
-                want_v / v_esc,
-                tries.len(),
-                m.r_km
-            ),
-        }));
-    }
-    if !converged {
-        tracing::warn!(
-            model = origin,
-            tries = tries.len(),
-            angle_deg = tries[chosen].met.map(|m| m.angle_deg),
-            speed_mps = tries[chosen].met.map(|m| m.speed_mps),
-            want_deg,
+        let tried = Some(tries.len());
+        return Err(setup_err(impact.starts_in_contact(
             want_v,
-            "shooting aim: no try met the tolerances; the run starts from the closest"
-        );
+            v_esc,
+            m.r_km * 1e3,
+            tried,
+        )));
     }
     let start = if chosen == 0 {
         first

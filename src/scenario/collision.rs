@@ -95,6 +95,41 @@ pub const DEFAULT_START_SEPARATION: f64 = 1.5;
 pub const DEFAULT_AIM_TOLERANCE_DEG: f64 = 0.1;
 pub const DEFAULT_AIM_TOLERANCE_SPEED: f64 = 1e-3;
 
+impl Impact {
+    /// The error for a contact-form request that starts the bodies in
+    /// contact, `r_m` apart: a speed at contact so far below escape that
+    /// the bound orbit turns back where the lattices already touch.
+    /// `tries`: the shooting aim's count (every one started so).
+    pub fn starts_in_contact(
+        &self,
+        speed_mps: f64,
+        v_esc_mps: f64,
+        r_m: f64,
+        tries: Option<usize>,
+    ) -> SetupError {
+        let key = match self.speed_mps {
+            Some(_) => "impact.speed_mps",
+            None => "impact.speed_vesc",
+        };
+        let what = match tries {
+            Some(n) => format!("every try ({n}) starts"),
+            None => "the run would start".into(),
+        };
+        SetupError {
+            key: key.into(),
+            message: format!(
+                "{speed_mps:.1} m/s ({:.3} v_esc) at {} deg: the bound orbit turns back {:.0} km \
+                 apart, where the lattices already touch, so {what} in contact; allowed: a higher \
+                 speed (how slow a start apart can be depends on the lattice and its support \
+                 radius)",
+                speed_mps / v_esc_mps,
+                self.angle_deg.unwrap_or(0.0),
+                r_m / 1e3
+            ),
+        }
+    }
+}
+
 /// How the contact form aims the orbit.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -565,22 +600,10 @@ fn aim_at_lattice_contact(
             .unwrap_or(DEFAULT_AIM_TOLERANCE_DEG);
     if impact.aim != Some(Aim::Shoot) && !grazing && touching(start.0) {
         let v_esc = escape_speed_mps(m_tot, radii.projectile_m + radii.target_m);
-        let (key, speed) = match (impact.speed_mps, impact.speed_vesc) {
-            (Some(v), _) => ("impact.speed_mps", v),
-            (None, f) => ("impact.speed_vesc", f.unwrap_or(0.0) * v_esc),
-        };
-        return Err(SetupError {
-            key: key.into(),
-            message: format!(
-                "{speed:.1} m/s ({:.3} v_esc) at {} deg: the bound orbit turns back {:.0} km \
-                 apart, where the lattices already touch, so the run would start in contact; \
-                 allowed: a higher speed (how slow a start apart can be depends on the lattice \
-                 and its support radius)",
-                speed / v_esc,
-                impact.angle_deg.unwrap_or(0.0),
-                norm(&start.0) / 1e3
-            ),
-        });
+        let speed = impact
+            .speed_mps
+            .unwrap_or(impact.speed_vesc.unwrap_or(0.0) * v_esc);
+        return Err(impact.starts_in_contact(speed, v_esc, norm(&start.0), None));
     }
     Ok(start)
 }
