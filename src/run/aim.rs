@@ -188,6 +188,17 @@ pub fn aimed_simulation<'m, const D: usize, M: Model<D>>(
             tried,
         )));
     }
+    if !converged {
+        tracing::warn!(
+            model = origin,
+            tries = tries.len(),
+            angle_deg = tries[chosen].met.map(|m| m.angle_deg),
+            speed_mps = tries[chosen].met.map(|m| m.speed_mps),
+            want_deg,
+            want_v,
+            "shooting aim: no try met the tolerances; the run starts from the closest"
+        );
+    }
     let start = if chosen == 0 {
         first
     } else {

@@ -147,6 +147,12 @@ fn contact_form_reaches_the_requested_angle_and_speed() {
 /// which shoots) with `args` added, quiet and without a recording: its
 /// run.json and outcome.json.
 fn run_live(args: &[&str]) -> (serde_json::Value, serde_json::Value) {
+    let (run, outcome, _) = run_live_logged(args);
+    (run, outcome)
+}
+
+/// [`run_live`], with the run's log (standard error).
+fn run_live_logged(args: &[&str]) -> (serde_json::Value, serde_json::Value, String) {
     let out = tempfile::tempdir().unwrap();
     let live = repo("scenarios/maindl2015/live.toml");
     let dir = out.path().to_str().unwrap();
@@ -164,7 +170,8 @@ fn run_live(args: &[&str]) -> (serde_json::Value, serde_json::Value) {
     let read = |f: &str| -> serde_json::Value {
         serde_json::from_slice(&std::fs::read(out.path().join(f)).unwrap()).unwrap()
     };
-    (read("run.json"), read("outcome.json"))
+    let log = String::from_utf8_lossy(&o.stderr).to_string();
+    (read("run.json"), read("outcome.json"), log)
 }
 
 /// The shooting aim (`impact.aim = "shoot"`) takes out what the lattices'
@@ -242,11 +249,16 @@ fn a_try_without_contact_before_the_run_ends_does_not_end_the_shooting() {
 /// approaches to the same end.
 #[test]
 fn a_run_that_ends_before_any_contact_stops_the_shooting_after_one_try() {
-    let (run, _) = run_live(&["--t-end-s", "300"]);
+    let (run, _, log) = run_live_logged(&["--t-end-s", "300"]);
     let aim = &run["aim"];
     assert_eq!(aim["tries"].as_array().unwrap().len(), 1, "{aim}");
     assert!(aim["tries"][0]["met"].is_null(), "{aim}");
     assert_eq!(aim["converged"], false);
+    // and the run says that it starts from a try that missed.
+    assert!(
+        log.contains("no try met the tolerances; the run starts from the closest"),
+        "{log}"
+    );
 }
 
 /// Contact slower than the mutual escape speed needs a bound orbit, whose
