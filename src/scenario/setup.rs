@@ -692,9 +692,10 @@ fn ideal_gamma(m: &Material, key: &str) -> Result<f64, SetupError> {
     }
 }
 
-/// The checks that need the resolved materials: a collision scene's
-/// lattice must give each of its layers particles (their radii follow from
-/// the materials' densities). A material without a reference density is
+/// The checks that need the resolved materials (a collision scene's radii
+/// and spacing follow from their densities): a lattice that gives each
+/// layer particles, a support radius that reaches a neighbour, and a start
+/// geometry that can be built. A material without a reference density is
 /// left to the set-up, which names it.
 pub fn validate_with_materials(
     s: &Scenario,
@@ -707,21 +708,20 @@ pub fn validate_with_materials(
             return Ok(());
         }
         c.check_layers(&density)?;
-        check_support_radius(s, &density)?;
-        if let Some(impact) = &s.impact {
-            // The start geometry's checks (r0 and b0, the contact form's
-            // speed and start distance), here so that their errors carry
-            // the key's line. The lattice's mass and contact distance
-            // differ from these by a fraction of a spacing.
-            let radii = c.radii_by_name(&density);
-            let (h, dx) = (s.smoothing_length_m(&density), c.spacing_m(&radii));
-            let contact_m = radii.projectile_m + radii.target_m + (h - dx).max(0.0);
-            super::collision::initial_relative_state(impact, &radii, 2.0 * c.mass_kg, contact_m)
-                .map_err(|e| (e.key, e.message))?;
-        }
-        return Ok(());
     }
-    check_support_radius(s, &density)
+    check_support_radius(s, &density)?;
+    if let (Setup::Collision(c), Some(impact)) = (&s.setup, &s.impact) {
+        // The start geometry's checks (r0 and b0, the contact form's speed
+        // and start distance), here so that their errors carry the key's
+        // line. The lattice's mass and contact distance differ from these
+        // by a fraction of a spacing.
+        let radii = c.radii_by_name(&density);
+        let (h, dx) = (s.smoothing_length_m(&density), c.spacing_m(&radii));
+        let contact_m = radii.projectile_m + radii.target_m + (h - dx).max(0.0);
+        super::collision::initial_relative_state(impact, &radii, 2.0 * c.mass_kg, contact_m)
+            .map_err(|e| (e.key, e.message))?;
+    }
+    Ok(())
 }
 
 /// Refuses a kernel support radius that does not reach the nearest lattice
