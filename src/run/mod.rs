@@ -96,19 +96,52 @@ pub fn smoothing_length_m(s: &Scenario, materials: &[Material]) -> f64 {
 }
 
 /// Checks that `dir` can be created and written, before any work is done.
-pub fn prepare_output(dir: &Path, snapshots: bool) -> Result<(), RunError> {
+/// Returns the folders it made, deepest first, so that a run refused before
+/// its first output (an aim that cannot start the bodies apart) can leave
+/// the disk as it found it.
+pub fn prepare_output(dir: &Path, snapshots: bool) -> Result<MadeDirs, RunError> {
     let err = |source| RunError::Output {
         path: dir.to_path_buf(),
         source,
     };
-    std::fs::create_dir_all(dir).map_err(err)?;
+    let mut wanted = vec![dir.to_path_buf()];
     if snapshots {
-        std::fs::create_dir_all(dir.join("snapshots")).map_err(err)?;
+        wanted.insert(0, dir.join("snapshots"));
+    }
+    let missing: Vec<PathBuf> = wanted
+        .iter()
+        .flat_map(|d| d.ancestors())
+        .filter(|a| !a.as_os_str().is_empty() && !a.exists())
+        .map(Path::to_path_buf)
+        .collect();
+    let mut made = MadeDirs(Vec::new());
+    for d in &wanted {
+        std::fs::create_dir_all(d).map_err(err)?;
+    }
+    for d in missing {
+        if !made.0.contains(&d) {
+            made.0.push(d);
+        }
     }
     let probe = dir.join(".write-test");
     std::fs::write(&probe, b"").map_err(err)?;
     std::fs::remove_file(&probe).map_err(err)?;
-    Ok(())
+    Ok(made)
+}
+
+/// Folders [`prepare_output`] created, deepest first.
+#[derive(Debug)]
+pub struct MadeDirs(Vec<PathBuf>);
+
+impl MadeDirs {
+    /// Removes them where they are still empty: what a refused run leaves
+    /// is what was there before it (a folder someone filled meanwhile is
+    /// kept).
+    pub fn remove_if_empty(self) {
+        for d in self.0 {
+            let _ = std::fs::remove_dir(d);
+        }
+    }
 }
 
 /// Runs a validated scenario with its material table.

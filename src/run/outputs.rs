@@ -38,23 +38,30 @@ pub(super) fn run_dim<const D: usize, M: Model<D>>(
     checkpoint: Option<&[u8]>,
 ) -> Result<RunReport, RunError> {
     let mut progress = Progress::new(opts.progress);
-    prepare_output(&opts.out_dir, true)?;
+    let made = prepare_output(&opts.out_dir, true)?;
     let origin = &opts.scenario_origin;
-    let (mut sim, aim) = match checkpoint {
+    let built = match checkpoint {
         None => {
             let every_s = s.time.output_interval_s;
-            let (sim, aim) =
-                aimed_simulation::<D, M>(s, materials, model, origin, every_s, &|| false, &|_| {})?;
-            (
-                sim,
-                aim.map(|a| serde_json::to_value(a).expect("plain data")),
+            aimed_simulation::<D, M>(s, materials, model, origin, every_s, &|| false, &|_| {}).map(
+                |(sim, aim)| {
+                    (
+                        sim,
+                        aim.map(|a| serde_json::to_value(a).expect("plain data")),
+                    )
+                },
             )
         }
         // The checkpoint holds the state; the aim is the first part's.
-        Some(_) => (
-            simulation_with::<D, M>(s, materials, model, origin)?,
-            previous_aim(&opts.out_dir),
-        ),
+        Some(_) => simulation_with::<D, M>(s, materials, model, origin)
+            .map(|sim| (sim, previous_aim(&opts.out_dir))),
+    };
+    let (mut sim, aim) = match built {
+        Ok(b) => b,
+        Err(e) => {
+            made.remove_if_empty();
+            return Err(e);
+        }
     };
     let n_out = (s.time.t_end_s / s.time.output_interval_s).ceil() as usize;
     let mut out = Outputs::new(s, materials, opts, threads, &sim, n_out);

@@ -299,6 +299,9 @@ fn override_and_file_errors() {
             &input_error(&["run", scene, "--out", out, "-q", "--set", set]),
             wants,
         );
+        // Refused in loading or by the aim, none leaves a folder behind
+        // (the aim's refusals came after the output folder was made).
+        assert!(!Path::new(out).exists(), "{set} left {out}");
     }
     let err = input_error(&["run", "sod", "--out", out, "-q", "--threads", "0"]);
     assert!(err.contains("--threads"), "{err}");
