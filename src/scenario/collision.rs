@@ -248,8 +248,12 @@ impl Collision {
             return Ok(());
         };
         let radii = self.radii_by_name(density);
-        // Three figures at least, for a shell thinner than a kilometre.
+        // Three figures at least, for a shell thinner than a kilometre
+        // (metres, in exponent form, for one thinner than a metre).
         let km = |m: f64| {
+            if m < 1.0 {
+                return format!("{m:.2e} m");
+            }
             let decimals = if m >= 1e4 { 1 } else { 3 };
             format!("{:.*} km", decimals, m / 1e3)
         };
@@ -287,14 +291,16 @@ impl Collision {
             }
             format!("ask for at least {good}")
         };
-        Err((
-            "setup.particles".into(),
+        let message = if self.particles == 0 {
+            format!("gives no particles; {advice}")
+        } else {
             format!(
                 "{} particles give a lattice spacing of {}, which leaves {what} without a particle; {advice}",
                 self.particles,
                 km(self.spacing_m(&radii))
-            ),
-        ))
+            )
+        };
+        Err(("setup.particles".into(), message))
     }
 }
 

@@ -99,17 +99,23 @@ impl Spheres {
         (volume / n).powf(1.0 / dim as f64)
     }
 
-    /// Number of lattice points (in spacings) in the shell between
-    /// `inner_dx` and `radius_dx` spacings, counted without storing them
-    /// (validation runs before any allocation); `usize::MAX` when the
-    /// sphere's volume alone exceeds [`MAX_PARTICLES`].
-    fn lattice_count(dim: usize, radius_dx: f64, inner_dx: f64) -> usize {
+    /// Whether a ball of `radius_dx` spacings holds more lattice points
+    /// than a run may have, judged from its volume without enumerating it.
+    fn too_large(dim: usize, radius_dx: f64) -> bool {
         let volume = match dim {
             1 => 2.0 * radius_dx,
             2 => std::f64::consts::PI * radius_dx * radius_dx,
             _ => 4.0 / 3.0 * std::f64::consts::PI * radius_dx.powi(3),
         };
-        if !(volume.is_finite() && volume <= 2.0 * MAX_PARTICLES as f64) {
+        !(volume.is_finite() && volume <= 2.0 * MAX_PARTICLES as f64)
+    }
+
+    /// Number of lattice points (in spacings) in the shell between
+    /// `inner_dx` and `radius_dx` spacings, counted without storing them
+    /// (validation runs before any allocation); `usize::MAX` when the
+    /// sphere's volume alone exceeds [`MAX_PARTICLES`].
+    fn lattice_count(dim: usize, radius_dx: f64, inner_dx: f64) -> usize {
+        if Self::too_large(dim, radius_dx) {
             return usize::MAX;
         }
         cell_centred_ball(dim, radius_dx, 1.0)
@@ -406,7 +412,10 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
         }
     }
     let n = s.setup.particle_count(s.run.dimension);
-    if n == 0 || n > MAX_PARTICLES {
+    // A collision scene's zero is refused with the others' too coarse
+    // lattices, by `check_layers`, which can say how many it needs.
+    let zero_here = n == 0 && !matches!(s.setup, Setup::Collision(_));
+    if zero_here || n > MAX_PARTICLES {
         let key = match &s.setup {
             Setup::ShockTube(_) => "setup.particles",
             Setup::Sedov(_) => "setup.particles_per_side",
@@ -414,9 +423,15 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
             Setup::Block(_) => "setup.spacing_m",
             Setup::Spheres(_) | Setup::Collision(_) => "setup.particles",
         };
+        // The count saturates at usize::MAX once a body alone is too large.
+        let gives = if n == usize::MAX {
+            format!("gives more than {MAX_PARTICLES} particles")
+        } else {
+            format!("gives {n} particles")
+        };
         return Err((
             key.into(),
-            format!("gives {n} particles; allowed: 1 to {MAX_PARTICLES}"),
+            format!("{gives}; allowed: 1 to {MAX_PARTICLES}"),
         ));
     }
     // The start geometry belongs to collision scenes only; anywhere else it
@@ -511,12 +526,6 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
                 return Err((
                     "setup.shell_mass_fraction".into(),
                     format!("must be in [0, 1), got {}", c.shell_mass_fraction),
-                ));
-            }
-            if c.particles < 2 {
-                return Err((
-                    "setup.particles".into(),
-                    format!("must be at least 2, got {}", c.particles),
                 ));
             }
             let Some(i) = &s.impact else {
@@ -768,6 +777,12 @@ fn check_sphere_sites(
             n.unwrap_or(0)
         ),
     };
+    // A lattice too large to build is refused by the particle count that
+    // follows; searching it for a site could take hours (a 100 km body at
+    // a 2.5 m spacing took 28 s to scan one empty face of its cube).
+    if Spheres::too_large(dim, b.radius_m / dx) {
+        return Ok(());
+    }
     let (mut core, mut rest) = (false, false);
     for off in cell_centred_ball(dim, b.radius_m / dx, 1.0) {
         match b.site(&off, dx) {

@@ -491,6 +491,14 @@ fn a_lattice_that_leaves_a_body_or_a_layer_empty_is_refused() {
         err.contains("the target's core") && err.contains("ask for at least 32"),
         "{err}"
     );
+    // No particles at all gets the same advice, not just a range.
+    says(
+        &particles("0"),
+        &[
+            "key `setup.particles`",
+            "gives no particles; ask for at least 32",
+        ],
+    );
     // The count it names does fill every layer.
     let o = shatter_ok(&[
         "run",

@@ -199,7 +199,12 @@ fn command_line_never_panics() {
 
 /// Found by `value_replaced`: a spacing of 2.5 m under a 100 km body asks
 /// for about 3e11 particles; validation must refuse it from the volume,
-/// before it enumerates (and stores) the lattice.
+/// before it enumerates (and stores) the lattice. Found by `overrides` (a
+/// run of the suite that never ended): the check that each body holds a
+/// site scanned such a lattice point by point, 28 s for the 2.5 m spacing
+/// and for ever for a body of 1e14 m; now the count refuses both first,
+/// and says so without the saturated count (it said "gives
+/// 18446744073709551615 particles").
 #[test]
 fn an_absurd_lattice_is_refused_before_it_is_built() {
     let text = SCENES[6].replace("spacing_m = 10000.0", "spacing_m = 2.5");
@@ -208,7 +213,20 @@ fn an_absurd_lattice_is_refused_before_it_is_built() {
     };
     let msg = err.to_string();
     assert!(
-        msg.contains("setup.spacing_m") && msg.contains("allowed: 1 to"),
+        msg.contains("key `setup.spacing_m`: gives more than 50000000 particles; allowed: 1 to"),
+        "{msg}"
+    );
+    // A 1e14 m body at the 10 km spacing, the other body moved clear of it.
+    let huge = [
+        "setup.bodies.0.radius_m=1e14".to_string(),
+        "setup.bodies.1.center_m=[1e15, 0.0, 0.0]".to_string(),
+    ];
+    let Err(err) = parse_scenario(SCENES[6], "far_ejecta.toml", &huge, None) else {
+        panic!("a 4e27-particle lattice was accepted");
+    };
+    let msg = err.to_string();
+    assert!(
+        msg.contains("key `setup.spacing_m`: gives more than 50000000 particles"),
         "{msg}"
     );
 }
