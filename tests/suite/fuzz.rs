@@ -181,8 +181,11 @@ fn command_line_never_panics() {
             // Keep any run that starts short and in a scratch folder.
             args.extend(["--t-end-s".into(), "1e-3".into(), "--out".into()]);
             args.push(out.to_str().unwrap().into());
+            // In the scratch folder: a word taken for a path (`--rrd gui`)
+            // wrote its file into the repository.
             let o = std::process::Command::new(env!("CARGO_BIN_EXE_shatter"))
                 .args(&args)
+                .current_dir(dir.path())
                 .output()
                 .unwrap();
             let err = String::from_utf8_lossy(&o.stderr);
