@@ -733,29 +733,69 @@ pub fn validate_with_materials(
     Ok(())
 }
 
+/// The most neighbours per particle a scene's lattice may give its kernel:
+/// 2.5 times the largest counts recommended for smooth kernels (200 to 400,
+/// Dehnen & Aly 2012, MNRAS 425, 1068), against 30 to 120 for the cubic
+/// spline in 3D at `h_over_spacing` 2 to 3. Beyond it the neighbour lists,
+/// stored per pair, outgrow memory (a 20k-particle scene at 1000 spacings
+/// held 6.2 GB after a minute) while the kernel no longer resolves
+/// anything.
+pub const MAX_NEIGHBOURS: f64 = 1000.0;
+
 /// Refuses a kernel support radius that does not reach the nearest lattice
 /// neighbour: every particle would then see only itself, so densities stay
 /// at their self-contribution, no force acts, and the run spends its steps
-/// (the Courant limit scales with `h`) computing nothing.
+/// (the Courant limit scales with `h`) computing nothing. Refuses one whose
+/// lattice gives more than [`MAX_NEIGHBOURS`] neighbours per particle.
 fn check_support_radius(
     s: &Scenario,
     density: &dyn Fn(&str) -> Option<f64>,
 ) -> Result<(), (String, String)> {
-    let dx = s.setup.spacing_m(s.run.dimension, density);
+    let dim = s.run.dimension;
+    let dx = s.setup.spacing_m(dim, density);
     let h = s.smoothing_length_m(density);
-    if !(dx.is_finite() && dx > 0.0) || h > dx {
+    if !(dx.is_finite() && dx > 0.0) {
         return Ok(());
     }
     let key = match s.sph.smoothing_length_m {
         Some(_) => "sph.smoothing_length_m",
         None => "sph.h_over_spacing",
     };
+    if h <= dx {
+        return Err((
+            key.into(),
+            format!(
+                "the kernel's support radius h = {h:.4e} m does not exceed the particle \
+                 spacing {dx:.4e} m, so no particle has a neighbour; allowed: h above one \
+                 spacing (h_over_spacing 2 to 3 is usual)"
+            ),
+        ));
+    }
+    // Lattice points within h of one: the volume of the support in spacings,
+    // and no more than the scene has.
+    let ball = |q: f64| match dim {
+        1 => 2.0 * q,
+        2 => std::f64::consts::PI * q * q,
+        _ => 4.0 / 3.0 * std::f64::consts::PI * q.powi(3),
+    };
+    let others = s.setup.particle_count(dim).saturating_sub(1) as f64;
+    let neighbours = ball(h / dx).min(others);
+    if neighbours <= MAX_NEIGHBOURS {
+        return Ok(());
+    }
+    // The h_over_spacing at which the lattice gives MAX_NEIGHBOURS.
+    let most = match dim {
+        1 => MAX_NEIGHBOURS / 2.0,
+        2 => (MAX_NEIGHBOURS / std::f64::consts::PI).sqrt(),
+        _ => (MAX_NEIGHBOURS * 3.0 / (4.0 * std::f64::consts::PI)).cbrt(),
+    };
     Err((
         key.into(),
         format!(
-            "the kernel's support radius h = {h:.4e} m does not exceed the particle \
-             spacing {dx:.4e} m, so no particle has a neighbour; allowed: h above one \
-             spacing (h_over_spacing 2 to 3 is usual)"
+            "the kernel's support radius h = {h:.4e} m spans {:.3e} particle spacings \
+             ({dx:.4e} m), about {neighbours:.0} neighbours per particle; allowed: at most \
+             {MAX_NEIGHBOURS:.0} (h_over_spacing up to {most:.1} in {dim}D; 2 to 3 is usual)",
+            h / dx
         ),
     ))
 }

@@ -605,9 +605,10 @@ fn a_missing_file_s_cause_is_said_once() {
 /// A support radius that does not reach the nearest neighbour is refused,
 /// under the key that set it: `--set sph.smoothing_length_m=1` on the demo
 /// scene ran for minutes of Courant steps (dt scales with h) in which no
-/// particle saw another. Every shipped scenario passes the check.
+/// particle saw another. One so large that each particle has more than
+/// 1000 neighbours is refused too. Every shipped scenario passes the check.
 #[test]
-fn a_support_radius_below_the_spacing_is_refused() {
+fn a_support_radius_outside_its_range_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
     let out = out.to_str().unwrap();
@@ -634,6 +635,21 @@ fn a_support_radius_below_the_spacing_is_refused() {
         )) && err.contains("h = 2.2500e-3 m does not exceed the particle spacing 4.5000e-3 m"),
         "{err}"
     );
+    // Far above it, the per-pair neighbour lists outgrow memory: 1000
+    // spacings held 6.2 GB after a minute of the 20k-particle scene.
+    says(
+        &input_error(&[&demo[..], &["sph.h_over_spacing=7"]].concat()),
+        &[
+            "key `sph.h_over_spacing`",
+            "spans 7.000e0 particle spacings",
+            "about 1437 neighbours per particle",
+            "allowed: at most 1000 (h_over_spacing up to 6.2 in 3D",
+        ],
+    );
+    let base = repo("scenarios/maindl2015/base.toml");
+    let set = |kv: &str| shatter::scenario::load_scenario(&base, &[kv.to_string()]);
+    assert!(set("sph.h_over_spacing=6.2").is_ok());
+    assert!(set("sph.h_over_spacing=6.3").is_err());
     for sub in ["hard", "maindl2015", "validation"] {
         for f in std::fs::read_dir(repo("scenarios").join(sub)).unwrap() {
             let p = f.unwrap().path();
