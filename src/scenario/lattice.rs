@@ -25,6 +25,16 @@ pub(crate) fn cell_centred_ball(
         .filter(move |p| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() <= radius)
 }
 
+/// The measure of a ball of radius `r` in `dim` dimensions (its length,
+/// area or volume): the lattice points it holds, in units of the spacing.
+pub(crate) fn ball_measure(dim: usize, r: f64) -> f64 {
+    match dim {
+        1 => 2.0 * r,
+        2 => std::f64::consts::PI * r * r,
+        _ => 4.0 / 3.0 * std::f64::consts::PI * r.powi(3),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

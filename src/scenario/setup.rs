@@ -1,7 +1,7 @@
 //! Initial conditions. Each set-up reports its particle spacing, from which
 //! the smoothing length follows when the scenario does not give one.
 
-use super::lattice::cell_centred_ball;
+use super::lattice::{ball_measure, cell_centred_ball};
 use super::{Scenario, SetupError};
 use crate::eos::Eos;
 use crate::material::Material;
@@ -90,11 +90,7 @@ impl Spheres {
         let volume: f64 = self
             .bodies
             .iter()
-            .map(|b| match dim {
-                1 => 2.0 * b.radius_m,
-                2 => std::f64::consts::PI * b.radius_m.powi(2),
-                _ => 4.0 / 3.0 * std::f64::consts::PI * b.radius_m.powi(3),
-            })
+            .map(|b| ball_measure(dim, b.radius_m))
             .sum();
         (volume / n).powf(1.0 / dim as f64)
     }
@@ -102,11 +98,7 @@ impl Spheres {
     /// Whether a ball of `radius_dx` spacings holds more lattice points
     /// than a run may have, judged from its volume without enumerating it.
     fn too_large(dim: usize, radius_dx: f64) -> bool {
-        let volume = match dim {
-            1 => 2.0 * radius_dx,
-            2 => std::f64::consts::PI * radius_dx * radius_dx,
-            _ => 4.0 / 3.0 * std::f64::consts::PI * radius_dx.powi(3),
-        };
+        let volume = ball_measure(dim, radius_dx);
         !(volume.is_finite() && volume <= 2.0 * MAX_PARTICLES as f64)
     }
 
@@ -773,13 +765,8 @@ fn check_support_radius(
     }
     // Lattice points within h of one: the volume of the support in spacings,
     // and no more than the scene has.
-    let ball = |q: f64| match dim {
-        1 => 2.0 * q,
-        2 => std::f64::consts::PI * q * q,
-        _ => 4.0 / 3.0 * std::f64::consts::PI * q.powi(3),
-    };
     let others = s.setup.particle_count(dim).saturating_sub(1) as f64;
-    let neighbours = ball(h / dx).min(others);
+    let neighbours = ball_measure(dim, h / dx).min(others);
     if neighbours <= MAX_NEIGHBOURS {
         return Ok(());
     }
