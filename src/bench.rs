@@ -167,7 +167,7 @@ pub fn throughput(
     extra: &[String],
 ) -> Result<ThroughputRow, BenchError> {
     let (s, m) = paper_scene(particles, extra)?;
-    let steps = steps.max(1);
+    let steps = steps.max(1); // the command line refuses 0
     let (n, (wall_s, sim_s, steps)) = pool(threads)?.install(|| match model {
         "hydro" => {
             let sim = crate::run::simulation::<3>(&s, &m)?;

@@ -357,8 +357,10 @@ fn bench(args: BenchArgs) -> anyhow::Result<()> {
     } = &args;
     let (what, steps, warmup, quick) = (*what, *steps, *warmup, *quick);
     let (out, reference, replot) = (out.as_path(), reference.as_deref(), replot.as_deref());
-    if threads.contains(&0) || particles.contains(&0) {
-        return Err(InputError("--threads and --particles must be positive".into()).into());
+    if threads.contains(&0) || particles.contains(&0) || steps == 0 {
+        return Err(
+            InputError("--threads, --particles and --steps must be positive".into()).into(),
+        );
     }
     if let Some(t) = thetas.iter().find(|t| !(t.is_finite() && **t > 0.0)) {
         return Err(InputError(format!("--thetas: {t} is not a positive number")).into());

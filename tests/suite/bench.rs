@@ -58,6 +58,10 @@ fn throughput_table_covers_every_case() {
     ]);
     assert_eq!(o.status.code(), Some(2), "an unknown model is bad input");
     assert!(String::from_utf8_lossy(&o.stderr).contains("`hydro` and `solid`"));
+    // No timed step: it timed one, and said nothing of it.
+    let o = shatter(&["bench", "--steps", "0", "--particles", "400", "--out", out]);
+    assert_eq!(o.status.code(), Some(2), "--steps 0 is bad input");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--steps must be positive"));
 }
 
 #[test]
