@@ -32,10 +32,10 @@ enum Command {
         /// The run's output folder.
         dir: PathBuf,
         /// Worker threads (default: all cores; results do not depend on it).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         threads: Option<usize>,
         /// Move the run's end to this simulated time [s] (extends a finished run).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         t_end_s: Option<f64>,
         /// No progress bar.
         #[arg(long, short)]
@@ -50,7 +50,7 @@ enum Command {
         #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
         overrides: Vec<String>,
         /// Worker threads (default: all cores; results do not depend on it).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         threads: Option<usize>,
         /// Print a JSON object.
         #[arg(long)]
@@ -67,7 +67,7 @@ enum Command {
         #[arg(long, short)]
         out: Option<PathBuf>,
         /// Snapshot indices to show side by side (default: first, thirds, last).
-        #[arg(long, value_delimiter = ',')]
+        #[arg(long, allow_negative_numbers = true, value_delimiter = ',')]
         frames: Vec<usize>,
         /// What colours the particles of the xy projections.
         #[arg(long, value_enum, default_value = "material")]
@@ -97,29 +97,29 @@ enum Command {
         #[arg(long, value_name = "FILE.png")]
         screenshot: Option<PathBuf>,
         /// UI frames before the screenshot (each waits for one solver frame).
-        #[arg(long, default_value_t = 200)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = 200)]
         frames: usize,
         /// Teaching preset (free-collision, merging, hit-and-run, erosion,
         /// disruption, fly-by, rubber-rings, shock-tube).
         #[arg(long, default_value = "free-collision")]
         preset: String,
-        /// Impact angle at contact [deg] (collision presets).
-        #[arg(long)]
+        /// Impact angle at contact [deg] (collision presets), 0 to 90.
+        #[arg(long, allow_negative_numbers = true)]
         angle_deg: Option<f64>,
-        /// Impact speed at contact in units of the mutual escape speed.
-        #[arg(long)]
+        /// Impact speed at contact in units of the mutual escape speed, 0.5 to 10.
+        #[arg(long, allow_negative_numbers = true)]
         speed_vesc: Option<f64>,
-        /// Particles of the collision scene.
-        #[arg(long)]
+        /// Particles of the collision scene, 300 to 20000 (the slider's range).
+        #[arg(long, allow_negative_numbers = true)]
         particles: Option<usize>,
         /// Start paused.
         #[arg(long)]
         paused: bool,
         /// Screenshot width in points.
-        #[arg(long, default_value_t = 1600.0)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = 1600.0)]
         width: f32,
         /// Screenshot height in points.
-        #[arg(long, default_value_t = 1000.0)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = 1000.0)]
         height: f32,
     },
     /// Evaluate a material's equation of state.
@@ -139,13 +139,13 @@ struct RunArgs {
     #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
     overrides: Vec<String>,
     /// End time [s] (same as --set time.t_end_s=T).
-    #[arg(long = "t-end-s", value_name = "T")]
+    #[arg(long = "t-end-s", value_name = "T", allow_negative_numbers = true)]
     t_end_s: Option<f64>,
     /// Worker threads (default: all cores).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     threads: Option<usize>,
     /// Total particle count (same as --set setup.particles=N).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     particles: Option<usize>,
     /// Write a snapshot at every output time.
     #[arg(long)]
@@ -166,16 +166,16 @@ struct SweepArgs {
     #[arg(long, short, required_unless_present = "list")]
     out: Option<PathBuf>,
     /// Runs at a time (the cores are shared among them).
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
     jobs: u64,
     /// Worker threads in all (default: all cores).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     threads: Option<usize>,
     /// Override a key of every run, e.g. --set time.t_end_s=3600 (repeatable).
     #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
     overrides: Vec<String>,
     /// Total particle count of every run (same as --set setup.particles=N).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     particles: Option<usize>,
     /// Print the self-contained `shatter run` command of each run and exit.
     #[arg(long)]
@@ -218,7 +218,7 @@ struct BenchArgs {
     out: PathBuf,
     /// Particle counts (throughput: default 5000,20000,100000; fragments:
     /// 2000,5000,10000).
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, allow_negative_numbers = true, value_delimiter = ',')]
     particles: Vec<usize>,
     /// Fragments: the finished high-resolution run to compare with (a
     /// `shatter run` folder with outcome.json); its scene is rerun.
@@ -228,15 +228,15 @@ struct BenchArgs {
     #[arg(long, value_delimiter = ',', default_values_t = ["hydro".to_string(), "solid".to_string()])]
     models: Vec<String>,
     /// Thread counts (throughput), or the one thread count (accuracy: the largest).
-    #[arg(long, value_delimiter = ',', default_values_t = [1, 2])]
+    #[arg(long, allow_negative_numbers = true, value_delimiter = ',', default_values_t = [1, 2])]
     threads: Vec<usize>,
     /// Timed steps per throughput run, at least (after --warmup untimed
     /// ones; with sub-stepped gravity the window holds whole gravity
     /// intervals).
-    #[arg(long, default_value_t = 20)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 20)]
     steps: u64,
     /// Untimed steps before the timed ones (throughput).
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 3)]
     warmup: u64,
     /// Accuracy: the seconds-long sweep (small problems, few settings).
     #[arg(long)]
@@ -253,7 +253,7 @@ struct BenchArgs {
     #[arg(long, value_delimiter = ',', value_name = "PATH")]
     state: Vec<PathBuf>,
     /// Tree: the opening angles.
-    #[arg(long, value_delimiter = ',', default_values_t = [0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 1.0])]
+    #[arg(long, allow_negative_numbers = true, value_delimiter = ',', default_values_t = [0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 1.0])]
     thetas: Vec<f64>,
 }
 
@@ -271,7 +271,7 @@ struct RecordArgs {
           default_missing_value = "rerun+http://127.0.0.1:9876/proxy", conflicts_with = "no_rrd")]
     rerun_connect: Option<String>,
     /// Particles in the recording every N outputs (default: at most 200 particle frames).
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, allow_negative_numbers = true, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
     rrd_every: Option<u64>,
 }
 
@@ -470,23 +470,49 @@ fn gui(
 ) -> anyhow::Result<()> {
     #[cfg(feature = "gui")]
     {
+        use shatter::gui::presets::{ANGLE_RANGE_DEG, PARTICLES_RANGE, SPEED_RANGE_VESC};
         let mut settings = shatter::gui::settings_for(shatter::gui::preset_index(preset)?);
+        // The sliders' ranges (a slider pulls a value into its range).
+        let outside = |flag: &str, range: String, v: String| {
+            Err(InputError(format!(
+                "{flag} must be in {range} (the slider's range), got {v}"
+            ))
+            .into())
+        };
         if let Some(a) = angle_deg {
-            if !(0.0..=90.0).contains(&a) {
-                return Err(InputError(format!("--angle-deg must be in 0..=90, got {a}")).into());
+            if !ANGLE_RANGE_DEG.contains(&a) {
+                return outside("--angle-deg", format!("{ANGLE_RANGE_DEG:?}"), a.to_string());
             }
             settings.angle_deg = a;
             settings.grid_form = false;
         }
         if let Some(v) = speed_vesc {
-            if !(v > 0.0 && v.is_finite()) {
-                return Err(InputError(format!("--speed-vesc must be positive, got {v}")).into());
+            if !SPEED_RANGE_VESC.contains(&v) {
+                return outside(
+                    "--speed-vesc",
+                    format!("{SPEED_RANGE_VESC:?}"),
+                    v.to_string(),
+                );
             }
             settings.speed_vesc = v;
             settings.grid_form = false;
         }
         if let Some(n) = particles {
+            if !PARTICLES_RANGE.contains(&n) {
+                return outside("--particles", format!("{PARTICLES_RANGE:?}"), n.to_string());
+            }
             settings.particles = n;
+        }
+        // wgpu's guaranteed texture size; beyond it (or at 0) the
+        // off-screen render panicked in wgpu's validation.
+        const MAX_SIDE: f32 = 8192.0;
+        if let Some((flag, v)) = [("--width", size[0]), ("--height", size[1])]
+            .into_iter()
+            .find(|(_, v)| !(1.0..=MAX_SIDE).contains(v))
+        {
+            return Err(
+                InputError(format!("{flag} must be 1 to {MAX_SIDE} points, got {v}")).into(),
+            );
         }
         let options = shatter::gui::AppOptions {
             playing: !paused,
@@ -967,7 +993,7 @@ fn plot(
 #[cfg(test)]
 mod tests {
     use super::Cli;
-    use clap::CommandFactory;
+    use clap::{CommandFactory, Parser};
 
     /// Every command, argument and flag says what it is in `--help`.
     #[test]
@@ -986,5 +1012,44 @@ mod tests {
             }
         }
         assert!(missing.is_empty(), "no help text: {missing:?}");
+    }
+
+    /// Every numeric flag takes a negative value, so that our checks (or
+    /// its parser) name what is wrong with it: otherwise clap reads `-1` as
+    /// an unknown flag ("unexpected argument '-1' found").
+    #[test]
+    fn every_numeric_flag_takes_a_negative_value() {
+        use std::any::TypeId;
+        let numeric = [
+            TypeId::of::<f64>(),
+            TypeId::of::<f32>(),
+            TypeId::of::<usize>(),
+            TypeId::of::<u64>(),
+            TypeId::of::<u32>(),
+        ];
+        let cli = Cli::command();
+        let mut refused = Vec::new();
+        let mut numeric_flags = 0;
+        for cmd in std::iter::once(&cli).chain(cli.get_subcommands()) {
+            for arg in cmd.get_arguments() {
+                let ty = arg.get_value_parser().type_id();
+                if numeric.iter().any(|t| ty == *t) {
+                    numeric_flags += 1;
+                    if !arg.is_allow_negative_numbers_set() {
+                        refused.push(format!("{} --{}", cmd.get_name(), arg.get_id()));
+                    }
+                }
+            }
+        }
+        assert!(numeric_flags >= 20, "{numeric_flags} numeric flags found");
+        assert!(refused.is_empty(), "take no negative value: {refused:?}");
+        // A negative time parses, for the resume's own check to refuse.
+        let parsed = Cli::try_parse_from(["shatter", "resume", "d", "--t-end-s", "-1"]);
+        assert!(parsed.is_ok(), "{:?}", parsed.err());
+        let err = Cli::try_parse_from(["shatter", "run", "--out", "d", "--threads", "-1"])
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(err.contains("invalid value '-1' for '--threads"), "{err}");
     }
 }

@@ -9,6 +9,14 @@ use crate::scenario::ModelKind;
 pub const GRID_V0_MPS: [f64; 7] = [231.0, 516.0, 537.0, 1000.0, 1500.0, 2000.0, 3000.0];
 pub const GRID_B0_KM: [f64; 6] = [0.0, 219.0, 437.0, 819.0, 946.0, 1892.0];
 
+/// The controls' ranges; the command line's `--angle-deg`, `--speed-vesc`
+/// and `--particles` are held to them, since a slider pulls a value from
+/// outside into its range as soon as it is drawn (the panel would then
+/// show another scene than the one running).
+pub const ANGLE_RANGE_DEG: std::ops::RangeInclusive<f64> = 0.0..=90.0;
+pub const SPEED_RANGE_VESC: std::ops::RangeInclusive<f64> = 0.5..=10.0;
+pub const PARTICLES_RANGE: std::ops::RangeInclusive<usize> = 300..=20000;
+
 /// What the controls set; Apply starts both runs with it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Settings {

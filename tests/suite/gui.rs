@@ -228,6 +228,37 @@ fn gui_screenshot_renders_the_workbench_off_screen() {
     ]);
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("hit-and-run"));
+    // A size outside wgpu's guaranteed texture (or none) panicked in its
+    // validation; it is bad input, and no picture is written.
+    std::fs::remove_file(&png).unwrap();
+    for (flag, v) in [("--width", "0"), ("--height", "8193"), ("--width", "-3")] {
+        let bad = shatter(&["gui", "--screenshot", png.to_str().unwrap(), flag, v]);
+        let err = String::from_utf8_lossy(&bad.stderr);
+        assert_eq!(bad.status.code(), Some(2), "{flag} {v}: {err}");
+        assert!(
+            err.contains(&format!("{flag} must be 1 to 8192 points, got {v}")),
+            "{err}"
+        );
+        assert!(!png.exists());
+    }
+    // The contact and the particle count are held to the sliders' ranges:
+    // a slider pulls an outside value into its range when drawn, so the
+    // panel showed 300 particles beside runs started with 0.
+    for (flag, v, range) in [
+        ("--particles", "0", "300..=20000"),
+        ("--speed-vesc", "0.3", "0.5..=10.0"),
+        ("--angle-deg", "91", "0.0..=90.0"),
+    ] {
+        let bad = shatter(&["gui", "--screenshot", png.to_str().unwrap(), flag, v]);
+        let err = String::from_utf8_lossy(&bad.stderr);
+        assert_eq!(bad.status.code(), Some(2), "{flag} {v}: {err}");
+        assert!(
+            err.contains(&format!(
+                "{flag} must be in {range} (the slider's range), got {v}"
+            )),
+            "{err}"
+        );
+    }
 }
 
 /// Every preset starts in the models it has and advances; the shock tube

@@ -4,7 +4,9 @@
 use super::Workbench;
 use crate::gui::colour::ColorMode;
 use crate::gui::live::Command;
-use crate::gui::presets::{GRID_B0_KM, GRID_V0_MPS, PRESETS, SceneKind};
+use crate::gui::presets::{
+    ANGLE_RANGE_DEG, GRID_B0_KM, GRID_V0_MPS, PARTICLES_RANGE, PRESETS, SPEED_RANGE_VESC, SceneKind,
+};
 use eframe::egui;
 
 impl Workbench {
@@ -89,12 +91,12 @@ impl Workbench {
                 });
         } else {
             ui.add(
-                egui::Slider::new(&mut self.settings.angle_deg, 0.0..=90.0)
+                egui::Slider::new(&mut self.settings.angle_deg, ANGLE_RANGE_DEG)
                     .step_by(1.0)
                     .text("Impact angle [deg]"),
             );
             ui.add(
-                egui::Slider::new(&mut self.settings.speed_vesc, 0.5..=10.0)
+                egui::Slider::new(&mut self.settings.speed_vesc, SPEED_RANGE_VESC)
                     .step_by(0.05)
                     .text("Impact speed [v_esc]"),
             );
@@ -105,7 +107,7 @@ impl Workbench {
             ));
         }
         ui.add(
-            egui::Slider::new(&mut self.settings.particles, 300..=20000)
+            egui::Slider::new(&mut self.settings.particles, PARTICLES_RANGE)
                 .logarithmic(true)
                 .text("Particles"),
         );
