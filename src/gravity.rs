@@ -33,6 +33,10 @@ use serde::{Deserialize, Serialize};
 /// Most particles in a leaf.
 pub const LEAF_SIZE: usize = 8;
 
+/// The largest opening angle a scene's `gravity.theta` and `shatter bench
+/// tree --thetas` accept; the error tables stop at 1.0.
+pub const MAX_THETA: f64 = 1.5;
+
 /// Most particles in a group that shares one tree walk.
 pub const GROUP_SIZE: usize = 32;
 

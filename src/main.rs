@@ -362,8 +362,12 @@ fn bench(args: BenchArgs) -> anyhow::Result<()> {
             InputError("--threads, --particles and --steps must be positive".into()).into(),
         );
     }
-    if let Some(t) = thetas.iter().find(|t| !(t.is_finite() && **t > 0.0)) {
-        return Err(InputError(format!("--thetas: {t} is not a positive number")).into());
+    let max_theta = shatter::gravity::MAX_THETA;
+    if let Some(t) = thetas.iter().find(|t| !(**t > 0.0 && **t <= max_theta)) {
+        return Err(InputError(format!(
+            "--thetas: {t} is not an opening angle; allowed: above 0 and at most {max_theta}, as a scene's gravity.theta"
+        ))
+        .into());
     }
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let write = |name: &str, text: &str| -> anyhow::Result<()> {

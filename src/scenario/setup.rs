@@ -359,10 +359,14 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
         ));
     }
     if let Some(g) = &s.gravity {
-        if !(g.theta > 0.0 && g.theta <= 1.5) {
+        if !(g.theta > 0.0 && g.theta <= crate::gravity::MAX_THETA) {
             return Err((
                 "gravity.theta".into(),
-                format!("must be in (0, 1.5], got {}", g.theta),
+                format!(
+                    "must be in (0, {}], got {}",
+                    crate::gravity::MAX_THETA,
+                    g.theta
+                ),
             ));
         }
         positive("gravity.constant_si", g.constant_si)?;

@@ -300,6 +300,7 @@ fn tree_against_direct_summation_on_a_run_s_state() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     fails_with(&["--state", sod.to_str().unwrap()], &["no self-gravity"]);
     fails_with(&["--thetas", "0"], &["--thetas"]);
+    fails_with(&["--thetas", "2"], &["--thetas: 2", "at most 1.5"]);
     let bad = dir.path().join("bad");
     std::fs::create_dir_all(bad.join("snapshots")).unwrap();
     std::fs::copy(run.join("run.json"), bad.join("run.json")).unwrap();
