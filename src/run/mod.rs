@@ -104,25 +104,19 @@ pub fn prepare_output(dir: &Path, snapshots: bool) -> Result<MadeDirs, RunError>
         path: dir.to_path_buf(),
         source,
     };
-    let mut wanted = vec![dir.to_path_buf()];
-    if snapshots {
-        wanted.insert(0, dir.join("snapshots"));
-    }
-    let missing: Vec<PathBuf> = wanted
-        .iter()
-        .flat_map(|d| d.ancestors())
-        .filter(|a| !a.as_os_str().is_empty() && !a.exists())
-        .map(Path::to_path_buf)
-        .collect();
-    let mut made = MadeDirs(Vec::new());
-    for d in &wanted {
-        std::fs::create_dir_all(d).map_err(err)?;
-    }
-    for d in missing {
-        if !made.0.contains(&d) {
-            made.0.push(d);
-        }
-    }
+    let deepest = if snapshots {
+        dir.join("snapshots")
+    } else {
+        dir.to_path_buf()
+    };
+    let made = MadeDirs(
+        deepest
+            .ancestors()
+            .filter(|a| !a.as_os_str().is_empty() && !a.exists())
+            .map(Path::to_path_buf)
+            .collect(),
+    );
+    std::fs::create_dir_all(&deepest).map_err(err)?;
     let probe = dir.join(".write-test");
     std::fs::write(&probe, b"").map_err(err)?;
     std::fs::remove_file(&probe).map_err(err)?;
