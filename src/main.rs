@@ -460,6 +460,21 @@ fn bench(args: BenchArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// `v` when `range` holds it, else bad input naming the flag, the range and
+/// where the range comes from.
+#[cfg(feature = "gui")]
+fn within<T: PartialOrd + std::fmt::Debug + std::fmt::Display>(
+    flag: &str,
+    range: &std::ops::RangeInclusive<T>,
+    v: T,
+    why: &str,
+) -> anyhow::Result<T> {
+    if range.contains(&v) {
+        return Ok(v);
+    }
+    Err(InputError(format!("{flag} must be in {range:?} ({why}), got {v}")).into())
+}
+
 /// Opens the workbench, or renders it off-screen to a PNG.
 #[allow(clippy::too_many_arguments)]
 fn gui(
@@ -476,48 +491,24 @@ fn gui(
     {
         use shatter::gui::presets::{ANGLE_RANGE_DEG, PARTICLES_RANGE, SPEED_RANGE_VESC};
         let mut settings = shatter::gui::settings_for(shatter::gui::preset_index(preset)?);
-        // The sliders' ranges (a slider pulls a value into its range).
-        let outside = |flag: &str, range: String, v: String| {
-            Err(InputError(format!(
-                "{flag} must be in {range} (the slider's range), got {v}"
-            ))
-            .into())
-        };
+        // The sliders' ranges (a slider pulls a value into its range), and
+        // wgpu's guaranteed texture size (beyond it, or at 0, the off-screen
+        // render panicked in wgpu's validation).
+        let slider = "the slider's range";
         if let Some(a) = angle_deg {
-            if !ANGLE_RANGE_DEG.contains(&a) {
-                return outside("--angle-deg", format!("{ANGLE_RANGE_DEG:?}"), a.to_string());
-            }
-            settings.angle_deg = a;
+            settings.angle_deg = within("--angle-deg", &ANGLE_RANGE_DEG, a, slider)?;
             settings.grid_form = false;
         }
         if let Some(v) = speed_vesc {
-            if !SPEED_RANGE_VESC.contains(&v) {
-                return outside(
-                    "--speed-vesc",
-                    format!("{SPEED_RANGE_VESC:?}"),
-                    v.to_string(),
-                );
-            }
-            settings.speed_vesc = v;
+            settings.speed_vesc = within("--speed-vesc", &SPEED_RANGE_VESC, v, slider)?;
             settings.grid_form = false;
         }
         if let Some(n) = particles {
-            if !PARTICLES_RANGE.contains(&n) {
-                return outside("--particles", format!("{PARTICLES_RANGE:?}"), n.to_string());
-            }
-            settings.particles = n;
+            settings.particles = within("--particles", &PARTICLES_RANGE, n, slider)?;
         }
-        // wgpu's guaranteed texture size; beyond it (or at 0) the
-        // off-screen render panicked in wgpu's validation.
-        const MAX_SIDE: f32 = 8192.0;
-        if let Some((flag, v)) = [("--width", size[0]), ("--height", size[1])]
-            .into_iter()
-            .find(|(_, v)| !(1.0..=MAX_SIDE).contains(v))
-        {
-            return Err(
-                InputError(format!("{flag} must be 1 to {MAX_SIDE} points, got {v}")).into(),
-            );
-        }
+        let texture = "wgpu's guaranteed texture size, in points";
+        within("--width", &(1.0..=8192.0), size[0], texture)?;
+        within("--height", &(1.0..=8192.0), size[1], texture)?;
         let options = shatter::gui::AppOptions {
             playing: !paused,
             lockstep: false,

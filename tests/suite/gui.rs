@@ -236,7 +236,9 @@ fn gui_screenshot_renders_the_workbench_off_screen() {
         let err = String::from_utf8_lossy(&bad.stderr);
         assert_eq!(bad.status.code(), Some(2), "{flag} {v}: {err}");
         assert!(
-            err.contains(&format!("{flag} must be 1 to 8192 points, got {v}")),
+            err.contains(&format!(
+                "{flag} must be in 1.0..=8192.0 (wgpu's guaranteed texture size, in points), got {v}"
+            )),
             "{err}"
         );
         assert!(!png.exists());
