@@ -567,17 +567,20 @@ fn t_of(file: &Path, run_dir: &Path) -> String {
 /// each `theta`: RMS and largest relative force error, the walk's work
 /// ([`crate::gravity::WalkStats`]) and the wall time of one build and walk
 /// on `threads`. `states`: snapshot files or run folders; none measures
-/// the paper's scene at its start with `particles`.
+/// the paper's scene at its start with each count of `particles`.
 pub fn tree(
     states: &[PathBuf],
-    particles: usize,
+    particles: &[usize],
     thetas: &[f64],
     threads: usize,
     progress: &mut (dyn FnMut(&TreeRow) + Send),
 ) -> Result<Vec<TreeRow>, BenchError> {
     pool(threads)?.install(|| {
         let loaded: Vec<TreeState> = if states.is_empty() {
-            vec![paper_start(particles)?]
+            particles
+                .iter()
+                .map(|&n| paper_start(n))
+                .collect::<Result<_, _>>()?
         } else {
             states
                 .iter()

@@ -1,7 +1,7 @@
 //! The `shatter` command line.
 
 use anyhow::Context as _;
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory as _, FromArgMatches as _, Parser, Subcommand};
 use shatter::material::{Material, MaterialError};
 use shatter::run::{Recording, RunError, RunOptions, run, smoothing_length_m};
 use shatter::scenario::{ScenarioError, load_scenario, parse_scenario};
@@ -217,7 +217,7 @@ struct BenchArgs {
     #[arg(long, short, default_value = "bench")]
     out: PathBuf,
     /// Particle counts (throughput: default 5000,20000,100000; fragments:
-    /// 2000,5000,10000).
+    /// 2000,5000,10000; tree, of the default state: 20000).
     #[arg(long, allow_negative_numbers = true, value_delimiter = ',')]
     particles: Vec<usize>,
     /// Fragments: the finished high-resolution run to compare with (a
@@ -227,7 +227,8 @@ struct BenchArgs {
     /// Models of the throughput runs.
     #[arg(long, value_delimiter = ',', default_values_t = ["hydro".to_string(), "solid".to_string()])]
     models: Vec<String>,
-    /// Thread counts (throughput), or the one thread count (accuracy: the largest).
+    /// Thread counts (throughput), or the one thread count of the other
+    /// measurements (by default the largest, 2).
     #[arg(long, allow_negative_numbers = true, value_delimiter = ',', default_values_t = [1, 2])]
     threads: Vec<usize>,
     /// Timed steps per throughput run, at least (after --warmup untimed
@@ -249,7 +250,7 @@ struct BenchArgs {
     overrides: Vec<String>,
     /// Tree: the states to measure, snapshot files (DIR/snapshots/NNNNNN.csv)
     /// or run folders (their last snapshot); default: the paper's scene at
-    /// its start with --particles (default 20000).
+    /// its start with each of --particles (default 20000).
     #[arg(long, value_delimiter = ',', value_name = "PATH")]
     state: Vec<PathBuf>,
     /// Tree: the opening angles.
@@ -337,8 +338,92 @@ enum BenchWhat {
     Tree,
 }
 
+impl BenchWhat {
+    /// The flags (clap ids) this measurement reads, besides `--out`.
+    fn reads(self) -> &'static [&'static str] {
+        match self {
+            BenchWhat::Throughput => &[
+                "particles",
+                "models",
+                "threads",
+                "steps",
+                "warmup",
+                "overrides",
+            ],
+            BenchWhat::Accuracy => &["threads", "quick", "replot"],
+            BenchWhat::Fragments => &["reference", "particles", "threads", "overrides"],
+            BenchWhat::Tree => &["particles", "threads", "state", "thetas"],
+        }
+    }
+}
+
+/// Refuses a bench flag that the chosen measurement would not read (or
+/// that another given flag makes moot), so that no one reads a table that
+/// silently ignored what they asked for. `given`: the ids of the flags on
+/// the command line.
+fn bench_flags_apply(what: BenchWhat, given: &[String]) -> Result<(), InputError> {
+    let cmd = Cli::command();
+    let bench = cmd.find_subcommand("bench").expect("bench is a subcommand");
+    let flag = |id: &str| {
+        bench
+            .get_arguments()
+            .find(|a| a.get_id() == id)
+            .and_then(|a| a.get_long())
+            .map_or_else(|| id.to_string(), |l| format!("--{l}"))
+    };
+    let name = format!("{what:?}").to_lowercase();
+    let has = |id: &str| given.iter().any(|g| g == id);
+    // Not `what`, `out` or the derive's group of all flags (`BenchArgs`).
+    let is_flag = |id: &str| {
+        !["what", "out"].contains(&id) && bench.get_arguments().any(|a| a.get_id() == id)
+    };
+    if let Some(id) = given
+        .iter()
+        .find(|g| is_flag(g) && !what.reads().contains(&g.as_str()))
+    {
+        let reads: Vec<String> = what.reads().iter().map(|id| flag(id)).collect();
+        return Err(InputError(format!(
+            "bench {name} does not use {}; it reads --out, {}",
+            flag(id),
+            reads.join(", ")
+        )));
+    }
+    let moot = match what {
+        BenchWhat::Tree if has("state") && has("particles") => Some((
+            "particles",
+            "--particles sizes the default state, the paper's scene at its start; with --state the states are the given snapshots",
+        )),
+        BenchWhat::Accuracy if has("replot") => ["quick", "threads"]
+            .into_iter()
+            .find(|id| has(id))
+            .map(|id| {
+                (
+                    id,
+                    "--replot redraws a saved accuracy.csv and measures nothing",
+                )
+            }),
+        _ => None,
+    };
+    match moot {
+        Some((id, why)) => Err(InputError(format!(
+            "bench {name}: {} has no effect here: {why}",
+            flag(id)
+        ))),
+        None => Ok(()),
+    }
+}
+
+/// The ids of the flags given on the command line of `m` (not defaults).
+fn given_flags(m: &clap::ArgMatches) -> Vec<String> {
+    m.ids()
+        .filter(|id| m.value_source(id.as_str()) == Some(clap::parser::ValueSource::CommandLine))
+        .map(|id| id.to_string())
+        .collect()
+}
+
 /// `shatter bench`: runs the measurement and writes its tables and plots.
-fn bench(args: BenchArgs) -> anyhow::Result<()> {
+/// `given`: the flags on its command line ([`given_flags`]).
+fn bench(args: BenchArgs, given: &[String]) -> anyhow::Result<()> {
     use shatter::bench;
     let BenchArgs {
         what,
@@ -357,6 +442,18 @@ fn bench(args: BenchArgs) -> anyhow::Result<()> {
     } = &args;
     let (what, steps, warmup, quick) = (*what, *steps, *warmup, *quick);
     let (out, reference, replot) = (out.as_path(), reference.as_deref(), replot.as_deref());
+    bench_flags_apply(what, given)?;
+    if !matches!(what, BenchWhat::Throughput)
+        && threads.len() > 1
+        && given.iter().any(|g| g == "threads")
+    {
+        return Err(InputError(format!(
+            "--threads: bench {} runs on one thread count; give one, not {}",
+            format!("{what:?}").to_lowercase(),
+            threads.len()
+        ))
+        .into());
+    }
     if threads.contains(&0) || particles.contains(&0) || steps == 0 {
         return Err(
             InputError("--threads, --particles and --steps must be positive".into()).into(),
@@ -426,7 +523,7 @@ fn bench(args: BenchArgs) -> anyhow::Result<()> {
         }
         BenchWhat::Tree => {
             let t = threads.iter().copied().max().unwrap_or(1);
-            let rows = bench::tree(states, particles[0], thetas, t, &mut |r| {
+            let rows = bench::tree(states, &particles, thetas, t, &mut |r| {
                 println!(
                     "{} theta {}: RMS rel. force error {:.3e}, max {:.3e}, {:.1} ms",
                     r.state,
@@ -674,8 +771,9 @@ fn main() -> ExitCode {
         // Colour only for a terminal: logs of sweeps and CI stay plain text.
         .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .init();
-    let cli = Cli::parse();
-    match dispatch(cli) {
+    let matches = Cli::command().get_matches();
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
+    match dispatch(cli, &matches) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
@@ -684,7 +782,8 @@ fn main() -> ExitCode {
     }
 }
 
-fn dispatch(cli: Cli) -> anyhow::Result<()> {
+/// Runs the command; `matches` tells which flags were given.
+fn dispatch(cli: Cli, matches: &clap::ArgMatches) -> anyhow::Result<()> {
     let Some(command) = cli.command else {
         return gui(
             None,
@@ -760,7 +859,10 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
                 Ok(())
             }
         },
-        Command::Bench(args) => bench(args),
+        Command::Bench(args) => {
+            let given = matches.subcommand_matches("bench").map(given_flags);
+            bench(args, &given.unwrap_or_default())
+        }
         Command::Sweep(args) => sweep(args),
         Command::Catalog { dir, csv } => {
             let (header, rows) = shatter::sweep::read_catalog(&dir)?;
@@ -1046,5 +1148,113 @@ mod tests {
             .map(|e| e.to_string())
             .unwrap_or_default();
         assert!(err.contains("invalid value '-1' for '--threads"), "{err}");
+    }
+}
+
+#[cfg(test)]
+mod bench_flag_tests {
+    use super::{BenchWhat, Cli, bench_flags_apply, given_flags};
+    use clap::{CommandFactory, ValueEnum};
+
+    /// The bench flags given in `argv` (after `shatter bench`), checked.
+    fn check(argv: &[&str]) -> Result<(), String> {
+        let m = Cli::command()
+            .try_get_matches_from([&["shatter", "bench"], argv].concat())
+            .map_err(|e| e.to_string())?;
+        let b = m.subcommand_matches("bench").unwrap();
+        let what = b.get_one::<BenchWhat>("what").copied().unwrap();
+        bench_flags_apply(what, &given_flags(b)).map_err(|e| e.0)
+    }
+
+    /// The table of what each measurement reads names real flags, and
+    /// every flag is read by some measurement.
+    #[test]
+    fn every_bench_flag_is_read_by_a_measurement() {
+        let cmd = Cli::command();
+        let bench = cmd.find_subcommand("bench").unwrap();
+        let ids: Vec<&str> = bench.get_arguments().map(|a| a.get_id().as_str()).collect();
+        let read: Vec<&str> = BenchWhat::value_variants()
+            .iter()
+            .flat_map(|w| w.reads().iter().copied())
+            .collect();
+        for id in &read {
+            assert!(ids.contains(id), "{id} is no bench flag");
+        }
+        for id in ids {
+            assert!(
+                ["what", "out", "help"].contains(&id) || read.contains(&id),
+                "no measurement reads --{id}"
+            );
+        }
+    }
+
+    /// A flag the chosen measurement ignores is refused with what it reads;
+    /// defaults and flags it reads pass.
+    #[test]
+    fn a_bench_flag_that_does_not_apply_is_refused() {
+        for ok in [
+            &[][..],
+            &[
+                "--particles",
+                "100,200",
+                "--models",
+                "hydro",
+                "--warmup",
+                "1",
+            ],
+            &["tree", "--particles", "5000,20000", "--thetas", "0.5"],
+            &["tree", "--state", "D", "--threads", "1"],
+            &["accuracy", "--quick", "--threads", "1", "--out", "b"],
+            &["accuracy", "--replot", "b/accuracy.csv"],
+            &[
+                "fragments",
+                "--reference",
+                "R",
+                "--set",
+                "gravity.theta=0.5",
+            ],
+        ] {
+            assert_eq!(check(ok), Ok(()), "{ok:?}");
+        }
+        let says = |argv: &[&str], what: &[&str]| {
+            let err = check(argv).expect_err(&format!("{argv:?} is refused"));
+            for w in what {
+                assert!(err.contains(w), "{argv:?}: {err}");
+            }
+        };
+        says(
+            &["--thetas", "0.5"],
+            &[
+                "bench throughput does not use --thetas",
+                "it reads --out, --particles, --models, --threads, --steps, --warmup, --set",
+            ],
+        );
+        says(
+            &["tree", "--models", "hydro"],
+            &["bench tree does not use --models"],
+        );
+        says(
+            &["accuracy", "--set", "a.b=1"],
+            &["bench accuracy does not use --set"],
+        );
+        says(&["fragments", "--quick"], &["does not use --quick"]);
+        says(
+            &["tree", "--state", "D", "--particles", "5000"],
+            &[
+                "bench tree: --particles has no effect here",
+                "with --state the states are the given snapshots",
+            ],
+        );
+        says(
+            &["accuracy", "--replot", "a.csv", "--quick"],
+            &[
+                "bench accuracy: --quick has no effect here",
+                "measures nothing",
+            ],
+        );
+        says(
+            &["accuracy", "--replot", "a.csv", "--threads", "1"],
+            &["--threads has no effect here"],
+        );
     }
 }

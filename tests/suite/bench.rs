@@ -62,6 +62,18 @@ fn throughput_table_covers_every_case() {
     let o = shatter(&["bench", "--steps", "0", "--particles", "400", "--out", out]);
     assert_eq!(o.status.code(), Some(2), "--steps 0 is bad input");
     assert!(String::from_utf8_lossy(&o.stderr).contains("--steps must be positive"));
+    // A flag this bench does not read: it ran, and ignored it.
+    let o = shatter(&[
+        "bench",
+        "--thetas",
+        "0.5",
+        "--particles",
+        "400",
+        "--out",
+        out,
+    ]);
+    assert_eq!(o.status.code(), Some(2), "an unread flag is bad input");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("bench throughput does not use --thetas"));
 }
 
 #[test]
@@ -270,6 +282,27 @@ fn tree_against_direct_summation_on_a_run_s_state() {
     }
     assert!(out.join("tree.md").exists());
 
+    // Without --state: the paper's start at each particle count (it
+    // measured the first count only).
+    let o = shatter(&[
+        "bench",
+        "tree",
+        "--particles",
+        "300,600",
+        "--thetas",
+        "0.5",
+        "--threads",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(out.join("tree.csv")).unwrap();
+    let starts: Vec<&str> = text.lines().skip(1).collect();
+    assert_eq!(starts.len(), 2, "{text}");
+    assert!(starts[0].starts_with("\"maindl2015 start ("), "{text}");
+    assert_ne!(starts[0], starts[1], "two counts, two states: {text}");
+
     // A folder without snapshots, a scene without gravity, a bad theta:
     // each fails with a message that names what is wrong.
     let fails_with = |args: &[&str], needles: &[&str]| {
@@ -301,6 +334,10 @@ fn tree_against_direct_summation_on_a_run_s_state() {
     fails_with(&["--state", sod.to_str().unwrap()], &["no self-gravity"]);
     fails_with(&["--thetas", "0"], &["--thetas"]);
     fails_with(&["--thetas", "2"], &["--thetas: 2", "at most 1.5"]);
+    fails_with(
+        &["--threads", "1,2"],
+        &["bench tree runs on one thread count"],
+    );
     let bad = dir.path().join("bad");
     std::fs::create_dir_all(bad.join("snapshots")).unwrap();
     std::fs::copy(run.join("run.json"), bad.join("run.json")).unwrap();
