@@ -229,21 +229,24 @@ fn tree_against_direct_summation_on_a_run_s_state() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let out = dir.path().join("bench");
+    // `bench tree ARGS` on one thread: its tree.csv.
+    let tree_csv = |args: &[&str]| {
+        let mut all = vec![
+            "bench",
+            "tree",
+            "--threads",
+            "1",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        all.extend_from_slice(args);
+        let o = shatter(&all);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read_to_string(out.join("tree.csv")).unwrap()
+    };
     let first = run.join("snapshots").join("000000.csv");
-    let o = shatter(&[
-        "bench",
-        "tree",
-        "--state",
-        &format!("{},{}", first.display(), run.display()),
-        "--thetas",
-        "0.01,0.5,1.0",
-        "--threads",
-        "1",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let text = std::fs::read_to_string(out.join("tree.csv")).unwrap();
+    let states = format!("{},{}", first.display(), run.display());
+    let text = tree_csv(&["--state", &states, "--thetas", "0.01,0.5,1.0"]);
     // The state label is quoted and holds no comma; split after it.
     let r: Vec<Vec<f64>> = text
         .lines()
@@ -284,20 +287,7 @@ fn tree_against_direct_summation_on_a_run_s_state() {
 
     // Without --state: the paper's start at each particle count (it
     // measured the first count only).
-    let o = shatter(&[
-        "bench",
-        "tree",
-        "--particles",
-        "300,600",
-        "--thetas",
-        "0.5",
-        "--threads",
-        "1",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let text = std::fs::read_to_string(out.join("tree.csv")).unwrap();
+    let text = tree_csv(&["--particles", "300,600", "--thetas", "0.5"]);
     let starts: Vec<&str> = text.lines().skip(1).collect();
     assert_eq!(starts.len(), 2, "{text}");
     assert!(starts[0].starts_with("\"maindl2015 start ("), "{text}");
