@@ -972,7 +972,9 @@ fn sweep(args: SweepArgs) -> anyhow::Result<()> {
     if list {
         let g = shatter::scenario::grid::Grid::load(&grid)?;
         let out = out.unwrap_or_else(|| PathBuf::from("sweep"));
-        for r in shatter::sweep::plan(&g, &out) {
+        let runs = shatter::sweep::plan(&g, &out);
+        shatter::sweep::check_scenarios(&g, &grid, &runs, &overrides)?;
+        for r in runs {
             let mut c = shatter::sweep::command(&grid, &g, &r, &overrides);
             if !rrd {
                 c.push_str(" --no-rrd");
@@ -1003,7 +1005,16 @@ fn sweep(args: SweepArgs) -> anyhow::Result<()> {
     for (name, e) in &r.failed {
         println!("  failed: {name}: {e}");
     }
-    Ok(())
+    // A sweep with failed runs is not done: scripts and array jobs see it.
+    if r.failed.is_empty() {
+        Ok(())
+    } else {
+        anyhow::bail!(
+            "{} of {} runs failed (listed above); --retry-failed runs them again",
+            r.failed.len(),
+            r.runs
+        )
+    }
 }
 
 /// `shatter eos`: pressure, sound speed and Tillotson domain of one state.

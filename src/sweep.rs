@@ -26,6 +26,14 @@ pub enum SweepError {
     },
     #[error("{path}: {message}")]
     Folder { path: PathBuf, message: String },
+    /// A grid point whose scenario does not load: the grid (or the sweep's
+    /// own `--set`) is wrong, so nothing is started.
+    #[error("run {name} of the grid")]
+    Scenario {
+        name: String,
+        #[source]
+        source: Box<crate::scenario::ScenarioError>,
+    },
 }
 
 /// One run of a sweep.
@@ -58,6 +66,26 @@ pub fn plan(grid: &Grid, out: &Path) -> Vec<PlannedRun> {
             point,
         })
         .collect()
+}
+
+/// Loads the scenario of every run (the base with the run's and the
+/// sweep's `extra` overrides), so that a bad axis key, value or override is
+/// refused before anything starts, rather than failing every run.
+pub fn check_scenarios(
+    grid: &Grid,
+    grid_file: &Path,
+    runs: &[PlannedRun],
+    extra: &[String],
+) -> Result<(), SweepError> {
+    let base = grid.base_path(grid_file);
+    for r in runs {
+        let overrides: Vec<String> = r.point.overrides.iter().chain(extra).cloned().collect();
+        crate::scenario::load_scenario(&base, &overrides).map_err(|e| SweepError::Scenario {
+            name: r.point.name.clone(),
+            source: Box::new(e),
+        })?;
+    }
+    Ok(())
 }
 
 fn read_json(path: &Path) -> Option<serde_json::Value> {
@@ -425,6 +453,7 @@ pub fn run_sweep(
     use std::sync::atomic::{AtomicUsize, Ordering};
     let grid = Grid::load(grid_file)?;
     let runs = plan(&grid, out);
+    check_scenarios(&grid, grid_file, &runs, &opts.overrides)?;
     let folder_err = |path: &Path, e: std::io::Error| SweepError::Folder {
         path: path.to_path_buf(),
         message: e.to_string(),

@@ -201,3 +201,80 @@ fn a_missing_grid_or_catalog_is_a_clear_error() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("no catalog"));
 }
+
+/// A grid whose runs cannot load (a misspelt axis key, a bad `--set` of
+/// the sweep) is refused before anything starts, naming the run and the
+/// key: it started all 84 runs of Table 3, each failing at once, and
+/// exited 0. `--list` refuses it the same way.
+#[test]
+fn a_grid_whose_scenarios_do_not_load_is_refused_before_it_starts() {
+    let root = tempfile::tempdir().unwrap();
+    let grid = root.path().join("grid.toml");
+    let base = repo("scenarios/maindl2015/base.toml");
+    std::fs::write(
+        &grid,
+        format!(
+            "base = {:?}\nmodels = [\"hydro\"]\n\n[[axes]]\nkey = \"impact.v0\"\nvalues = [1000.0]\n",
+            base.display().to_string()
+        ),
+    )
+    .unwrap();
+    let out = root.path().join("sweep");
+    for flag in ["-q", "--list"] {
+        let o = shatter(&sweep_args(&grid, &out, flag, &[]));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{flag}: {err}");
+        assert!(
+            err.contains("run hydro_v01000 of the grid")
+                && err.contains("key `impact.v0`: unknown field"),
+            "{flag}: {err}"
+        );
+        assert!(!out.exists(), "{flag}: nothing is started");
+    }
+    let table3 = repo("scenarios/maindl2015/grid.toml");
+    let o = shatter(&sweep_args(&table3, &out, "--list", &["--particles", "0"]));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("key `setup.particles`: gives no particles"),
+        "{err}"
+    );
+}
+
+/// A sweep that ends with failed runs (here one that failed before, not
+/// retried) says so in its exit status, for scripts and array jobs.
+#[test]
+fn a_sweep_with_failed_runs_exits_with_failure() {
+    let root = tempfile::tempdir().unwrap();
+    let grid = root.path().join("grid.toml");
+    let base = repo("scenarios/maindl2015/base.toml");
+    std::fs::write(
+        &grid,
+        format!(
+            "base = {:?}\nmodels = [\"hydro\"]\n\n[[axes]]\nkey = \"impact.v0_mps\"\nvalues = [1000.0]\n",
+            base.display().to_string()
+        ),
+    )
+    .unwrap();
+    let out = root.path().join("sweep");
+    let run = out.join("runs").join("hydro_v0_mps1000");
+    std::fs::create_dir_all(&run).unwrap();
+    std::fs::write(
+        run.join("run.json"),
+        r#"{"status": "failed", "error": "non-finite density"}"#,
+    )
+    .unwrap();
+    let o = shatter(&sweep_args(&grid, &out, "-q", &[]));
+    let said = String::from_utf8_lossy(&o.stdout);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{said}{err}");
+    assert!(
+        said.contains("1 runs: 1 done before, 0 finished, 0 resumed, 1 failed")
+            && said.contains("failed: hydro_v0_mps1000: non-finite density"),
+        "{said}"
+    );
+    assert!(
+        err.contains("1 of 1 runs failed (listed above); --retry-failed runs them again"),
+        "{err}"
+    );
+}
