@@ -8,6 +8,30 @@ use shatter::scenario::{ScenarioError, load_scenario, parse_scenario};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// Standard output closed by its reader (`shatter sweep --list | head`):
+/// the command stops quietly with the status a shell gives a tool killed by
+/// SIGPIPE, 141, instead of panicking in `println!`.
+#[derive(Debug, thiserror::Error)]
+#[error("standard output was closed")]
+struct StdoutClosed;
+
+/// Writes `text` to standard output; a closed pipe is [`StdoutClosed`].
+fn emit(text: &str) -> anyhow::Result<()> {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(StdoutClosed.into()),
+        r => Ok(r.context("cannot write to standard output")?),
+    }
+}
+
+/// `println!` through [`emit`]: an `anyhow::Result<()>`.
+macro_rules! say {
+    ($($arg:tt)*) => {
+        emit(&format!("{}\n", format_args!($($arg)*)))
+    };
+}
+
 /// The scene `shatter run` uses when none is given.
 const DEFAULT_SCENE: &str = "demo";
 
@@ -470,7 +494,7 @@ fn bench(args: BenchArgs, given: &[String]) -> anyhow::Result<()> {
     let write = |name: &str, text: &str| -> anyhow::Result<()> {
         let path = out.join(name);
         std::fs::write(&path, text).with_context(|| format!("cannot write {}", path.display()))?;
-        println!("wrote {}", path.display());
+        say!("wrote {}", path.display())?;
         Ok(())
     };
     let particles = match (particles.is_empty(), what) {
@@ -479,10 +503,16 @@ fn bench(args: BenchArgs, given: &[String]) -> anyhow::Result<()> {
         (true, BenchWhat::Tree) => vec![20000],
         (true, _) => vec![5000, 20000, 100000],
     };
+    // Progress lines: a closed output is reported by the next `write`.
     let print_row = |r: &bench::AccuracyRow| {
-        println!(
+        let _ = say!(
             "{:>9} {:>17} = {:<14} {} = {:.3e} in {:.3} s",
-            r.problem, r.knob, r.value, r.error_name, r.error, r.wall_s
+            r.problem,
+            r.knob,
+            r.value,
+            r.error_name,
+            r.error,
+            r.wall_s
         );
     };
     match what {
@@ -492,7 +522,7 @@ fn bench(args: BenchArgs, given: &[String]) -> anyhow::Result<()> {
                 for m in models {
                     for &t in threads {
                         let r = bench::throughput(m, n, t, warmup, steps, overrides)?;
-                        println!("{r}");
+                        say!("{r}")?;
                         rows.push(r);
                     }
                 }
@@ -509,7 +539,7 @@ fn bench(args: BenchArgs, given: &[String]) -> anyhow::Result<()> {
             let t = threads.iter().copied().max().unwrap_or(1);
             let rows = if let Some(csv) = replot {
                 let text = std::fs::read_to_string(csv)
-                    .with_context(|| format!("cannot read {}", csv.display()))?;
+                    .map_err(|e| InputError(format!("cannot read {}: {e}", csv.display())))?;
                 bench::accuracy_from_csv(&text)
                     .map_err(|e| InputError(format!("{}: {e}", csv.display())))?
             } else {
@@ -518,20 +548,20 @@ fn bench(args: BenchArgs, given: &[String]) -> anyhow::Result<()> {
             write("accuracy.csv", &bench::accuracy_csv(&rows))?;
             write("accuracy.md", &bench::accuracy_markdown(&rows))?;
             for p in bench::accuracy_figures(out, &rows)? {
-                println!("wrote {}", p.display());
+                say!("wrote {}", p.display())?;
             }
         }
         BenchWhat::Tree => {
             let t = threads.iter().copied().max().unwrap_or(1);
             let rows = bench::tree(states, &particles, thetas, t, &mut |r| {
-                println!(
+                let _ = say!(
                     "{} theta {}: RMS rel. force error {:.3e}, max {:.3e}, {:.1} ms",
                     r.state,
                     r.theta,
                     r.rms_error,
                     r.max_error,
                     r.wall_s * 1e3
-                )
+                );
             })?;
             write("tree.csv", &bench::tree_csv(&rows))?;
             write("tree.md", &bench::tree_markdown(&rows))?;
@@ -550,7 +580,7 @@ fn bench(args: BenchArgs, given: &[String]) -> anyhow::Result<()> {
             write("fragments.csv", &bench::accuracy_csv(&rows))?;
             write("fragments.md", &bench::accuracy_markdown(&rows))?;
             for p in bench::accuracy_figures(out, &rows)? {
-                println!("wrote {}", p.display());
+                say!("wrote {}", p.display())?;
             }
         }
     }
@@ -616,7 +646,7 @@ fn gui(
         match screenshot {
             Some(path) => {
                 shatter::gui::screenshot(&path, options, frames, size)?;
-                println!("{}", path.display());
+                say!("{}", path.display())?;
             }
             None => shatter::gui::run_app(options)?,
         }
@@ -775,6 +805,7 @@ fn main() -> ExitCode {
     let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
     match dispatch(cli, &matches) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.chain().any(|c| c.is::<StdoutClosed>()) => ExitCode::from(141),
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::from(exit_code(&e))
@@ -811,11 +842,11 @@ fn dispatch(cli: Cli, matches: &clap::ArgMatches) -> anyhow::Result<()> {
                 ..RunOptions::default()
             };
             let report = shatter::run::resume_to(&opts, t_end_s)?;
-            println!(
+            say!(
                 "resumed: {} steps in total; outputs in {}",
                 report.steps,
                 dir.display()
-            );
+            )?;
             Ok(())
         }
         Command::Validate {
@@ -827,10 +858,10 @@ fn dispatch(cli: Cli, matches: &clap::ArgMatches) -> anyhow::Result<()> {
             let (scn, materials, _) = read_scenario(&scenario, &overrides)?;
             let report = validate(&scn, &materials, threads)?;
             if json {
-                println!("{}", serde_json::to_string_pretty(&report)?);
+                say!("{}", serde_json::to_string_pretty(&report)?)?;
             } else {
                 for (k, v) in report.as_object().into_iter().flatten() {
-                    println!("{k:<28} {v}");
+                    say!("{k:<28} {v}")?;
                 }
             }
             Ok(())
@@ -854,7 +885,7 @@ fn dispatch(cli: Cli, matches: &clap::ArgMatches) -> anyhow::Result<()> {
                     .collect::<Result<Vec<_>, _>>()?;
                 let out = out.unwrap_or_else(|| dirs[0].join("figures"));
                 for f in shatter::figures::all_figures(&runs, &out, &frames)? {
-                    println!("{}", f.display());
+                    say!("{}", f.display())?;
                 }
                 Ok(())
             }
@@ -868,7 +899,7 @@ fn dispatch(cli: Cli, matches: &clap::ArgMatches) -> anyhow::Result<()> {
             let (header, rows) = shatter::sweep::read_catalog(&dir)?;
             match csv {
                 Some(p) if p.as_os_str() == "-" => {
-                    print!("{}", shatter::sweep::catalog_csv(&header, &rows));
+                    emit(&shatter::sweep::catalog_csv(&header, &rows))?;
                 }
                 Some(p) => {
                     shatter::output::write_atomic(
@@ -876,9 +907,9 @@ fn dispatch(cli: Cli, matches: &clap::ArgMatches) -> anyhow::Result<()> {
                         shatter::sweep::catalog_csv(&header, &rows).as_bytes(),
                     )
                     .with_context(|| format!("writing {}", p.display()))?;
-                    println!("{} rows to {}", rows.len(), p.display());
+                    say!("{} rows to {}", rows.len(), p.display())?;
                 }
-                None => print!("{}", catalog_table(&header, &rows)),
+                None => emit(&catalog_table(&header, &rows))?,
             }
             Ok(())
         }
@@ -940,7 +971,7 @@ fn run_command(args: RunArgs) -> anyhow::Result<()> {
         ..RunOptions::default()
     };
     let report = run(&scn, &materials, &opts)?;
-    println!(
+    say!(
         "{}: {} particles, h = {:e} m, {} steps in {:.2} s; outputs in {}",
         scn.run.name,
         report.n_particles,
@@ -948,7 +979,7 @@ fn run_command(args: RunArgs) -> anyhow::Result<()> {
         report.steps,
         report.wall_time_s,
         out.display()
-    );
+    )?;
     Ok(())
 }
 
@@ -979,7 +1010,7 @@ fn sweep(args: SweepArgs) -> anyhow::Result<()> {
             if !rrd {
                 c.push_str(" --no-rrd");
             }
-            println!("{c}");
+            say!("{c}")?;
         }
         return Ok(());
     }
@@ -993,7 +1024,7 @@ fn sweep(args: SweepArgs) -> anyhow::Result<()> {
         progress: !quiet,
     };
     let r = shatter::sweep::run_sweep(&grid, &out, &opts)?;
-    println!(
+    say!(
         "{} runs: {} done before, {} finished, {} resumed, {} failed; catalog {}",
         r.runs,
         r.skipped,
@@ -1001,9 +1032,9 @@ fn sweep(args: SweepArgs) -> anyhow::Result<()> {
         r.resumed,
         r.failed.len(),
         shatter::sweep::Catalog::path(&out).display()
-    );
+    )?;
     for (name, e) in &r.failed {
-        println!("  failed: {name}: {e}");
+        say!("  failed: {name}: {e}")?;
     }
     // A sweep with failed runs is not done: scripts and array jobs see it.
     if r.failed.is_empty() {
@@ -1050,16 +1081,16 @@ fn eos(args: EosArgs) -> anyhow::Result<()> {
             "domain": raw.domain.as_str(),
             "pressure_hydro_pa": hydro.pressure_pa,
         });
-        println!("{}", serde_json::to_string_pretty(&v).context("JSON")?);
+        say!("{}", serde_json::to_string_pretty(&v).context("JSON")?)?;
     } else {
-        println!("material        {}", m.name);
-        println!("domain          {}", raw.domain.as_str());
-        println!("pressure_pa     {:e}", raw.pressure_pa);
-        println!("sound_speed_mps {}", raw.sound_speed_mps);
-        println!(
+        say!("material        {}", m.name)?;
+        say!("domain          {}", raw.domain.as_str())?;
+        say!("pressure_pa     {:e}", raw.pressure_pa)?;
+        say!("sound_speed_mps {}", raw.sound_speed_mps)?;
+        say!(
             "pressure_hydro_pa {:e}   (hydro model: no tension below the cut-off density)",
             hydro.pressure_pa
-        );
+        )?;
     }
     Ok(())
 }
@@ -1094,7 +1125,7 @@ fn plot(
     );
     shatter::output::write_atomic(&out, svg.as_bytes())
         .with_context(|| format!("writing {}", out.display()))?;
-    println!("{}", out.display());
+    say!("{}", out.display())?;
     Ok(())
 }
 

@@ -662,3 +662,28 @@ fn a_support_radius_outside_its_range_is_refused() {
         }
     }
 }
+
+/// Output into a pipe its reader has closed (`shatter sweep --list | head
+/// -1`) ends the command quietly with 141, the status a shell gives a tool
+/// killed by SIGPIPE: `println!` panicked with "failed printing to stdout:
+/// Broken pipe" and a backtrace.
+#[test]
+fn a_closed_standard_output_ends_the_command_quietly() {
+    let grid = repo("scenarios/maindl2015/grid.toml");
+    let grid = grid.to_str().unwrap();
+    for args in [
+        &["sweep", grid, "--list"][..],
+        &["eos", "basalt", "--rho-kgm3", "2700", "--u-jkg", "1e6"],
+    ] {
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_shatter"))
+            .args(args)
+            .stdout(writer)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(141), "{args:?}: {err}");
+        assert!(err.is_empty(), "{args:?}: {err}");
+    }
+}
