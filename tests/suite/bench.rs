@@ -74,6 +74,10 @@ fn throughput_table_covers_every_case() {
     ]);
     assert_eq!(o.status.code(), Some(2), "an unread flag is bad input");
     assert!(String::from_utf8_lossy(&o.stderr).contains("bench throughput does not use --thetas"));
+    // A table to redraw that is not there is bad input too (it exited 1).
+    let o = shatter(&["bench", "accuracy", "--replot", "nowhere.csv", "--out", out]);
+    assert_eq!(o.status.code(), Some(2), "a missing --replot is bad input");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("cannot read nowhere.csv"));
 }
 
 #[test]
