@@ -32,6 +32,16 @@ macro_rules! say {
     };
 }
 
+/// A `--threads` value: a count of at least 1 (rayon would read 0 as "all
+/// cores", which is what leaving the flag out says).
+fn thread_count(s: &str) -> Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(0) => Err("give at least 1 thread".into()),
+        Ok(n) => Ok(n),
+        Err(e) => Err(e.to_string()),
+    }
+}
+
 /// The scene `shatter run` uses when none is given.
 const DEFAULT_SCENE: &str = "demo";
 
@@ -56,7 +66,7 @@ enum Command {
         /// The run's output folder.
         dir: PathBuf,
         /// Worker threads (default: all cores; results do not depend on it).
-        #[arg(long, allow_negative_numbers = true)]
+        #[arg(long, allow_negative_numbers = true, value_parser = thread_count)]
         threads: Option<usize>,
         /// Move the run's end to this simulated time [s] (extends a finished run).
         #[arg(long, allow_negative_numbers = true)]
@@ -74,7 +84,7 @@ enum Command {
         #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
         overrides: Vec<String>,
         /// Worker threads (default: all cores; results do not depend on it).
-        #[arg(long, allow_negative_numbers = true)]
+        #[arg(long, allow_negative_numbers = true, value_parser = thread_count)]
         threads: Option<usize>,
         /// Print a JSON object.
         #[arg(long)]
@@ -166,7 +176,7 @@ struct RunArgs {
     #[arg(long = "t-end-s", value_name = "T", allow_negative_numbers = true)]
     t_end_s: Option<f64>,
     /// Worker threads (default: all cores).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, value_parser = thread_count)]
     threads: Option<usize>,
     /// Total particle count (same as --set setup.particles=N).
     #[arg(long, allow_negative_numbers = true)]
@@ -193,7 +203,7 @@ struct SweepArgs {
     #[arg(long, allow_negative_numbers = true, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
     jobs: u64,
     /// Worker threads in all (default: all cores).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, value_parser = thread_count)]
     threads: Option<usize>,
     /// Override a key of every run, e.g. --set time.t_end_s=3600 (repeatable).
     #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
@@ -253,7 +263,7 @@ struct BenchArgs {
     models: Vec<String>,
     /// Thread counts (throughput), or the one thread count of the other
     /// measurements (by default the largest, 2).
-    #[arg(long, allow_negative_numbers = true, value_delimiter = ',', default_values_t = [1, 2])]
+    #[arg(long, allow_negative_numbers = true, value_delimiter = ',', default_values_t = [1, 2], value_parser = thread_count)]
     threads: Vec<usize>,
     /// Timed steps per throughput run, at least (after --warmup untimed
     /// ones; with sub-stepped gravity the window holds whole gravity
@@ -478,10 +488,8 @@ fn bench(args: BenchArgs, given: &[String]) -> anyhow::Result<()> {
         ))
         .into());
     }
-    if threads.contains(&0) || particles.contains(&0) || steps == 0 {
-        return Err(
-            InputError("--threads, --particles and --steps must be positive".into()).into(),
-        );
+    if particles.contains(&0) || steps == 0 {
+        return Err(InputError("--particles and --steps must be positive".into()).into());
     }
     let max_theta = shatter::gravity::MAX_THETA;
     if let Some(t) = thetas.iter().find(|t| !(**t > 0.0 && **t <= max_theta)) {
@@ -956,9 +964,6 @@ fn run_command(args: RunArgs) -> anyhow::Result<()> {
     if let Some(n) = particles {
         overrides.push(format!("setup.particles={n}"));
     }
-    if threads == Some(0) {
-        return Err(InputError("--threads must be at least 1".into()).into());
-    }
     let (scn, materials, origin) = read_scenario(&scenario, &overrides)?;
     let opts = RunOptions {
         out_dir: out.clone(),
@@ -1071,6 +1076,22 @@ fn eos(args: EosArgs) -> anyhow::Result<()> {
     let m = Material::lookup(&material, None)?;
     let raw = m.eos.evaluate(rho, u);
     let hydro = m.eos.evaluate_strengthless(rho, u);
+    // Finite inputs far outside any physical state (u = 1e308 J/kg) overflow
+    // f64 in the equation of state: JSON would print null.
+    if let Some((name, v)) = [
+        ("pressure", raw.pressure_pa),
+        ("sound speed", raw.sound_speed_mps),
+        ("hydro pressure", hydro.pressure_pa),
+    ]
+    .into_iter()
+    .find(|(_, v)| !v.is_finite())
+    {
+        return Err(InputError(format!(
+            "the {name} of {} at rho = {rho:e} kg/m^3, u = {u:e} J/kg is {v}: this state lies beyond what f64 holds",
+            m.name
+        ))
+        .into());
+    }
     if json {
         let v = serde_json::json!({
             "material": m.name,

@@ -303,8 +303,21 @@ fn override_and_file_errors() {
         // (the aim's refusals came after the output folder was made).
         assert!(!Path::new(out).exists(), "{set} left {out}");
     }
-    let err = input_error(&["run", "sod", "--out", out, "-q", "--threads", "0"]);
-    assert!(err.contains("--threads"), "{err}");
+    // 0 threads is refused by every command (validate and resume ran on
+    // all cores, as rayon reads 0).
+    for args in [
+        &["run", "sod", "--out", out, "-q"][..],
+        &["validate", "sod"],
+        &["resume", out],
+        &["sweep", "grid.toml", "--out", out],
+        &["bench", "tree", "--out", out],
+    ] {
+        let err = input_error(&[args, &["--threads", "0"]].concat());
+        assert!(
+            err.contains("invalid value '0' for '--threads <THREADS>': give at least 1 thread"),
+            "{args:?}: {err}"
+        );
+    }
     // More threads than cores is allowed (the results are the same) but
     // slower, and the run says so in a plain-text log line.
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());

@@ -245,6 +245,8 @@ fn cli_eos_rejects_bad_input_with_exit_code_2() {
         vec!["eos", "basalt", "--rho", "-5", "--u", "1"],
         vec!["eos", "basalt", "--rho", "0", "--u", "1"],
         vec!["eos", "/nonexistent/rock.toml", "--rho", "1", "--u", "1"],
+        // Finite, but the pressure overflows: it printed inf (JSON: null).
+        vec!["eos", "basalt", "--rho", "2700", "--u", "1e308", "--json"],
     ] {
         let out = shatter(&args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");
@@ -257,6 +259,12 @@ fn cli_eos_rejects_bad_input_with_exit_code_2() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         err.contains("--rho-kgm3 must be a positive finite density in kg/m^3, got -5"),
+        "{err}"
+    );
+    let out = shatter(&["eos", "basalt", "--rho", "1e308", "--u", "1"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("the pressure of basalt at rho = 1e308 kg/m^3, u = 1e0 J/kg is inf"),
         "{err}"
     );
 }
