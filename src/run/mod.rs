@@ -123,6 +123,49 @@ pub fn prepare_output(dir: &Path, snapshots: bool) -> Result<MadeDirs, RunError>
     Ok(made)
 }
 
+/// Removes what an earlier run left in `dir` and this run might not write
+/// again: its snapshots (`snapshots/NNNNNN.csv`), checkpoint, outcome and
+/// recording. Otherwise a shorter run, or one without snapshots, would sit
+/// beside the old run's later snapshots (which `shatter plot` and `bench
+/// tree` would take for its own), and a kill before the first checkpoint
+/// would resume the old run's state. Called once the new run is built, so a
+/// refused run leaves the old one whole.
+pub(crate) fn clear_previous_run(dir: &Path) -> Result<(), RunError> {
+    let err = |source| RunError::Output {
+        path: dir.to_path_buf(),
+        source,
+    };
+    if dir.join("run.json").is_file() {
+        tracing::warn!(
+            "{} holds an earlier run: this run replaces it (give another --out to keep it)",
+            dir.display()
+        );
+    }
+    let remove = |p: &Path| match std::fs::remove_file(p) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(err(e)),
+        _ => Ok(()),
+    };
+    for name in ["checkpoint.bin", "outcome.json", "run.rrd"] {
+        remove(&dir.join(name))?;
+    }
+    let snapshots = dir.join("snapshots");
+    let Ok(entries) = std::fs::read_dir(&snapshots) else {
+        return Ok(());
+    };
+    for e in entries {
+        let path = e.map_err(err)?.path();
+        let is_snapshot = path.extension().is_some_and(|x| x == "csv")
+            && path
+                .file_stem()
+                .and_then(|s| s.to_str())
+                .is_some_and(|s| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit()));
+        if is_snapshot {
+            remove(&path)?;
+        }
+    }
+    Ok(())
+}
+
 /// Folders [`prepare_output`] created, deepest first.
 #[derive(Debug)]
 pub struct MadeDirs(Vec<PathBuf>);

@@ -63,6 +63,9 @@ pub(super) fn run_dim<const D: usize, M: Model<D>>(
             return Err(e);
         }
     };
+    if checkpoint.is_none() {
+        super::clear_previous_run(&opts.out_dir)?;
+    }
     let n_out = (s.time.t_end_s / s.time.output_interval_s).ceil() as usize;
     let mut out = Outputs::new(s, materials, opts, threads, &sim, n_out);
     if let (Some(a), Some(o)) = (aim, out.outputs_json.as_object_mut()) {

@@ -205,3 +205,85 @@ fn a_shooting_aim_run_extends_bit_identically_and_keeps_its_aim() {
     assert!(run_a["aim"]["tries"].as_array().unwrap().len() >= 2);
     assert_eq!(run_a["aim"], run_b["aim"]);
 }
+
+/// A run into a folder that holds an earlier run replaces it whole: a
+/// shorter 1D run into the folder of a 3D collision kept the collision's
+/// later snapshots (which `shatter plot` and `bench tree` took for its
+/// own), its outcome.json and run.rrd, and its checkpoint until the first
+/// output. The replacement says so on stderr.
+#[test]
+fn a_run_into_an_earlier_run_s_folder_replaces_it_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("d");
+    let out = out.to_str().unwrap();
+    let collision = [
+        "run",
+        "demo",
+        "--particles",
+        "400",
+        "--t-end-s",
+        "120",
+        "--set",
+        "time.output_interval_s=30",
+        "--snapshots",
+        "-q",
+        "--out",
+        out,
+    ];
+    shatter_ok(&collision);
+    let listing = |sub: &str| -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(Path::new(out).join(sub))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    let before = listing("");
+    for f in ["outcome.json", "run.rrd", "checkpoint.bin"] {
+        assert!(before.iter().any(|x| x == f), "{f} in {before:?}");
+    }
+    assert_eq!(listing("snapshots").len(), 5);
+    // Something of the user's in the folder is theirs to keep.
+    std::fs::write(Path::new(out).join("notes.txt"), "mine").unwrap();
+    std::fs::write(Path::new(out).join("snapshots").join("x.csv"), "mine").unwrap();
+    let o = shatter_ok(&["run", "sod", "-q", "--out", out]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("holds an earlier run: this run replaces it"),
+        "{err}"
+    );
+    assert_eq!(
+        listing(""),
+        [
+            "checkpoint.bin",
+            "notes.txt",
+            "run.json",
+            "snapshots",
+            "summary.csv"
+        ]
+    );
+    // Exactly the snapshots of the same run into a fresh folder.
+    let fresh = dir.path().join("fresh");
+    shatter_ok(&["run", "sod", "-q", "--out", fresh.to_str().unwrap()]);
+    let mut want: Vec<String> = std::fs::read_dir(fresh.join("snapshots"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    want.push("x.csv".into());
+    want.sort();
+    assert!(want.len() < 15, "{want:?}");
+    assert_eq!(listing("snapshots"), want);
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(Path::new(out).join("run.json")).unwrap())
+            .unwrap();
+    assert_eq!(run["scenario"]["run"]["name"], "sod", "{run}");
+    // And they are the fresh run's, byte for byte.
+    for f in want.iter().filter(|f| *f != "x.csv") {
+        let snap = |d: &Path| std::fs::read(d.join("snapshots").join(f)).unwrap();
+        assert!(
+            snap(&fresh) == snap(Path::new(out)),
+            "{f} differs from the fresh run's"
+        );
+    }
+}
