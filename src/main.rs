@@ -32,11 +32,12 @@ macro_rules! say {
     };
 }
 
-/// A `--threads` value: a count of at least 1 (rayon would read 0 as "all
-/// cores", which is what leaving the flag out says).
-fn thread_count(s: &str) -> Result<usize, String> {
+/// A count flag (`--threads`, `--jobs`, `--rrd-every`): at least 1. (For
+/// threads, rayon would read 0 as "all cores", which leaving the flag out
+/// says.)
+fn count(s: &str) -> Result<usize, String> {
     match s.parse::<usize>() {
-        Ok(0) => Err("give at least 1 thread".into()),
+        Ok(0) => Err("must be at least 1".into()),
         Ok(n) => Ok(n),
         Err(e) => Err(e.to_string()),
     }
@@ -66,7 +67,7 @@ enum Command {
         /// The run's output folder.
         dir: PathBuf,
         /// Worker threads (default: all cores; results do not depend on it).
-        #[arg(long, allow_negative_numbers = true, value_parser = thread_count)]
+        #[arg(long, allow_negative_numbers = true, value_parser = count)]
         threads: Option<usize>,
         /// Move the run's end to this simulated time [s] (extends a finished run).
         #[arg(long, allow_negative_numbers = true)]
@@ -84,7 +85,7 @@ enum Command {
         #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
         overrides: Vec<String>,
         /// Worker threads (default: all cores; results do not depend on it).
-        #[arg(long, allow_negative_numbers = true, value_parser = thread_count)]
+        #[arg(long, allow_negative_numbers = true, value_parser = count)]
         threads: Option<usize>,
         /// Print a JSON object.
         #[arg(long)]
@@ -176,7 +177,7 @@ struct RunArgs {
     #[arg(long = "t-end-s", value_name = "T", allow_negative_numbers = true)]
     t_end_s: Option<f64>,
     /// Worker threads (default: all cores).
-    #[arg(long, allow_negative_numbers = true, value_parser = thread_count)]
+    #[arg(long, allow_negative_numbers = true, value_parser = count)]
     threads: Option<usize>,
     /// Total particle count (same as --set setup.particles=N).
     #[arg(long, allow_negative_numbers = true)]
@@ -200,10 +201,10 @@ struct SweepArgs {
     #[arg(long, short, required_unless_present = "list")]
     out: Option<PathBuf>,
     /// Runs at a time (the cores are shared among them).
-    #[arg(long, allow_negative_numbers = true, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
-    jobs: u64,
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1, value_parser = count)]
+    jobs: usize,
     /// Worker threads in all (default: all cores).
-    #[arg(long, allow_negative_numbers = true, value_parser = thread_count)]
+    #[arg(long, allow_negative_numbers = true, value_parser = count)]
     threads: Option<usize>,
     /// Override a key of every run, e.g. --set time.t_end_s=3600 (repeatable).
     #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
@@ -252,7 +253,7 @@ struct BenchArgs {
     out: PathBuf,
     /// Particle counts (throughput: default 5000,20000,100000; fragments:
     /// 2000,5000,10000; tree, of the default state: 20000).
-    #[arg(long, allow_negative_numbers = true, value_delimiter = ',')]
+    #[arg(long, allow_negative_numbers = true, value_delimiter = ',', value_parser = count)]
     particles: Vec<usize>,
     /// Fragments: the finished high-resolution run to compare with (a
     /// `shatter run` folder with outcome.json); its scene is rerun.
@@ -263,13 +264,13 @@ struct BenchArgs {
     models: Vec<String>,
     /// Thread counts (throughput), or the one thread count of the other
     /// measurements (by default the largest, 2).
-    #[arg(long, allow_negative_numbers = true, value_delimiter = ',', default_values_t = [1, 2], value_parser = thread_count)]
+    #[arg(long, allow_negative_numbers = true, value_delimiter = ',', default_values_t = [1, 2], value_parser = count)]
     threads: Vec<usize>,
     /// Timed steps per throughput run, at least (after --warmup untimed
     /// ones; with sub-stepped gravity the window holds whole gravity
     /// intervals).
-    #[arg(long, allow_negative_numbers = true, default_value_t = 20)]
-    steps: u64,
+    #[arg(long, allow_negative_numbers = true, default_value_t = 20, value_parser = count)]
+    steps: usize,
     /// Untimed steps before the timed ones (throughput).
     #[arg(long, allow_negative_numbers = true, default_value_t = 3)]
     warmup: u64,
@@ -306,8 +307,8 @@ struct RecordArgs {
           default_missing_value = "rerun+http://127.0.0.1:9876/proxy", conflicts_with = "no_rrd")]
     rerun_connect: Option<String>,
     /// Particles in the recording every N outputs (default: at most 200 particle frames).
-    #[arg(long, allow_negative_numbers = true, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
-    rrd_every: Option<u64>,
+    #[arg(long, allow_negative_numbers = true, value_name = "N", value_parser = count)]
+    rrd_every: Option<usize>,
 }
 
 impl RecordArgs {
@@ -474,7 +475,7 @@ fn bench(args: BenchArgs, given: &[String]) -> anyhow::Result<()> {
         state: states,
         thetas,
     } = &args;
-    let (what, steps, warmup, quick) = (*what, *steps, *warmup, *quick);
+    let (what, steps, warmup, quick) = (*what, *steps as u64, *warmup, *quick);
     let (out, reference, replot) = (out.as_path(), reference.as_deref(), replot.as_deref());
     bench_flags_apply(what, given)?;
     if !matches!(what, BenchWhat::Throughput)
@@ -487,9 +488,6 @@ fn bench(args: BenchArgs, given: &[String]) -> anyhow::Result<()> {
             threads.len()
         ))
         .into());
-    }
-    if particles.contains(&0) || steps == 0 {
-        return Err(InputError("--particles and --steps must be positive".into()).into());
     }
     let max_theta = shatter::gravity::MAX_THETA;
     if let Some(t) = thetas.iter().find(|t| !(**t > 0.0 && **t <= max_theta)) {
@@ -972,7 +970,7 @@ fn run_command(args: RunArgs) -> anyhow::Result<()> {
         progress: !quiet,
         scenario_origin: origin,
         record: record.recording(),
-        record_every: record.rrd_every.map(|k| k as usize),
+        record_every: record.rrd_every,
         ..RunOptions::default()
     };
     let report = run(&scn, &materials, &opts)?;
@@ -1021,7 +1019,7 @@ fn sweep(args: SweepArgs) -> anyhow::Result<()> {
     }
     let out = out.expect("clap requires --out without --list");
     let opts = shatter::sweep::SweepOptions {
-        jobs: jobs as usize,
+        jobs,
         threads,
         overrides,
         retry_failed,

@@ -303,19 +303,29 @@ fn override_and_file_errors() {
         // (the aim's refusals came after the output folder was made).
         assert!(!Path::new(out).exists(), "{set} left {out}");
     }
-    // 0 threads is refused by every command (validate and resume ran on
-    // all cores, as rayon reads 0).
-    for args in [
-        &["run", "sod", "--out", out, "-q"][..],
-        &["validate", "sod"],
-        &["resume", out],
-        &["sweep", "grid.toml", "--out", out],
-        &["bench", "tree", "--out", out],
+    // A count of 0 is refused by every command, in one wording (validate
+    // and resume ran --threads 0 on all cores, as rayon reads 0; --jobs 0
+    // said "0 is not in 1..18446744073709551615").
+    for (args, flag) in [
+        (
+            &["run", "sod", "--out", out, "-q"][..],
+            "--threads <THREADS>",
+        ),
+        (&["validate", "sod"], "--threads <THREADS>"),
+        (&["resume", out], "--threads <THREADS>"),
+        (&["sweep", "grid.toml", "--out", out], "--threads <THREADS>"),
+        (&["bench", "tree", "--out", out], "--threads <THREADS>"),
+        (&["sweep", "grid.toml", "--out", out], "--jobs <JOBS>"),
+        (&["run", "sod", "--out", out], "--rrd-every <N>"),
+        (&["bench", "--out", out], "--particles <PARTICLES>"),
     ] {
-        let err = input_error(&[args, &["--threads", "0"]].concat());
+        let name = flag.split(' ').next().unwrap();
+        let err = input_error(&[args, &[name, "0"]].concat());
         assert!(
-            err.contains("invalid value '0' for '--threads <THREADS>': give at least 1 thread"),
-            "{args:?}: {err}"
+            err.contains(&format!(
+                "invalid value '0' for '{flag}': must be at least 1"
+            )),
+            "{args:?} {name}: {err}"
         );
     }
     // More threads than cores is allowed (the results are the same) but

@@ -61,7 +61,10 @@ fn throughput_table_covers_every_case() {
     // No timed step: it timed one, and said nothing of it.
     let o = shatter(&["bench", "--steps", "0", "--particles", "400", "--out", out]);
     assert_eq!(o.status.code(), Some(2), "--steps 0 is bad input");
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--steps must be positive"));
+    assert!(
+        String::from_utf8_lossy(&o.stderr)
+            .contains("invalid value '0' for '--steps <STEPS>': must be at least 1")
+    );
     // A flag this bench does not read: it ran, and ignored it.
     let o = shatter(&[
         "bench",
