@@ -32,9 +32,9 @@ macro_rules! say {
     };
 }
 
-/// A count flag (`--threads`, `--jobs`, `--rrd-every`): at least 1. (For
-/// threads, rayon would read 0 as "all cores", which leaving the flag out
-/// says.)
+/// A count flag (`--threads`, `--jobs`, `--rrd-every`, bench `--particles`
+/// and `--steps`): at least 1. (For threads, rayon would read 0 as "all
+/// cores", which leaving the flag out says.)
 fn count(s: &str) -> Result<usize, String> {
     match s.parse::<usize>() {
         Ok(0) => Err("must be at least 1".into()),
@@ -104,9 +104,10 @@ enum Command {
         /// Snapshot indices to show side by side (default: first, thirds, last).
         #[arg(long, allow_negative_numbers = true, value_delimiter = ',')]
         frames: Vec<usize>,
-        /// What colours the particles of the xy projections.
-        #[arg(long, value_enum, default_value = "material")]
-        color: shatter::plot::ColorBy,
+        /// What colours the particles of the SVG view (default material;
+        /// the PNG figures show both).
+        #[arg(long, value_enum)]
+        color: Option<shatter::plot::ColorBy>,
     },
     /// Run every scenario of a grid (e.g. scenarios/maindl2015/grid.toml, the
     /// paper's Table 3), each in DIR/runs/NAME, with an outcome catalog;
@@ -374,6 +375,16 @@ enum BenchWhat {
 }
 
 impl BenchWhat {
+    /// Its name on the command line.
+    fn name(self) -> &'static str {
+        match self {
+            BenchWhat::Throughput => "throughput",
+            BenchWhat::Accuracy => "accuracy",
+            BenchWhat::Fragments => "fragments",
+            BenchWhat::Tree => "tree",
+        }
+    }
+
     /// The flags (clap ids) this measurement reads, besides `--out`.
     fn reads(self) -> &'static [&'static str] {
         match self {
@@ -406,7 +417,7 @@ fn bench_flags_apply(what: BenchWhat, given: &[String]) -> Result<(), InputError
             .and_then(|a| a.get_long())
             .map_or_else(|| id.to_string(), |l| format!("--{l}"))
     };
-    let name = format!("{what:?}").to_lowercase();
+    let name = what.name();
     let has = |id: &str| given.iter().any(|g| g == id);
     // Not `what`, `out` or the derive's group of all flags (`BenchArgs`).
     let is_flag = |id: &str| {
@@ -484,7 +495,7 @@ fn bench(args: BenchArgs, given: &[String]) -> anyhow::Result<()> {
     {
         return Err(InputError(format!(
             "--threads: bench {} runs on one thread count; give one, not {}",
-            format!("{what:?}").to_lowercase(),
+            what.name(),
             threads.len()
         ))
         .into());
@@ -882,8 +893,21 @@ fn dispatch(cli: Cli, matches: &clap::ArgMatches) -> anyhow::Result<()> {
                 let [dir] = dirs.as_slice() else {
                     return Err(InputError("an SVG picture shows one run".into()).into());
                 };
-                plot(dir, svg, frames, color)
+                plot(dir, svg, frames, color.unwrap_or(shatter::plot::ColorBy::Material))
             }
+            _ if color.is_some() => Err(InputError(
+                "--color colours the SVG view (--out FILE.svg); the PNG figures show material and damage both".into(),
+            )
+            .into()),
+            // A picture's name for the figure folder: it made a folder `x.png`.
+            Some(p) if p.extension().is_some_and(|e| {
+                ["png", "jpg", "jpeg", "pdf", "eps", "ps", "gif", "tif", "tiff", "webp"]
+                    .contains(&e.to_string_lossy().to_lowercase().as_str())
+            }) => Err(InputError(format!(
+                "--out {}: give a folder for the PNG figures, or a file ending in .svg for one run's xy view",
+                p.display()
+            ))
+            .into()),
             out => {
                 let runs = dirs
                     .iter()
@@ -1234,6 +1258,9 @@ mod bench_flag_tests {
         let cmd = Cli::command();
         let bench = cmd.find_subcommand("bench").unwrap();
         let ids: Vec<&str> = bench.get_arguments().map(|a| a.get_id().as_str()).collect();
+        for w in BenchWhat::value_variants() {
+            assert_eq!(w.to_possible_value().unwrap().get_name(), w.name());
+        }
         let read: Vec<&str> = BenchWhat::value_variants()
             .iter()
             .flat_map(|w| w.reads().iter().copied())

@@ -65,6 +65,26 @@ fn plot_draws_the_chosen_snapshots() {
     ]);
     assert_eq!(err.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&err.stderr).contains("no snapshot 000099.csv"));
+    // --color without the SVG view was ignored; a picture's name for the
+    // figure folder made a folder of that name.
+    let run = run.to_str().unwrap();
+    let png = dir.path().join("rod.png");
+    for (args, says) in [
+        (
+            vec!["plot", run, "--color", "damage"],
+            "--color colours the SVG view",
+        ),
+        (
+            vec!["plot", run, "--out", png.to_str().unwrap()],
+            "give a folder for the PNG figures",
+        ),
+    ] {
+        let err = shatter(&args);
+        let text = String::from_utf8_lossy(&err.stderr);
+        assert_eq!(err.status.code(), Some(2), "{args:?}: {text}");
+        assert!(text.contains(says), "{args:?}: {text}");
+    }
+    assert!(!png.exists(), "nothing named rod.png is made");
 }
 
 /// Width and height from a PNG's IHDR chunk.

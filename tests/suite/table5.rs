@@ -517,7 +517,7 @@ fn the_paper_s_solid_entry_at_516_mps_b0_219_km_disagrees_with_its_own_head_on_c
 /// Every case is run and printed before the verdict, so one miss does not
 /// hide the others.
 #[test]
-#[ignore = "20k particles, too long for CI; run with --ignored"]
+#[ignore = "20k particles, hours: too long for CI; fails on six solid entries (docs/validation.md, Table 5); run with --ignored"]
 fn inclined_impacts_match_table_5() {
     let mut misses = Vec::new();
     let only = std::env::var("SHATTER_TABLE5_ONLY").ok();
