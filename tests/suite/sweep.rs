@@ -202,6 +202,21 @@ fn a_missing_grid_or_catalog_is_a_clear_error() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("no catalog"));
 }
 
+/// A grid of one hydro run on the paper's bodies, `key` = 1000.
+fn one_run_grid(dir: &Path, key: &str) -> std::path::PathBuf {
+    let grid = dir.join("grid.toml");
+    let base = repo("scenarios/maindl2015/base.toml");
+    std::fs::write(
+        &grid,
+        format!(
+            "base = {:?}\nmodels = [\"hydro\"]\n\n[[axes]]\nkey = {key:?}\nvalues = [1000.0]\n",
+            base.display().to_string()
+        ),
+    )
+    .unwrap();
+    grid
+}
+
 /// A grid whose runs cannot load (a misspelt axis key, a bad `--set` of
 /// the sweep) is refused before anything starts, naming the run and the
 /// key: it started all 84 runs of Table 3, each failing at once, and
@@ -209,16 +224,7 @@ fn a_missing_grid_or_catalog_is_a_clear_error() {
 #[test]
 fn a_grid_whose_scenarios_do_not_load_is_refused_before_it_starts() {
     let root = tempfile::tempdir().unwrap();
-    let grid = root.path().join("grid.toml");
-    let base = repo("scenarios/maindl2015/base.toml");
-    std::fs::write(
-        &grid,
-        format!(
-            "base = {:?}\nmodels = [\"hydro\"]\n\n[[axes]]\nkey = \"impact.v0\"\nvalues = [1000.0]\n",
-            base.display().to_string()
-        ),
-    )
-    .unwrap();
+    let grid = one_run_grid(root.path(), "impact.v0");
     let out = root.path().join("sweep");
     for flag in ["-q", "--list"] {
         let o = shatter(&sweep_args(&grid, &out, flag, &[]));
@@ -246,16 +252,7 @@ fn a_grid_whose_scenarios_do_not_load_is_refused_before_it_starts() {
 #[test]
 fn a_sweep_with_failed_runs_exits_with_failure() {
     let root = tempfile::tempdir().unwrap();
-    let grid = root.path().join("grid.toml");
-    let base = repo("scenarios/maindl2015/base.toml");
-    std::fs::write(
-        &grid,
-        format!(
-            "base = {:?}\nmodels = [\"hydro\"]\n\n[[axes]]\nkey = \"impact.v0_mps\"\nvalues = [1000.0]\n",
-            base.display().to_string()
-        ),
-    )
-    .unwrap();
+    let grid = one_run_grid(root.path(), "impact.v0_mps");
     let out = root.path().join("sweep");
     let run = out.join("runs").join("hydro_v0_mps1000");
     std::fs::create_dir_all(&run).unwrap();
