@@ -133,7 +133,7 @@ enum Command {
         #[arg(long, value_name = "FILE.png")]
         screenshot: Option<PathBuf>,
         /// UI frames before the screenshot (each waits for one solver frame).
-        #[arg(long, allow_negative_numbers = true, default_value_t = 200)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = 200, value_parser = count, requires = "screenshot")]
         frames: usize,
         /// Teaching preset (free-collision, merging, hit-and-run, erosion,
         /// disruption, fly-by, rubber-rings, shock-tube).
@@ -152,10 +152,20 @@ enum Command {
         #[arg(long)]
         paused: bool,
         /// Screenshot width in points.
-        #[arg(long, allow_negative_numbers = true, default_value_t = 1600.0)]
+        #[arg(
+            long,
+            allow_negative_numbers = true,
+            default_value_t = 1600.0,
+            requires = "screenshot"
+        )]
         width: f32,
         /// Screenshot height in points.
-        #[arg(long, allow_negative_numbers = true, default_value_t = 1000.0)]
+        #[arg(
+            long,
+            allow_negative_numbers = true,
+            default_value_t = 1000.0,
+            requires = "screenshot"
+        )]
         height: f32,
     },
     /// Evaluate a material's equation of state.
@@ -662,6 +672,27 @@ fn gui(
         };
         match screenshot {
             Some(path) => {
+                // Checked before the render (seconds on a software adapter),
+                // not by the PNG encoder after it.
+                if !path
+                    .extension()
+                    .is_some_and(|e| e.eq_ignore_ascii_case("png"))
+                {
+                    return Err(InputError(format!(
+                        "--screenshot {}: the picture is a PNG; give a name ending in .png",
+                        path.display()
+                    ))
+                    .into());
+                }
+                let folder = path.parent().filter(|p| !p.as_os_str().is_empty());
+                if let Some(f) = folder.filter(|f| !f.is_dir()) {
+                    return Err(InputError(format!(
+                        "--screenshot {}: no folder {}",
+                        path.display(),
+                        f.display()
+                    ))
+                    .into());
+                }
                 shatter::gui::screenshot(&path, options, frames, size)?;
                 say!("{}", path.display())?;
             }

@@ -261,6 +261,32 @@ fn gui_screenshot_renders_the_workbench_off_screen() {
             "{err}"
         );
     }
+    // A name the PNG encoder refuses, or a folder that is not there, is
+    // refused before the render (it failed with 1 after seconds of it);
+    // screenshot flags without --screenshot were ignored, and --frames 0
+    // drew one frame.
+    let dir = png.parent().unwrap();
+    let txt = dir.join("shot.txt");
+    let lost = dir.join("nowhere").join("shot.png");
+    for (args, says) in [
+        (
+            vec!["--screenshot", txt.to_str().unwrap()],
+            "the picture is a PNG; give a name ending in .png",
+        ),
+        (vec!["--screenshot", lost.to_str().unwrap()], "no folder"),
+        (vec!["--frames", "5"], "--screenshot <FILE.png>"),
+        (vec!["--width", "800"], "--screenshot <FILE.png>"),
+        (
+            vec!["--screenshot", png.to_str().unwrap(), "--frames", "0"],
+            "must be at least 1",
+        ),
+    ] {
+        let bad = shatter(&[&["gui"][..], &args].concat());
+        let err = String::from_utf8_lossy(&bad.stderr);
+        assert_eq!(bad.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+        assert!(!txt.exists() && !png.exists());
+    }
 }
 
 /// Every preset starts in the models it has and advances; the shock tube
