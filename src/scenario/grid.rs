@@ -57,9 +57,19 @@ impl Grid {
             path: path.into(),
             source,
         })?;
-        let g: Grid = toml::from_str(&text).map_err(|e| GridError::Parse {
-            path: path.into(),
-            message: e.to_string(),
+        let g: Grid = toml::from_str(&text).map_err(|e| {
+            // A scenario given where a grid belongs: say which command takes it.
+            let scenario = if toml::from_str::<toml::Table>(&text)
+                .is_ok_and(|t| t.contains_key("run") && !t.contains_key("axes"))
+            {
+                "this is a scenario: `shatter run` runs it; a grid names one in `base`, with `models` and `axes`\n"
+            } else {
+                ""
+            };
+            GridError::Parse {
+                path: path.into(),
+                message: format!("{scenario}{e}"),
+            }
         })?;
         if g.models.is_empty() || g.axes.iter().any(|a| a.values.is_empty()) {
             return Err(GridError::Parse {

@@ -331,10 +331,19 @@ pub fn parse_scenario(
             .and_then(|sp| key_at(&effective, sp.start))
             .map(|k| format!("key `{k}`: "))
             .unwrap_or_default();
+        // A grid given where a scenario belongs: say which command takes it.
+        let grid = if ["base", "models", "axes"]
+            .iter()
+            .all(|k| doc.contains_key(k))
+        {
+            "; this is a grid (base, models, axes): `shatter sweep` runs it"
+        } else {
+            ""
+        };
         ScenarioError::Parse {
             origin: origin_full.clone(),
             line,
-            message: format!("{key}{}{near}", e.message().trim_end()),
+            message: format!("{key}{}{near}{grid}", e.message().trim_end()),
         }
     })?;
     let invalid = |key: String, message: String| ScenarioError::Invalid {

@@ -200,6 +200,35 @@ fn a_missing_grid_or_catalog_is_a_clear_error() {
     let o = shatter(&["catalog", root.path().to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("no catalog"));
+    // A scenario for a grid, and a grid for a scenario: each error says
+    // which command takes the file.
+    let base = repo("scenarios/maindl2015/base.toml");
+    let grid = repo("scenarios/maindl2015/grid.toml");
+    let out = root.path().join("o");
+    for (args, says) in [
+        (
+            vec!["sweep", base.to_str().unwrap(), "--list"],
+            "this is a scenario: `shatter run` runs it",
+        ),
+        (
+            vec![
+                "run",
+                grid.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            "this is a grid (base, models, axes): `shatter sweep` runs it",
+        ),
+        (
+            vec!["validate", grid.to_str().unwrap()],
+            "`shatter sweep` runs it",
+        ),
+    ] {
+        let o = shatter(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
 }
 
 /// A grid of one hydro run on the paper's bodies, `key` = 1000.
