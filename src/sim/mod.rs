@@ -24,6 +24,17 @@ pub enum SimError {
         quantity: &'static str,
         t_s: f64,
     },
+    /// The continuity equation (eq. 1) over one step took a density to or
+    /// below zero: no equation of state or kernel sum can go on from there.
+    #[error(
+        "density of particle {id} fell to {rho_kgm3:e} kg/m^3 in the step of {dt_s:e} s from t = {t_s} s"
+    )]
+    NonPositiveDensity {
+        id: u32,
+        rho_kgm3: f64,
+        dt_s: f64,
+        t_s: f64,
+    },
     #[error(
         "time step collapsed to {dt_s:e} s (below dt_min_s = {dt_min_s:e} s) at t = {t_s} s, set by the {limiter} criterion of particle {id}"
     )]
@@ -449,6 +460,18 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
             return Err(SimError::NonFinite {
                 id,
                 quantity,
+                t_s: self.t_s,
+            });
+        }
+        // (Left alone, the next density-change limit, rho / |drho/dt|, came
+        // out negative and was reported as a collapsed step.)
+        if let Some(i) = self.state.rho.iter().position(|r| *r <= 0.0) {
+            let (id, rho_kgm3) = (self.state.id[i], self.state.rho[i]);
+            self.state = before;
+            return Err(SimError::NonPositiveDensity {
+                id,
+                rho_kgm3,
+                dt_s: info.dt_s,
                 t_s: self.t_s,
             });
         }

@@ -437,6 +437,41 @@ fn blow_up_stops_with_particle_quantity_and_time_after_writing_last_good_state()
     }
 }
 
+/// A step that takes a density below zero stops the run naming the
+/// particle, the density and the step, with the last good state written:
+/// it was reported as a step collapsed to a negative length (the next
+/// density-change limit, rho / |drho/dt|, came out negative). Bodies
+/// meeting at 1e300 m/s cross in one step.
+#[test]
+fn a_density_driven_below_zero_stops_the_run_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = shatter(&[
+        "run",
+        "demo",
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+        "--set",
+        "impact.v0_mps=1e300",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("density of particle") && err.contains("kg/m^3 in the step of"),
+        "{err}"
+    );
+    assert!(!err.contains("collapsed"), "{err}");
+    let last = err
+        .split("last good state written to ")
+        .nth(1)
+        .and_then(|r| r.split(')').next())
+        .expect("names the last good state");
+    let (header, rows) = csv(Path::new(last));
+    let rho = header.iter().position(|h| h == "rho").unwrap();
+    assert!(rows.iter().all(|r| r[rho].parse::<f64>().unwrap() > 0.0));
+}
+
 #[test]
 fn collapsing_step_names_particle_and_limiter() {
     let dir = tempfile::tempdir().unwrap();
