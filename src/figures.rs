@@ -262,11 +262,7 @@ pub fn snapshot_files(dir: &Path) -> Result<Vec<(usize, PathBuf)>, PlotError> {
     let mut files: Vec<(usize, PathBuf)> = std::fs::read_dir(&snaps)
         .map_err(|e| io(&snaps, e))?
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "csv"))
-        .filter_map(|p| {
-            let k = p.file_stem()?.to_str()?.parse().ok()?;
-            Some((k, p))
-        })
+        .filter_map(|p| Some((crate::output::snapshot_index(&p)?, p)))
         .collect();
     files.sort();
     Ok(files)

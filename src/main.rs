@@ -416,8 +416,12 @@ impl BenchWhat {
 /// Refuses a bench flag that the chosen measurement would not read (or
 /// that another given flag makes moot), so that no one reads a table that
 /// silently ignored what they asked for. `given`: the ids of the flags on
-/// the command line.
-fn bench_flags_apply(what: BenchWhat, given: &[String]) -> Result<(), InputError> {
+/// the command line; `n_threads`: how many `--threads` values they hold.
+fn bench_flags_apply(
+    what: BenchWhat,
+    given: &[String],
+    n_threads: usize,
+) -> Result<(), InputError> {
     let cmd = Cli::command();
     let bench = cmd.find_subcommand("bench").expect("bench is a subcommand");
     let flag = |id: &str| {
@@ -442,6 +446,11 @@ fn bench_flags_apply(what: BenchWhat, given: &[String]) -> Result<(), InputError
             "bench {name} does not use {}; it reads --out, {}",
             flag(id),
             reads.join(", ")
+        )));
+    }
+    if !matches!(what, BenchWhat::Throughput) && has("threads") && n_threads > 1 {
+        return Err(InputError(format!(
+            "--threads: bench {name} runs on one thread count; give one, not {n_threads}"
         )));
     }
     let moot = match what {
@@ -498,18 +507,7 @@ fn bench(args: BenchArgs, given: &[String]) -> anyhow::Result<()> {
     } = &args;
     let (what, steps, warmup, quick) = (*what, *steps as u64, *warmup, *quick);
     let (out, reference, replot) = (out.as_path(), reference.as_deref(), replot.as_deref());
-    bench_flags_apply(what, given)?;
-    if !matches!(what, BenchWhat::Throughput)
-        && threads.len() > 1
-        && given.iter().any(|g| g == "threads")
-    {
-        return Err(InputError(format!(
-            "--threads: bench {} runs on one thread count; give one, not {}",
-            what.name(),
-            threads.len()
-        ))
-        .into());
-    }
+    bench_flags_apply(what, given, threads.len())?;
     let max_theta = shatter::gravity::MAX_THETA;
     if let Some(t) = thetas.iter().find(|t| !(**t > 0.0 && **t <= max_theta)) {
         return Err(InputError(format!(
@@ -1279,7 +1277,8 @@ mod bench_flag_tests {
             .map_err(|e| e.to_string())?;
         let b = m.subcommand_matches("bench").unwrap();
         let what = b.get_one::<BenchWhat>("what").copied().unwrap();
-        bench_flags_apply(what, &given_flags(b)).map_err(|e| e.0)
+        let threads = b.get_many::<usize>("threads").map_or(0, |t| t.count());
+        bench_flags_apply(what, &given_flags(b), threads).map_err(|e| e.0)
     }
 
     /// The table of what each measurement reads names real flags, and
@@ -1323,6 +1322,7 @@ mod bench_flag_tests {
             ],
             &["tree", "--particles", "5000,20000", "--thetas", "0.5"],
             &["tree", "--state", "D", "--threads", "1"],
+            &["throughput", "--threads", "1,2"],
             &["accuracy", "--quick", "--threads", "1", "--out", "b"],
             &["accuracy", "--replot", "b/accuracy.csv"],
             &[
@@ -1370,6 +1370,10 @@ mod bench_flag_tests {
                 "bench accuracy: --quick has no effect here",
                 "measures nothing",
             ],
+        );
+        says(
+            &["fragments", "--reference", "R", "--threads", "1,2"],
+            &["--threads: bench fragments runs on one thread count; give one, not 2"],
         );
         says(
             &["accuracy", "--replot", "a.csv", "--threads", "1"],

@@ -139,6 +139,19 @@ pub fn snapshot_path(dir: &Path, index: usize) -> PathBuf {
     dir.join("snapshots").join(format!("{index:06}.csv"))
 }
 
+/// The output index of a snapshot file (`NNNNNN.csv`, as
+/// [`snapshot_path`] names it); `None` for any other file.
+pub fn snapshot_index(path: &Path) -> Option<usize> {
+    if path.extension()? != "csv" {
+        return None;
+    }
+    let stem = path.file_stem()?.to_str()?;
+    if stem.is_empty() || !stem.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    stem.parse().ok()
+}
+
 /// Writes `summary.csv` from the stream.
 pub struct SummarySink {
     writer: SummaryWriter,
@@ -238,5 +251,29 @@ impl Sink for SnapshotSink {
         let path = snapshot_path(&self.dir, f.index);
         write_atomic(&path, snapshot_csv(p, &self.material_names).as_bytes())
             .map_err(|e| SinkError::new(&path.display().to_string(), e))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// [`snapshot_index`] reads back what [`snapshot_path`] names, and
+    /// nothing else in a snapshot folder.
+    #[test]
+    fn snapshot_index_inverts_snapshot_path() {
+        for k in [0, 7, 123_456, 9_999_999] {
+            assert_eq!(snapshot_index(&snapshot_path(Path::new("d"), k)), Some(k));
+        }
+        for other in [
+            "x.csv",
+            "000001.csv.tmp",
+            "+5.csv",
+            ".csv",
+            "000001.txt",
+            "1e3.csv",
+        ] {
+            assert_eq!(snapshot_index(Path::new(other)), None, "{other}");
+        }
     }
 }

@@ -154,12 +154,7 @@ pub(crate) fn clear_previous_run(dir: &Path) -> Result<(), RunError> {
     };
     for e in entries {
         let path = e.map_err(err)?.path();
-        let is_snapshot = path.extension().is_some_and(|x| x == "csv")
-            && path
-                .file_stem()
-                .and_then(|s| s.to_str())
-                .is_some_and(|s| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit()));
-        if is_snapshot {
+        if crate::output::snapshot_index(&path).is_some() {
             remove(&path)?;
         }
     }

@@ -231,14 +231,16 @@ fn a_run_into_an_earlier_run_s_folder_replaces_it_whole() {
         out,
     ];
     shatter_ok(&collision);
-    let listing = |sub: &str| -> Vec<String> {
-        let mut v: Vec<String> = std::fs::read_dir(Path::new(out).join(sub))
+    // The sorted names in `dir`.
+    let names = |dir: &Path| -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
             .unwrap()
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
             .collect();
         v.sort();
         v
     };
+    let listing = |sub: &str| names(&Path::new(out).join(sub));
     let before = listing("");
     for f in ["outcome.json", "run.rrd", "checkpoint.bin"] {
         assert!(before.iter().any(|x| x == f), "{f} in {before:?}");
@@ -266,10 +268,7 @@ fn a_run_into_an_earlier_run_s_folder_replaces_it_whole() {
     // Exactly the snapshots of the same run into a fresh folder.
     let fresh = dir.path().join("fresh");
     shatter_ok(&["run", "sod", "-q", "--out", fresh.to_str().unwrap()]);
-    let mut want: Vec<String> = std::fs::read_dir(fresh.join("snapshots"))
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
+    let mut want = names(&fresh.join("snapshots"));
     want.push("x.csv".into());
     want.sort();
     assert!(want.len() < 15, "{want:?}");

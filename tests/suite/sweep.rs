@@ -7,19 +7,25 @@ use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-/// A 2 x 2 grid in both models on the paper's bodies, short and coarse.
-fn small_grid(dir: &Path) -> std::path::PathBuf {
+/// `dir/grid.toml` on the paper's bodies: `models` and `axes` as TOML.
+fn write_grid(dir: &Path, models: &str, axes: &str) -> std::path::PathBuf {
     let grid = dir.join("grid.toml");
     let base = repo("scenarios/maindl2015/base.toml");
-    std::fs::write(
-        &grid,
-        format!(
-            "base = {:?}\nmodels = [\"hydro\", \"solid\"]\n\n[[axes]]\nkey = \"impact.v0_mps\"\nvalues = [1000.0, 3000.0]\n\n[[axes]]\nkey = \"impact.b0_km\"\nvalues = [0.0, 946.0]\n",
-            base.display().to_string()
-        ),
-    )
-    .unwrap();
+    let text = format!(
+        "base = {:?}\nmodels = {models}\n{axes}",
+        base.display().to_string()
+    );
+    std::fs::write(&grid, text).unwrap();
     grid
+}
+
+/// A 2 x 2 grid in both models on the paper's bodies, short and coarse.
+fn small_grid(dir: &Path) -> std::path::PathBuf {
+    write_grid(
+        dir,
+        r#"["hydro", "solid"]"#,
+        "[[axes]]\nkey = \"impact.v0_mps\"\nvalues = [1000.0, 3000.0]\n\n[[axes]]\nkey = \"impact.b0_km\"\nvalues = [0.0, 946.0]\n",
+    )
 }
 
 const RUN_ARGS: &[&str] = &[
@@ -233,17 +239,11 @@ fn a_missing_grid_or_catalog_is_a_clear_error() {
 
 /// A grid of one hydro run on the paper's bodies, `key` = 1000.
 fn one_run_grid(dir: &Path, key: &str) -> std::path::PathBuf {
-    let grid = dir.join("grid.toml");
-    let base = repo("scenarios/maindl2015/base.toml");
-    std::fs::write(
-        &grid,
-        format!(
-            "base = {:?}\nmodels = [\"hydro\"]\n\n[[axes]]\nkey = {key:?}\nvalues = [1000.0]\n",
-            base.display().to_string()
-        ),
+    write_grid(
+        dir,
+        r#"["hydro"]"#,
+        &format!("[[axes]]\nkey = {key:?}\nvalues = [1000.0]\n"),
     )
-    .unwrap();
-    grid
 }
 
 /// A grid whose runs cannot load (a misspelt axis key, a bad `--set` of
