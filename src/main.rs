@@ -489,6 +489,32 @@ fn given_flags(m: &clap::ArgMatches) -> Vec<String> {
 /// `shatter bench`: runs the measurement and writes its tables and plots.
 /// `given`: the flags on its command line ([`given_flags`]).
 fn bench(args: BenchArgs, given: &[String]) -> anyhow::Result<()> {
+    bench_flags_apply(args.what, given, args.threads.len())?;
+    let max_theta = shatter::gravity::MAX_THETA;
+    if let Some(t) = args
+        .thetas
+        .iter()
+        .find(|t| !(**t > 0.0 && **t <= max_theta))
+    {
+        return Err(InputError(format!(
+            "--thetas: {t} is not an opening angle; allowed: above 0 and at most {max_theta}, as a scene's gravity.theta"
+        ))
+        .into());
+    }
+    // A bench refused or failed before it wrote anything leaves no empty
+    // folder behind (`remove_dir` removes only an empty one).
+    let out = args.out.as_path();
+    let fresh = !out.exists();
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let measured = measure(&args);
+    if measured.is_err() && fresh {
+        let _ = std::fs::remove_dir(out);
+    }
+    measured
+}
+
+/// The measurement of `shatter bench`, into `args.out`, which exists.
+fn measure(args: &BenchArgs) -> anyhow::Result<()> {
     use shatter::bench;
     let BenchArgs {
         what,
@@ -504,18 +530,9 @@ fn bench(args: BenchArgs, given: &[String]) -> anyhow::Result<()> {
         overrides,
         state: states,
         thetas,
-    } = &args;
+    } = args;
     let (what, steps, warmup, quick) = (*what, *steps as u64, *warmup, *quick);
     let (out, reference, replot) = (out.as_path(), reference.as_deref(), replot.as_deref());
-    bench_flags_apply(what, given, threads.len())?;
-    let max_theta = shatter::gravity::MAX_THETA;
-    if let Some(t) = thetas.iter().find(|t| !(**t > 0.0 && **t <= max_theta)) {
-        return Err(InputError(format!(
-            "--thetas: {t} is not an opening angle; allowed: above 0 and at most {max_theta}, as a scene's gravity.theta"
-        ))
-        .into());
-    }
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let write = |name: &str, text: &str| -> anyhow::Result<()> {
         let path = out.join(name);
         std::fs::write(&path, text).with_context(|| format!("cannot write {}", path.display()))?;
@@ -1081,8 +1098,9 @@ fn sweep(args: SweepArgs) -> anyhow::Result<()> {
     };
     let r = shatter::sweep::run_sweep(&grid, &out, &opts)?;
     say!(
-        "{} runs: {} done before, {} finished, {} resumed, {} failed; catalog {}",
+        "{} run{}: {} done before, {} finished, {} resumed, {} failed; catalog {}",
         r.runs,
+        if r.runs == 1 { "" } else { "s" },
         r.skipped,
         r.finished,
         r.resumed,

@@ -81,6 +81,47 @@ fn throughput_table_covers_every_case() {
     let o = shatter(&["bench", "accuracy", "--replot", "nowhere.csv", "--out", out]);
     assert_eq!(o.status.code(), Some(2), "a missing --replot is bad input");
     assert!(String::from_utf8_lossy(&o.stderr).contains("cannot read nowhere.csv"));
+    // A refused bench into a new folder leaves none (it left an empty one);
+    // a folder that was there stays.
+    let fresh = dir.path().join("fresh");
+    let fresh_s = fresh.to_str().unwrap();
+    for args in [
+        &[
+            "bench",
+            "accuracy",
+            "--replot",
+            "nowhere.csv",
+            "--out",
+            fresh_s,
+        ][..],
+        &[
+            "bench",
+            "fragments",
+            "--reference",
+            "nowhere",
+            "--out",
+            fresh_s,
+        ][..],
+        &[
+            "bench",
+            "--set",
+            "time.cfl=1",
+            "--particles",
+            "400",
+            "--out",
+            fresh_s,
+        ][..],
+    ] {
+        let o = shatter(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(!fresh.exists(), "{args:?} left {}", fresh.display());
+    }
+    let o = shatter(&["bench", "accuracy", "--replot", "nowhere.csv", "--out", out]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        dir.path().join("throughput.csv").exists(),
+        "the folder is kept whole"
+    );
 }
 
 #[test]

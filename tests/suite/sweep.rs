@@ -295,7 +295,7 @@ fn a_sweep_with_failed_runs_exits_with_failure() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{said}{err}");
     assert!(
-        said.contains("1 runs: 1 done before, 0 finished, 0 resumed, 1 failed")
+        said.contains("1 run: 1 done before, 0 finished, 0 resumed, 1 failed")
             && said.contains("failed: hydro_v0_mps1000: non-finite density"),
         "{said}"
     );
