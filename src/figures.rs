@@ -306,7 +306,31 @@ pub fn all_figures(
     out_dir: &Path,
     frames: &[usize],
 ) -> Result<Vec<PathBuf>, PlotError> {
-    std::fs::create_dir_all(out_dir).map_err(|e| io(out_dir, e))?;
+    crate::output::into_dir(
+        out_dir,
+        |e| io(out_dir, e),
+        || figures_into(runs, out_dir, frames),
+    )
+}
+
+/// [`all_figures`] into `out_dir`, which exists.
+fn figures_into(
+    runs: &[RunData],
+    out_dir: &Path,
+    frames: &[usize],
+) -> Result<Vec<PathBuf>, PlotError> {
+    // The snapshots first: a frame that is not there is refused before any
+    // figure is written.
+    let chosen: Vec<Option<Vec<(usize, PathBuf)>>> = runs
+        .iter()
+        .map(|run| {
+            if snapshot_files(&run.dir).map_or(true, |f| f.is_empty()) {
+                Ok(None)
+            } else {
+                choose_snapshots(&run.dir, frames).map(Some)
+            }
+        })
+        .collect::<Result<_, _>>()?;
     let mut written = Vec::new();
     let specs: [SeriesSpec; 4] = [
         (
@@ -343,11 +367,8 @@ pub fn all_figures(
     let times = |r: &RunData| r.column("t_s").unwrap_or_default();
     let mut rows = Vec::new();
     let mut damage_rows = Vec::new();
-    for run in runs {
-        if snapshot_files(&run.dir).map_or(true, |f| f.is_empty()) {
-            continue;
-        }
-        let chosen = choose_snapshots(&run.dir, frames)?;
+    for (run, chosen) in runs.iter().zip(&chosen) {
+        let Some(chosen) = chosen else { continue };
         let t = times(run);
         let minutes = t.last().is_some_and(|t| *t >= 600.0);
         let title = |k: usize| match t.get(k) {

@@ -5,7 +5,7 @@ use clap::{CommandFactory as _, FromArgMatches as _, Parser, Subcommand};
 use shatter::material::{Material, MaterialError};
 use shatter::run::{Recording, RunError, RunOptions, run, smoothing_length_m};
 use shatter::scenario::{ScenarioError, load_scenario, parse_scenario};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// Standard output closed by its reader (`shatter sweep --list | head`):
@@ -486,6 +486,19 @@ fn given_flags(m: &clap::ArgMatches) -> Vec<String> {
         .collect()
 }
 
+/// Bad input unless the folder that is to hold the file `path` (given by
+/// `flag`) is there: checked before the work, not found when writing.
+fn folder_is_there(flag: &str, path: &Path) -> Result<(), InputError> {
+    match path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        Some(f) if !f.is_dir() => Err(InputError(format!(
+            "{flag} {}: no folder {}",
+            path.display(),
+            f.display()
+        ))),
+        _ => Ok(()),
+    }
+}
+
 /// `shatter bench`: runs the measurement and writes its tables and plots.
 /// `given`: the flags on its command line ([`given_flags`]).
 fn bench(args: BenchArgs, given: &[String]) -> anyhow::Result<()> {
@@ -501,16 +514,12 @@ fn bench(args: BenchArgs, given: &[String]) -> anyhow::Result<()> {
         ))
         .into());
     }
-    // A bench refused or failed before it wrote anything leaves no empty
-    // folder behind (`remove_dir` removes only an empty one).
     let out = args.out.as_path();
-    let fresh = !out.exists();
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    let measured = measure(&args);
-    if measured.is_err() && fresh {
-        let _ = std::fs::remove_dir(out);
-    }
-    measured
+    shatter::output::into_dir(
+        out,
+        |e| anyhow::anyhow!("cannot create {}: {e}", out.display()),
+        || measure(&args),
+    )
 }
 
 /// The measurement of `shatter bench`, into `args.out`, which exists.
@@ -699,15 +708,7 @@ fn gui(
                     ))
                     .into());
                 }
-                let folder = path.parent().filter(|p| !p.as_os_str().is_empty());
-                if let Some(f) = folder.filter(|f| !f.is_dir()) {
-                    return Err(InputError(format!(
-                        "--screenshot {}: no folder {}",
-                        path.display(),
-                        f.display()
-                    ))
-                    .into());
-                }
+                folder_is_there("--screenshot", &path)?;
                 shatter::gui::screenshot(&path, options, frames, size)?;
                 say!("{}", path.display())?;
             }
@@ -935,10 +936,11 @@ fn dispatch(cli: Cli, matches: &clap::ArgMatches) -> anyhow::Result<()> {
             frames,
             color,
         } => match out {
-            Some(svg) if svg.extension().is_some_and(|e| e == "svg") => {
+            Some(svg) if svg.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg")) => {
                 let [dir] = dirs.as_slice() else {
                     return Err(InputError("an SVG picture shows one run".into()).into());
                 };
+                folder_is_there("--out", &svg)?;
                 plot(dir, svg, frames, color.unwrap_or(shatter::plot::ColorBy::Material))
             }
             _ if color.is_some() => Err(InputError(

@@ -23,6 +23,24 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
     std::fs::rename(&tmp, path)
 }
 
+/// Runs `write` into the folder `dir`, made first if it is missing
+/// (`on_create` maps a failure to make it). Where `write` fails and `dir` was
+/// made here, it is removed again if still empty, so a refused command
+/// leaves no empty folder behind; nothing written is ever removed.
+pub fn into_dir<T, E>(
+    dir: &Path,
+    on_create: impl FnOnce(io::Error) -> E,
+    write: impl FnOnce() -> Result<T, E>,
+) -> Result<T, E> {
+    let fresh = !dir.exists();
+    std::fs::create_dir_all(dir).map_err(on_create)?;
+    let written = write();
+    if written.is_err() && fresh {
+        let _ = std::fs::remove_dir(dir);
+    }
+    written
+}
+
 pub const SUMMARY_HEADER: &str =
     "t_s,dt_s,steps,n_particles,e_kin_j,e_int_j,e_grav_j,e_tot_j,px,py,pz,lx,ly,lz,n_u_negative";
 

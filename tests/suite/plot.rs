@@ -66,10 +66,29 @@ fn plot_draws_the_chosen_snapshots() {
     assert_eq!(err.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&err.stderr).contains("no snapshot 000099.csv"));
     // --color without the SVG view was ignored; a picture's name for the
-    // figure folder made a folder of that name.
+    // figure folder made a folder of that name; an SVG into a missing
+    // folder failed to write (exit 1) after drawing; a refused figure
+    // folder was left behind, empty.
     let run = run.to_str().unwrap();
     let png = dir.path().join("rod.png");
+    let lost = dir.path().join("nowhere").join("rod.svg");
+    let figs = dir.path().join("figs");
     for (args, says) in [
+        (
+            vec!["plot", run, "--out", lost.to_str().unwrap()],
+            "no folder",
+        ),
+        (
+            vec![
+                "plot",
+                run,
+                "--frames",
+                "99",
+                "--out",
+                figs.to_str().unwrap(),
+            ],
+            "no snapshot 000099.csv",
+        ),
         (
             vec!["plot", run, "--color", "damage"],
             "--color colours the SVG view",
@@ -85,6 +104,7 @@ fn plot_draws_the_chosen_snapshots() {
         assert!(text.contains(says), "{args:?}: {text}");
     }
     assert!(!png.exists(), "nothing named rod.png is made");
+    assert!(!figs.exists(), "a refused plot leaves no folder");
 }
 
 /// Width and height from a PNG's IHDR chunk.
