@@ -308,7 +308,10 @@ pub fn all_figures(
 ) -> Result<Vec<PathBuf>, PlotError> {
     crate::output::into_dir(
         out_dir,
-        |e| io(out_dir, e),
+        |source| PlotError::Folder {
+            path: out_dir.display().to_string(),
+            source,
+        },
         || figures_into(runs, out_dir, frames),
     )
 }

@@ -517,7 +517,13 @@ fn bench(args: BenchArgs, given: &[String]) -> anyhow::Result<()> {
     let out = args.out.as_path();
     shatter::output::into_dir(
         out,
-        |e| anyhow::anyhow!("cannot create {}: {e}", out.display()),
+        |e| {
+            InputError(format!(
+                "--out {}: cannot make this folder: {e}",
+                out.display()
+            ))
+            .into()
+        },
         || measure(&args),
     )
 }

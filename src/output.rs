@@ -33,6 +33,13 @@ pub fn into_dir<T, E>(
     write: impl FnOnce() -> Result<T, E>,
 ) -> Result<T, E> {
     let fresh = !dir.exists();
+    if !fresh && !dir.is_dir() {
+        let e = io::Error::new(
+            io::ErrorKind::NotADirectory,
+            "a file is there, not a folder",
+        );
+        return Err(on_create(e));
+    }
     std::fs::create_dir_all(dir).map_err(on_create)?;
     let written = write();
     if written.is_err() && fresh {

@@ -23,6 +23,11 @@ pub enum PlotError {
     },
     #[error("{path}: {message}")]
     Format { path: String, message: String },
+    #[error("cannot make the figure folder {path}")]
+    Folder {
+        path: String,
+        source: std::io::Error,
+    },
 }
 
 /// One panel: a title and particles as (x, y, colour).

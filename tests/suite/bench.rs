@@ -122,6 +122,17 @@ fn throughput_table_covers_every_case() {
         dir.path().join("throughput.csv").exists(),
         "the folder is kept whole"
     );
+    // A file where the folder should be (it exited 1, "File exists").
+    let file = dir.path().join("throughput.csv");
+    let o = shatter(&[
+        "bench",
+        "--particles",
+        "400",
+        "--out",
+        file.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("a file is there, not a folder"));
 }
 
 #[test]

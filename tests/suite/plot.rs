@@ -73,6 +73,7 @@ fn plot_draws_the_chosen_snapshots() {
     let png = dir.path().join("rod.png");
     let lost = dir.path().join("nowhere").join("rod.svg");
     let figs = dir.path().join("figs");
+    let summary = dir.path().join("rod").join("summary.csv");
     for (args, says) in [
         (
             vec!["plot", run, "--out", lost.to_str().unwrap()],
@@ -88,6 +89,10 @@ fn plot_draws_the_chosen_snapshots() {
                 figs.to_str().unwrap(),
             ],
             "no snapshot 000099.csv",
+        ),
+        (
+            vec!["plot", run, "--out", summary.to_str().unwrap()],
+            "a file is there, not a folder",
         ),
         (
             vec!["plot", run, "--color", "damage"],
