@@ -447,6 +447,21 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
                     format!("the shock_tube set-up is 1D, got {}", s.run.dimension),
                 ));
             }
+            for (key, x) in [
+                ("setup.x_min_m", t.x_min_m),
+                ("setup.x_max_m", t.x_max_m),
+                ("setup.x_diaphragm_m", t.x_diaphragm_m),
+            ] {
+                if !x.is_finite() {
+                    return Err((key.into(), format!("must be a finite position, got {x}")));
+                }
+            }
+            if !(t.x_max_m - t.x_min_m).is_finite() {
+                return Err((
+                    "setup.x_max_m".into(),
+                    "the tube's length x_max_m - x_min_m overflows".into(),
+                ));
+            }
             if !(t.x_min_m < t.x_diaphragm_m && t.x_diaphragm_m < t.x_max_m) {
                 return Err((
                     "setup.x_diaphragm_m".into(),

@@ -99,6 +99,14 @@ fn scenario_errors_name_file_line_and_key() {
             0,
             vec!["key `setup.particles`", "allowed"],
         ),
+        // An infinite tube panicked in the neighbour grid.
+        (
+            "tube.toml",
+            "x_max_m = 1.0",
+            "x_max_m = inf",
+            0,
+            vec!["key `setup.x_max_m`", "must be a finite position"],
+        ),
         ("syntax.toml", "[sph]", "[sph", 0, vec!["unclosed table"]),
         (
             "gradient.toml",
