@@ -346,6 +346,16 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
             format!("must be positive, got {}", ts.dt_max_s),
         ));
     }
+    if ts.dt_min_s > ts.dt_max_s {
+        // Every step would be at most dt_max_s and so below the floor.
+        return Err((
+            "time_step.dt_min_s".into(),
+            format!(
+                "{:e} s is above dt_max_s = {:e} s, so every step would count as collapsed; the floor must be at most the cap",
+                ts.dt_min_s, ts.dt_max_s
+            ),
+        ));
+    }
     if let Some(h) = s.sph.smoothing_length_m {
         positive("sph.smoothing_length_m", h)?;
     }

@@ -107,6 +107,14 @@ fn scenario_errors_name_file_line_and_key() {
             0,
             vec!["key `setup.x_max_m`", "must be a finite position"],
         ),
+        // A floor above the cap stopped the run at its first step.
+        (
+            "floor.toml",
+            "dt_min_s = 1e-12",
+            "dt_min_s = 3.0",
+            0,
+            vec!["key `time_step.dt_min_s`", "above dt_max_s"],
+        ),
         ("syntax.toml", "[sph]", "[sph", 0, vec!["unclosed table"]),
         (
             "gradient.toml",
