@@ -338,6 +338,17 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
     non_negative("time_step.max_rel_change_rho", ts.max_rel_change_rho)?;
     non_negative("time_step.max_rel_change_u", ts.max_rel_change_u)?;
     non_negative("time_step.u_floor_jkg", ts.u_floor_jkg)?;
+    if ts.max_rel_change_u > 0.0 && ts.u_floor_jkg == 0.0 {
+        // dt <= max_rel_change_u (|u| + u_floor) / |du/dt| is zero wherever
+        // a particle is cold (u = 0) and heating: the run would stop at once.
+        return Err((
+            "time_step.u_floor_jkg".into(),
+            format!(
+                "must be positive when max_rel_change_u = {} limits the step: with no floor a cold particle (u = 0) that heats allows no step at all",
+                ts.max_rel_change_u
+            ),
+        ));
+    }
     positive("time_step.rk_rtol", ts.rk_rtol)?;
     non_negative("time_step.dt_min_s", ts.dt_min_s)?;
     if !(ts.dt_max_s > 0.0) {

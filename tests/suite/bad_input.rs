@@ -115,6 +115,14 @@ fn scenario_errors_name_file_line_and_key() {
             0,
             vec!["key `time_step.dt_min_s`", "above dt_max_s"],
         ),
+        // A relative energy limit without a floor stopped cold scenes at once.
+        (
+            "heat.toml",
+            "max_rel_change_u = 0.0",
+            "max_rel_change_u = 0.1",
+            1,
+            vec!["key `time_step.u_floor_jkg`", "cold particle"],
+        ),
         ("syntax.toml", "[sph]", "[sph", 0, vec!["unclosed table"]),
         (
             "gradient.toml",
