@@ -323,9 +323,16 @@ fn validate(
     Ok(out)
 }
 
-/// Bad input unless the folder that is to hold the file `path` (given by
-/// `flag`) is there: checked before the work, not found when writing.
-fn folder_is_there(flag: &str, path: &Path) -> Result<(), InputError> {
+/// Bad input unless `path` (given by `flag`) can name a file to write: its
+/// folder is there and it is not itself a folder. Checked before the work,
+/// not found when writing.
+fn check_file_target(flag: &str, path: &Path) -> Result<(), InputError> {
+    if path.is_dir() {
+        return Err(InputError(format!(
+            "{flag} {}: is a folder; give the name of a file",
+            path.display()
+        )));
+    }
     match path.parent().filter(|p| !p.as_os_str().is_empty()) {
         Some(f) if !f.is_dir() => Err(InputError(format!(
             "{flag} {}: no folder {}",
@@ -406,7 +413,7 @@ fn gui(
                     ))
                     .into());
                 }
-                folder_is_there("--screenshot", &path)?;
+                check_file_target("--screenshot", &path)?;
                 shatter::gui::screenshot(&path, options, frames, size)?;
                 say!("{}", path.display())?;
             }
@@ -638,7 +645,7 @@ fn dispatch(cli: Cli, matches: &clap::ArgMatches) -> anyhow::Result<()> {
                 let [dir] = dirs.as_slice() else {
                     return Err(InputError("an SVG picture shows one run".into()).into());
                 };
-                folder_is_there("--out", &svg)?;
+                check_file_target("--out", &svg)?;
                 plot(dir, svg, frames, color.unwrap_or(shatter::plot::ColorBy::Material))
             }
             _ if color.is_some() => Err(InputError(
@@ -674,6 +681,9 @@ fn dispatch(cli: Cli, matches: &clap::ArgMatches) -> anyhow::Result<()> {
         }
         Command::Sweep(args) => sweep(args),
         Command::Catalog { dir, csv } => {
+            if let Some(p) = csv.as_ref().filter(|p| p.as_os_str() != "-") {
+                check_file_target("--csv", p)?;
+            }
             let (header, rows) = shatter::sweep::read_catalog(&dir)?;
             match csv {
                 Some(p) if p.as_os_str() == "-" => {

@@ -168,6 +168,21 @@ fn a_killed_sweep_restarted_completes_with_every_run_once() {
     let table = String::from_utf8_lossy(&o.stdout);
     assert_eq!(table.lines().count(), 9);
     assert!(table.starts_with("name"), "{table}");
+    // A CSV file into a folder that is not there, or onto a folder, is bad
+    // input named before the catalog is read (it failed to write, exit 1).
+    let lost = root.path().join("nowhere").join("c.csv");
+    for (to, says) in [
+        (lost.to_str().unwrap(), "no folder"),
+        (
+            out.to_str().unwrap(),
+            "is a folder; give the name of a file",
+        ),
+    ] {
+        let o = shatter(&["catalog", out.to_str().unwrap(), "--csv", to]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(says), "{err}");
+    }
 }
 
 #[test]
