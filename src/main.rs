@@ -274,13 +274,28 @@ struct RecordArgs {
 }
 
 impl RecordArgs {
-    fn recording(&self) -> Recording {
-        match (&self.rrd, &self.rerun_connect, self.no_rrd) {
+    /// What to record; an `--rrd` file that cannot be made is bad input
+    /// before the run (it failed after the run's folder was written). The
+    /// run's folder `out` is made by the run, so a file in it may be named.
+    fn recording(&self, out: &Path) -> Result<Recording, InputError> {
+        Ok(match (&self.rrd, &self.rerun_connect, self.no_rrd) {
             (_, _, true) => Recording::Off,
-            (Some(p), _, _) => Recording::File(p.clone()),
+            (Some(p), _, _) => {
+                let plain = |p: &Path| -> PathBuf {
+                    p.components()
+                        .filter(|c| *c != std::path::Component::CurDir)
+                        .collect()
+                };
+                let in_new_out =
+                    !out.exists() && p.parent().is_some_and(|d| plain(d) == plain(out));
+                if !in_new_out {
+                    check_file_target("--rrd", p)?;
+                }
+                Recording::File(p.clone())
+            }
             (_, Some(a), _) => Recording::Connect(a.clone()),
             _ => Recording::Default,
-        }
+        })
     }
 }
 
@@ -751,7 +766,7 @@ fn run_command(args: RunArgs) -> anyhow::Result<()> {
         snapshots,
         progress: !quiet,
         scenario_origin: origin,
-        record: record.recording(),
+        record: record.recording(&out)?,
         record_every: record.rrd_every,
         ..RunOptions::default()
     };

@@ -77,6 +77,36 @@ fn a_solid_run_records_particles_damage_and_series() {
     }
 }
 
+/// An `--rrd` file that cannot be made is bad input before the run: it
+/// failed (after writing the run's folder) when the recording opened. A
+/// file in the run's own new folder is fine: the run makes the folder.
+#[test]
+fn an_rrd_file_that_cannot_be_made_is_refused_before_the_run() {
+    let root = tempfile::tempdir().unwrap();
+    let dir = root.path().join("run");
+    let lost = root.path().join("nowhere").join("x.rrd");
+    for (rrd, says) in [
+        (lost.as_path(), "no folder"),
+        (root.path(), "is a folder; give the name of a file"),
+    ] {
+        let mut args = vec!["run", "demo", "--out", dir.to_str().unwrap()];
+        args.extend_from_slice(SCENE);
+        args.extend_from_slice(&["--rrd", rrd.to_str().unwrap()]);
+        let o = shatter(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(says), "{err}");
+        assert!(!dir.exists(), "a refused run writes nothing");
+    }
+    let inside = dir.join("mine.rrd");
+    let mut args = vec!["run", "demo", "--out", dir.to_str().unwrap()];
+    args.extend_from_slice(SCENE);
+    args.extend_from_slice(&["--rrd", inside.to_str().unwrap()]);
+    run_ok(&args);
+    let (c, _) = read(&inside);
+    assert!(c.times.contains_key("/hydro/particles"));
+}
+
 #[test]
 fn the_particle_cadence_thins_frames_but_keeps_the_last() {
     let root = tempfile::tempdir().unwrap();
