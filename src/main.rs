@@ -144,7 +144,7 @@ enum Command {
         /// Impact angle at contact [deg] (collision presets), 0 to 90.
         #[arg(long, allow_negative_numbers = true)]
         angle_deg: Option<f64>,
-        /// Impact speed at contact in units of the mutual escape speed, 0.5 to 10.
+        /// Impact speed at contact in units of the mutual escape speed (collision presets), 0.5 to 10.
         #[arg(long, allow_negative_numbers = true)]
         speed_vesc: Option<f64>,
         /// Particles of the collision scene, 300 to 20000 (the slider's range).
@@ -388,7 +388,24 @@ fn gui(
     #[cfg(feature = "gui")]
     {
         use shatter::gui::presets::{ANGLE_RANGE_DEG, PARTICLES_RANGE, SPEED_RANGE_VESC};
-        let mut settings = shatter::gui::settings_for(shatter::gui::preset_index(preset)?);
+        let index = shatter::gui::preset_index(preset)?;
+        let p = &shatter::gui::presets::PRESETS[index];
+        // A file scene runs as shipped: its controls would be ignored.
+        if matches!(p.kind, shatter::gui::presets::SceneKind::File { .. }) {
+            let given = [
+                ("--angle-deg", angle_deg.is_some()),
+                ("--speed-vesc", speed_vesc.is_some()),
+                ("--particles", particles.is_some()),
+            ];
+            if let Some((flag, _)) = given.iter().find(|(_, g)| *g) {
+                return Err(InputError(format!(
+                    "{flag} sets the collision presets; `{preset}` runs its scene ({}) as shipped",
+                    p.name
+                ))
+                .into());
+            }
+        }
+        let mut settings = shatter::gui::settings_for(index);
         // The sliders' ranges (a slider pulls a value into its range), and
         // wgpu's guaranteed texture size (beyond it, or at 0, the off-screen
         // render panicked in wgpu's validation).

@@ -280,6 +280,29 @@ fn gui_screenshot_renders_the_workbench_off_screen() {
             vec!["--screenshot", png.to_str().unwrap(), "--frames", "0"],
             "must be at least 1",
         ),
+        // A file scene runs as shipped: the contact flags were ignored.
+        (
+            vec![
+                "--screenshot",
+                png.to_str().unwrap(),
+                "--preset",
+                "shock-tube",
+                "--angle-deg",
+                "30",
+            ],
+            "--angle-deg sets the collision presets; `shock-tube` runs its scene",
+        ),
+        (
+            vec![
+                "--screenshot",
+                png.to_str().unwrap(),
+                "--preset",
+                "rubber-rings",
+                "--particles",
+                "500",
+            ],
+            "--particles sets the collision presets",
+        ),
     ] {
         let bad = shatter(&[&["gui"][..], &args].concat());
         let err = String::from_utf8_lossy(&bad.stderr);
