@@ -880,9 +880,11 @@ fn eos(args: EosArgs) -> anyhow::Result<()> {
         ))
         .into());
     }
-    if !u.is_finite() {
+    if !(u.is_finite() && u >= 0.0) {
+        // The equations of state take u >= 0: the solver evaluates a
+        // negative u at 0, which here would print u = 0's state as this one.
         return Err(InputError(format!(
-            "--u-jkg must be a finite specific energy in J/kg, got {u}"
+            "--u-jkg must be a finite specific energy of at least 0 J/kg, got {u} (a run evaluates a negative u at 0 and counts it in summary.csv's n_u_negative)"
         ))
         .into());
     }

@@ -261,6 +261,14 @@ fn cli_eos_rejects_bad_input_with_exit_code_2() {
         err.contains("--rho-kgm3 must be a positive finite density in kg/m^3, got -5"),
         "{err}"
     );
+    // A negative energy printed the state at u = 0 as its own.
+    let out = shatter(&["eos", "basalt", "--rho-kgm3", "2700", "--u-jkg", "-1"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--u-jkg must be a finite specific energy of at least 0 J/kg, got -1"),
+        "{err}"
+    );
     let out = shatter(&["eos", "basalt", "--rho", "1e308", "--u", "1"]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
