@@ -314,6 +314,18 @@ fn read_scenario(
             let (s, m) = parse_scenario(text, &origin, overrides, None)?;
             Ok((s, m, origin))
         }
+        // A bare word that names neither: say what the embedded scenes are.
+        None if !path.exists() && path.components().count() == 1 && path.extension().is_none() => {
+            let names: Vec<&str> = shatter::EMBEDDED_SCENARIOS
+                .iter()
+                .map(|(n, _)| *n)
+                .collect();
+            Err(InputError(format!(
+                "no scenario file `{scenario}` and no embedded scene of that name; embedded scenes: {}; shipped files: scenarios/*/*.toml",
+                names.join(", ")
+            ))
+            .into())
+        }
         _ => {
             let (s, m) = load_scenario(&path, overrides)?;
             Ok((s, m, path.display().to_string()))

@@ -682,6 +682,17 @@ fn a_missing_file_s_cause_is_said_once() {
             "{args:?}: {err}"
         );
     }
+    // A bare word that is neither a file nor an embedded scene lists the
+    // embedded ones (it said only "No such file or directory").
+    for cmd in ["run", "validate"] {
+        let out = shatter(&[cmd, "rings", "--out", empty][..if cmd == "run" { 4 } else { 2 }]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{cmd}: {err}");
+        assert!(
+            err.contains("no scenario file `rings` and no embedded scene of that name; embedded scenes: demo, maindl2015, live, sod, sedov"),
+            "{cmd}: {err}"
+        );
+    }
 }
 
 /// A support radius that does not reach the nearest neighbour is refused,
