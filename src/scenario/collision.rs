@@ -28,7 +28,7 @@
 //! Both are then moved to the barycentric frame.
 
 use super::SetupError;
-use super::lattice::cell_centred_ball;
+use super::lattice::{MAX_PARTICLES, cell_centred_ball};
 use crate::material::Material;
 use crate::math::{G_SI, Vector};
 use crate::outcome::escape_speed_mps;
@@ -233,7 +233,7 @@ impl Collision {
     /// without particles: a run of such a scene would lose that body or its
     /// water without a word (`--particles 3` gave an empty run that ended
     /// as a "fly-by"). The error says how many particles the scene needs,
-    /// where [`MAX_PARTICLES`](super::setup::MAX_PARTICLES) allows it.
+    /// where [`MAX_PARTICLES`] allows it.
     pub fn check_layers(
         &self,
         density: &dyn Fn(&str) -> Option<f64>,
@@ -272,7 +272,7 @@ impl Collision {
             particles: n,
             ..self.clone()
         };
-        let max = super::setup::MAX_PARTICLES;
+        let max = MAX_PARTICLES;
         let mut ok = self.particles.max(1);
         while ok <= max && empty(&with(ok)).is_some() {
             ok = ok.saturating_mul(2);

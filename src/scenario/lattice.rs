@@ -1,5 +1,9 @@
 //! The cell-centred cubic lattice every body of the set-ups is cut from.
 
+/// Most particles a set-up may ask for: beyond this a typo is likelier than
+/// intent, and the memory would not fit the machines shatter targets.
+pub const MAX_PARTICLES: usize = 50_000_000;
+
 /// The points `(i + 1/2, j + 1/2, k + 1/2) spacing` within `radius` of the
 /// origin, over the first `dim` axes (the others 0), in a fixed order
 /// (i outermost). Cell-centred, so no point sits on a body's centre or on

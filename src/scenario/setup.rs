@@ -9,9 +9,7 @@ use crate::math::Vector;
 use crate::particles::{NewParticle, Particles};
 use serde::{Deserialize, Serialize};
 
-/// Most particles a set-up may ask for: beyond this a typo is likelier than
-/// intent, and the memory would not fit the machines shatter targets.
-pub const MAX_PARTICLES: usize = 50_000_000;
+pub use super::lattice::MAX_PARTICLES;
 
 /// Most output times a run may ask for: each writes a summary row (and a
 /// snapshot where asked), and an interval a million times too small (a
