@@ -105,11 +105,11 @@ pub struct ThroughputRow {
     pub wall_s: f64,
     pub ms_per_step: f64,
     pub particle_steps_per_s: f64,
-    /// Mean step of the measured window [s] and the steps one simulated
+    /// Mean step of the measured window \[s\] and the steps one simulated
     /// minute takes at it.
     pub mean_dt_s: f64,
     pub steps_per_sim_min: f64,
-    /// 2000 simulated minutes at this cost per step and this step [min]:
+    /// 2000 simulated minutes at this cost per step and this step \[min\]:
     /// the approach phase's rate (the contact phase takes shorter steps).
     pub est_2000_min_wall_min: f64,
 }
@@ -446,7 +446,7 @@ pub struct TreeRow {
     pub rms_error: f64,
     pub max_error: f64,
     pub walk: crate::gravity::WalkStats,
-    /// One tree build and walk, the median of 5 [s].
+    /// One tree build and walk, the median of 5 \[s\].
     pub wall_s: f64,
 }
 

@@ -43,7 +43,7 @@ pub fn body_centre<const D: usize, F: Fields>(
     })
 }
 
-/// Distance of the centres of mass of bodies `a` and `b` [m] and the rate
+/// Distance of the centres of mass of bodies `a` and `b` \[m\] and the rate
 /// it grows at times the distance, `r . v` [m^2/s] (positive: receding).
 pub fn separation<const D: usize, F: Fields>(
     s: &Particles<D, F>,
@@ -69,7 +69,7 @@ pub fn in_contact<const D: usize, F: Fields>(
         .any(|i| nl.of(i).iter().any(|&j| s.body[j as usize] == b))
 }
 
-/// The mutual gravitational potential energy of bodies `a` and `b` [J]:
+/// The mutual gravitational potential energy of bodies `a` and `b` \[J\]:
 /// `-G sum_(i in a, j in b) m_i m_j phi(r_ij)`, summed directly over every
 /// pair with the solver's kernel softening (Newtonian beyond its length).
 ///
@@ -104,7 +104,7 @@ pub fn mutual_potential_j<const D: usize, F: Fields>(
 /// mass, per unit reduced mass `mu = M_a M_b / (M_a + M_b)` [J/kg].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OrbitEnergy {
-    /// Centre distance [m].
+    /// Centre distance \[m\].
     pub r_m: f64,
     /// `|v_a - v_b|^2 / 2`.
     pub kinetic_j_kg: f64,
@@ -151,7 +151,7 @@ pub fn orbit_energy<const D: usize, F: Fields>(
     })
 }
 
-/// The virial of the self-gravity, `W = sum_i m_i x_i . g_i` [J], summed
+/// The virial of the self-gravity, `W = sum_i m_i x_i . g_i` \[J\], summed
 /// directly over every pair with the solver's kernel softening: `-(G / 2)
 /// sum_(i != j) m_i m_j r_ij^2 f(r_ij)`, where `f(r) = M(r / eps) / r^3`
 /// is the softened force per unit `G m r`, so it does not depend on the
@@ -188,7 +188,7 @@ pub struct BodyFigure {
     pub mass_kg: f64,
     /// Semi-axes of the homogeneous ellipsoid with the body's second
     /// moments about its centre of mass (`<x_k^2> = a_k^2 / 5` along each
-    /// principal axis), longest first [m].
+    /// principal axis), longest first \[m\].
     pub semi_axes_m: [f64; 3],
     /// Spin angular momentum about the centre of mass [kg m^2/s].
     pub spin_kgm2ps: Vector<3>,

@@ -128,7 +128,7 @@ type SeriesSpec = (
 );
 
 /// A time-series figure: one panel per run with the named columns against
-/// time [min]. Returns false (and writes nothing) when no run has them.
+/// time \[min\]. Returns false (and writes nothing) when no run has them.
 pub fn series_figure(
     path: &Path,
     title: &str,

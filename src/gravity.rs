@@ -47,7 +47,7 @@ pub struct GravityParams {
     /// Opening angle.
     #[serde(default = "default_theta")]
     pub theta: f64,
-    /// Softening length [m]: the kernel support of a particle's mass. Default:
+    /// Softening length \[m\]: the kernel support of a particle's mass. Default:
     /// the smoothing length `h`.
     #[serde(default)]
     pub softening_length_m: Option<f64>,

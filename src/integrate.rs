@@ -39,10 +39,10 @@ pub struct TimeStepParams {
     pub u_floor_jkg: f64,
     /// Relative tolerance of the RK2 error control.
     pub rk_rtol: f64,
-    /// No step is longer [s].
+    /// No step is longer \[s\].
     pub dt_max_s: f64,
     /// A step shorter than this stops the run with an error naming the
-    /// particle and limiter [s].
+    /// particle and limiter \[s\].
     pub dt_min_s: f64,
 }
 
@@ -225,7 +225,7 @@ pub fn scaled_error<const D: usize, F: Fields>(
 /// throughout, so the SPH forces see no advance impulse.
 #[derive(Clone, Debug, Default)]
 pub struct GravityHistory {
-    /// Time of the last evaluation [s].
+    /// Time of the last evaluation \[s\].
     pub t_s: f64,
     /// The field then [m/s^2].
     pub acc: Vec<[f64; 3]>,
@@ -307,7 +307,7 @@ impl GravityHistory {
 pub struct IntervalCorrection {
     /// Velocity [m/s].
     pub dv_mps: [f64; 3],
-    /// Position [m].
+    /// Position \[m\].
     pub dx_m: [f64; 3],
     /// The field at the interval's end, from predicted to evaluated [m/s^2].
     pub da_mps2: [f64; 3],

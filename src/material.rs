@@ -39,9 +39,9 @@ impl Default for Viscosity {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Strength {
-    /// Shear modulus mu of Hooke's law, eq. (3) [Pa].
+    /// Shear modulus mu of Hooke's law, eq. (3) \[Pa\].
     pub shear_modulus_pa: f64,
-    /// Von Mises yield stress Y, eq. (9) [Pa].
+    /// Von Mises yield stress Y, eq. (9) \[Pa\].
     pub yield_stress_pa: f64,
     /// Weibull exponent m of eq. (10).
     pub weibull_m: f64,

@@ -16,7 +16,7 @@ use rayon::prelude::*;
 #[derive(Clone, Debug)]
 pub struct SphContext<'a, const D: usize> {
     pub kernel: KernelEval<D>,
-    /// Kernel support radius `h` [m] (see [`crate::kernel`]).
+    /// Kernel support radius `h` \[m\] (see [`crate::kernel`]).
     pub h_m: f64,
     pub materials: &'a [Material],
     /// Balsara (1995) switch on the artificial viscosity.
@@ -54,7 +54,7 @@ pub trait Model<const D: usize>: Clone + Send + Sync {
     /// set (the solid model's yield surface and damage bounds); nothing for
     /// the hydro model.
     fn project(&self, _materials: &[Material], _s: &mut Particles<D, Self::Fields>) {}
-    /// Pressure of every particle of `s` as the model sees it [Pa] (for
+    /// Pressure of every particle of `s` as the model sees it \[Pa\] (for
     /// outputs): the strengthless EOS unless the model says otherwise.
     fn output_pressure(&self, materials: &[Material], s: &Particles<D, Self::Fields>) -> Vec<f64> {
         (0..s.len())

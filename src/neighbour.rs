@@ -226,7 +226,7 @@ impl<const D: usize> CellGrid<D> {
 /// displacements in cell `C`, two particles in cells `A` and `B` differ by at
 /// most `e_A + e_B + |u_A - u_B|`, and only cells whose boxes were within
 /// `radius + 2 max|d|` can hold a pair that closed in. So bodies that move
-/// whole, however fast, keep their lists (see [`VerletLists::valid_for`]).
+/// whole, however fast, keep their lists (see `VerletLists::valid_for`).
 ///
 /// Cost: a rebuild searches `(1 + skin)^D` times the volume; between rebuilds
 /// each particle checks only its candidates instead of `3^D` grid cells.

@@ -18,14 +18,14 @@ pub const MIN_FRAGMENT_PARTICLES: usize = 20;
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct ImpactRecord {
     pub t_s: f64,
-    /// Distance of the centres r_0,i [km].
+    /// Distance of the centres r_0,i \[km\].
     pub r_km: f64,
     /// Impact speed v_0,i [m/s] and in units of the mutual escape speed.
     pub speed_mps: f64,
     pub speed_vesc: f64,
     /// Impact angle: cos(alpha) = |r . v| / (r v).
     pub angle_deg: f64,
-    /// Impact parameter b_0,i = r sin(alpha) [km].
+    /// Impact parameter b_0,i = r sin(alpha) \[km\].
     pub b_km: f64,
 }
 

@@ -99,7 +99,7 @@ pub struct Rates<const D: usize, R: Clone = ()> {
     pub du: Vec<f64>,
     /// Signal speed per particle for the Courant condition [m/s].
     pub vsig: Vec<f64>,
-    /// Pressure at the evaluation [Pa] (reused by outputs).
+    /// Pressure at the evaluation \[Pa\] (reused by outputs).
     pub p: Vec<f64>,
     /// Sound speed at the evaluation [m/s].
     pub cs: Vec<f64>,

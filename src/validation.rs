@@ -15,7 +15,7 @@ pub struct ShockTubeReport {
     /// `int |rho - rho_exact| dx` over the window [kg/m^2 in 1D].
     pub l1_density: f64,
     pub window_m: [f64; 2],
-    /// Measured minus exact position of each wave [m]: density crossings of
+    /// Measured minus exact position of each wave \[m\]: density crossings of
     /// the same thresholds in the SPH and the exact profile.
     pub rarefaction_head_error_m: f64,
     pub rarefaction_tail_error_m: f64,
@@ -204,7 +204,7 @@ pub fn sedov_report<const D: usize, F: Fields>(
 pub struct MaclaurinReport {
     pub t_s: f64,
     /// Semi-axes of the homogeneous ellipsoid with the body's second
-    /// moments, longest first [m].
+    /// moments, longest first \[m\].
     pub semi_axes_m: [f64; 3],
     pub mean_density_kgm3: f64,
     pub angular_momentum_kgm2ps: f64,

@@ -22,7 +22,7 @@ pub struct UniformLayer {
     pub rho_kgm3: f64,
 }
 
-/// The pressure [Pa] at radius `r_m` of incompressible layers, innermost
+/// The pressure \[Pa\] at radius `r_m` of incompressible layers, innermost
 /// first. Within a layer of density `rho` between `r_in` and `r_out`, with
 /// `m_in` inside `r_in`, `p(r) = p(r_out) + rho G [(m_in - 4/3 pi rho r_in^3)
 /// (1/r - 1/r_out) + 2/3 pi rho (r_out^2 - r^2)]`.
@@ -202,7 +202,7 @@ impl ColdSphere {
         self.p_pa[0]
     }
 
-    /// The outer radius of each layer [m], innermost first.
+    /// The outer radius of each layer \[m\], innermost first.
     pub fn layer_radii_m(&self) -> &[f64] {
         &self.layer_radii_m
     }
@@ -211,7 +211,7 @@ impl ColdSphere {
         *self.r_m.last().expect("at least the centre")
     }
 
-    /// The pressure at radius `r_m` [Pa], linear between samples; zero
+    /// The pressure at radius `r_m` \[Pa\], linear between samples; zero
     /// outside the body.
     pub fn pressure_pa(&self, r_m: f64) -> f64 {
         if r_m >= self.radius_m() {

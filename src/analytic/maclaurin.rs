@@ -59,17 +59,17 @@ pub struct MaclaurinSpheroid {
 
 impl MaclaurinSpheroid {
     /// Radius of the sphere of the same volume, `(3 M / (4 pi rho))^(1/3)`
-    /// [m]: the spheroid has `a^2 c` equal to its cube.
+    /// \[m\]: the spheroid has `a^2 c` equal to its cube.
     pub fn volume_radius_m(&self) -> f64 {
         (3.0 * self.mass_kg / (4.0 * PI * self.rho_kgm3)).cbrt()
     }
 
-    /// Equatorial semi-axis `a = R0 (1 - e^2)^(-1/6)` [m].
+    /// Equatorial semi-axis `a = R0 (1 - e^2)^(-1/6)` \[m\].
     pub fn equatorial_radius_m(&self) -> f64 {
         self.volume_radius_m() * (1.0 - self.eccentricity.powi(2)).powf(-1.0 / 6.0)
     }
 
-    /// Polar semi-axis `c = a sqrt(1 - e^2)` [m].
+    /// Polar semi-axis `c = a sqrt(1 - e^2)` \[m\].
     pub fn polar_radius_m(&self) -> f64 {
         self.equatorial_radius_m() * (1.0 - self.eccentricity.powi(2)).sqrt()
     }

@@ -88,7 +88,7 @@ impl SedovSolution {
         }
     }
 
-    /// Shock radius [m] for blast energy `e_j` [J] in density `rho1` [kg/m^3].
+    /// Shock radius \[m\] for blast energy `e_j` \[J\] in density `rho1` [kg/m^3].
     pub fn shock_radius_m(&self, e_j: f64, rho1: f64, t_s: f64) -> f64 {
         self.xi0 * (e_j * t_s * t_s / rho1).powf(0.2)
     }

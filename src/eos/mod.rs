@@ -77,7 +77,7 @@ impl Eos {
         }
     }
 
-    /// Bulk modulus at the reference state [Pa] (Tillotson's `A`, as Table 1
+    /// Bulk modulus at the reference state \[Pa\] (Tillotson's `A`, as Table 1
     /// of the paper sets it), which the solid model's Young's modulus and
     /// longitudinal sound speed need; a gas has none.
     pub fn bulk_modulus_pa(&self) -> Option<f64> {

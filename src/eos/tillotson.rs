@@ -30,9 +30,9 @@ use serde::{Deserialize, Serialize};
 pub struct Tillotson {
     /// Reference density rho0 [kg/m^3].
     pub rho0_kgm3: f64,
-    /// A [Pa] (the bulk modulus in Table 1).
+    /// A \[Pa\] (the bulk modulus in Table 1).
     pub bulk_a_pa: f64,
-    /// B [Pa].
+    /// B \[Pa\].
     pub bulk_b_pa: f64,
     /// E_0 [J/kg].
     pub e0_jkg: f64,

@@ -157,7 +157,7 @@ impl Workbench {
         &PRESETS[self.settings.preset.min(PRESETS.len() - 1)]
     }
 
-    /// The simulated time [s] of each model's newest frame (None: no run).
+    /// The simulated time \[s\] of each model's newest frame (None: no run).
     pub fn times_s(&self) -> [Option<f64>; 2] {
         [0, 1].map(|k| self.sides[k].frame.as_ref().map(|f| f.summary.t_s))
     }

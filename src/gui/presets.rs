@@ -5,7 +5,7 @@
 
 use crate::scenario::ModelKind;
 
-/// Table 3 of the paper: initial speeds [m/s] and impact parameters [km].
+/// Table 3 of the paper: initial speeds [m/s] and impact parameters \[km\].
 pub const GRID_V0_MPS: [f64; 7] = [231.0, 516.0, 537.0, 1000.0, 1500.0, 2000.0, 3000.0];
 pub const GRID_B0_KM: [f64; 6] = [0.0, 219.0, 437.0, 819.0, 946.0, 1892.0];
 

@@ -14,7 +14,7 @@
 //! reduced mass ([`PointOrbit`]), not an angle, so a grazing request may
 //! ask for an orbit whose point-mass periapsis lies beyond the lattices'
 //! touch. The first try is the lattices' aim; each next one is a secant
-//! (Broyden) step on the miss of angle and speed ([`Secant`]), a try that
+//! (Broyden) step on the miss of angle and speed (`Secant`), a try that
 //! flies by, or makes no contact before the run's end where an earlier
 //! one did, halves the step; a run that ends before any contact ends the
 //! shooting.
@@ -58,7 +58,7 @@ pub struct AimTry {
 /// What the shooting did (run.json's `aim`).
 #[derive(Clone, Debug, Serialize)]
 pub struct AimReport {
-    /// The request: angle [deg] and speed [m/s] at first contact.
+    /// The request: angle \[deg\] and speed [m/s] at first contact.
     pub angle_deg: f64,
     pub speed_mps: f64,
     pub tolerance_deg: f64,

@@ -132,7 +132,7 @@ pub enum Approach {
     Undecided { t_s: f64 },
 }
 
-/// Steps `sim` as [`run`] does (landing on every output time, `every_s`
+/// Steps `sim` as [`run`](super::run) does (landing on every output time, `every_s`
 /// apart from t = 0) until the bodies touch at an output time, the paper's
 /// protocol ([`ImpactWatch`]), recording the first contact on the way; or
 /// until, never having touched, they recede (a fly-by); or `t_max_s`. For

@@ -89,7 +89,7 @@ pub struct RunReport {
     pub final_snapshot: PathBuf,
 }
 
-/// The constant smoothing length (kernel support radius) of a scenario [m],
+/// The constant smoothing length (kernel support radius) of a scenario \[m\],
 /// with reference densities from its resolved material table.
 pub fn smoothing_length_m(s: &Scenario, materials: &[Material]) -> f64 {
     s.smoothing_length_m(&s.reference_density(materials))

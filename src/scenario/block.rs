@@ -10,9 +10,9 @@ use serde::{Deserialize, Serialize};
 #[serde(deny_unknown_fields)]
 pub struct Block {
     pub material: String,
-    /// Lattice spacing [m].
+    /// Lattice spacing \[m\].
     pub spacing_m: f64,
-    /// Edge lengths [m], centred on the origin (components beyond the
+    /// Edge lengths \[m\], centred on the origin (components beyond the
     /// run's dimension ignored).
     pub size_m: [f64; 3],
     /// Density [kg/m^3]; default the material's reference density.

@@ -17,7 +17,7 @@
 //!   apoapsis is nearer, it starts there. Contact is where the run detects
 //!   it (Sect. 4.1: particles within `h`), so the orbit is aimed at the
 //!   distance where it brings the two undeformed lattices within `h`
-//!   ([`aim_at_lattice_contact`]).
+//!   (`aim_at_lattice_contact`).
 //!   Bodies that deform on the way in (the fluid's tides, the solid's
 //!   damaged ice) touch a little earlier, at a smaller angle: 0.1-0.7 deg
 //!   for 45 deg at 1.5 v_esc (docs/validation.md). `aim = "shoot"` takes
@@ -42,7 +42,7 @@ use std::f64::consts::PI;
 pub struct Collision {
     /// Total particle count the lattice spacing is chosen for.
     pub particles: usize,
-    /// Mass of each body [kg] (Ceres: 9.43e20).
+    /// Mass of each body \[kg\] (Ceres: 9.43e20).
     pub mass_kg: f64,
     /// Mass fraction of the target's ice shell (0.3 in the paper).
     pub shell_mass_fraction: f64,
@@ -58,13 +58,13 @@ pub struct Impact {
     /// Paper form: initial speed in the target frame [m/s].
     #[serde(default)]
     pub v0_mps: Option<f64>,
-    /// Paper form: impact parameter [km].
+    /// Paper form: impact parameter \[km\].
     #[serde(default)]
     pub b0_km: Option<f64>,
-    /// Paper form: initial distance [km]; default 5 (R_P + R_T).
+    /// Paper form: initial distance \[km\]; default 5 (R_P + R_T).
     #[serde(default)]
     pub r0_km: Option<f64>,
-    /// Contact form: angle at contact [deg], 0 head-on.
+    /// Contact form: angle at contact \[deg\], 0 head-on.
     #[serde(default)]
     pub angle_deg: Option<f64>,
     /// Contact form: speed at contact [m/s].
@@ -80,7 +80,7 @@ pub struct Impact {
     /// Contact form: how the orbit is aimed (default `lattices`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub aim: Option<Aim>,
-    /// `aim = "shoot"`: the largest accepted miss of the angle [deg]
+    /// `aim = "shoot"`: the largest accepted miss of the angle \[deg\]
     /// (default [`DEFAULT_AIM_TOLERANCE_DEG`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub aim_tolerance_deg: Option<f64>,
@@ -155,7 +155,7 @@ pub struct PointOrbit {
     pub angular_momentum_m2ps: f64,
 }
 
-/// Radii of the bodies [m]: projectile, target, target core.
+/// Radii of the bodies \[m\]: projectile, target, target core.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Radii {
     pub projectile_m: f64,

@@ -84,7 +84,7 @@ impl Scenario {
         }
     }
 
-    /// The constant smoothing length (kernel support radius) [m]: the given
+    /// The constant smoothing length (kernel support radius) \[m\]: the given
     /// one, or `h_over_spacing` times the set-up's spacing. `density` gives a
     /// material's reference density by name.
     pub fn smoothing_length_m(&self, density: &dyn Fn(&str) -> Option<f64>) -> f64 {
@@ -124,7 +124,7 @@ pub struct RunSection {
 #[serde(deny_unknown_fields)]
 pub struct TimeSection {
     pub t_end_s: f64,
-    /// Cadence of summary rows (and snapshots when enabled) [s].
+    /// Cadence of summary rows (and snapshots when enabled) \[s\].
     pub output_interval_s: f64,
     /// Write a particle snapshot at every output time.
     #[serde(default)]
@@ -141,7 +141,7 @@ fn default_integrator() -> Integrator {
 #[serde(deny_unknown_fields)]
 pub struct SphSection {
     pub kernel: Kernel,
-    /// Kernel support radius `h` [m]; when absent, `h_over_spacing` times the
+    /// Kernel support radius `h` \[m\]; when absent, `h_over_spacing` times the
     /// set-up's particle spacing.
     #[serde(default)]
     pub smoothing_length_m: Option<f64>,

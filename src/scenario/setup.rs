@@ -32,7 +32,7 @@ pub enum Setup {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Spheres {
-    /// Lattice spacing [m]; alternatively `particles`.
+    /// Lattice spacing \[m\]; alternatively `particles`.
     #[serde(default)]
     pub spacing_m: Option<f64>,
     /// Total particle count the spacing is chosen for (approximate).
@@ -59,7 +59,7 @@ pub struct SphereBody {
     #[serde(default)]
     pub core: Option<SphereCore>,
     /// A hollow body: no particles inside this radius (a ring in 2D, as the
-    /// colliding rubber rings of Gray et al. 2001) [m].
+    /// colliding rubber rings of Gray et al. 2001) \[m\].
     #[serde(default)]
     pub inner_radius_m: Option<f64>,
     /// Rigid rotation about the z axis through the centre [rad/s].
@@ -79,7 +79,7 @@ pub struct SphereCore {
 }
 
 impl Spheres {
-    /// Lattice spacing in `dim` dimensions [m].
+    /// Lattice spacing in `dim` dimensions \[m\].
     pub fn spacing_m(&self, dim: usize) -> f64 {
         if let Some(dx) = self.spacing_m {
             return dx;
@@ -186,11 +186,11 @@ pub struct Sedov {
     pub particles_per_side: usize,
     pub box_size_m: f64,
     pub rho_kgm3: f64,
-    /// Blast energy [J], deposited with kernel weights within one `h` of the centre.
+    /// Blast energy \[J\], deposited with kernel weights within one `h` of the centre.
     pub energy_j: f64,
     /// Specific energy of the ambient medium [J/kg] (cold: pressure negligible).
     pub ambient_u_jkg: f64,
-    /// Where the energy is deposited [m] (unused components ignored).
+    /// Where the energy is deposited \[m\] (unused components ignored).
     #[serde(default)]
     pub blast_center_m: [f64; 3],
 }
@@ -257,7 +257,7 @@ impl Setup {
         }
     }
 
-    /// Particle spacing in `dim` dimensions [m]; `density` gives a
+    /// Particle spacing in `dim` dimensions \[m\]; `density` gives a
     /// material's reference density by name (collision scenes need it).
     pub fn spacing_m(&self, dim: usize, density: &dyn Fn(&str) -> Option<f64>) -> f64 {
         match self {

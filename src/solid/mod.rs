@@ -114,7 +114,7 @@ impl Default for SolidOptions {
 /// (Benz & Asphaug 1994, after Grady & Kipp 1980).
 pub const CRACK_SPEED_FRACTION: f64 = 0.4;
 
-/// Young's modulus from bulk and shear modulus [Pa].
+/// Young's modulus from bulk and shear modulus \[Pa\].
 #[inline]
 pub fn young_modulus_pa(bulk_pa: f64, shear_pa: f64) -> f64 {
     9.0 * bulk_pa * shear_pa / (3.0 * bulk_pa + shear_pa)
@@ -159,7 +159,7 @@ impl MatConst {
 #[derive(Clone, Debug)]
 pub struct Solid {
     pub options: SolidOptions,
-    /// Mean particle spacing `dp` of the artificial stress's `W(r) / W(dp)` [m].
+    /// Mean particle spacing `dp` of the artificial stress's `W(r) / W(dp)` \[m\].
     pub spacing_m: f64,
     /// Seed of the flaw distribution.
     pub seed: u64,
@@ -168,7 +168,7 @@ pub struct Solid {
 /// The solid model's evolved fields.
 #[derive(Clone, Debug)]
 pub struct SolidFields<const D: usize> {
-    /// Deviatoric stress `S` [Pa] as evolved (before yield and damage).
+    /// Deviatoric stress `S` \[Pa\] as evolved (before yield and damage).
     pub stress: Vec<Tensor<D>>,
     /// `D^(1/3)`, the quantity whose growth the crack model gives; empty
     /// when damage is off.

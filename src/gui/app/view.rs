@@ -281,7 +281,7 @@ pub fn hover_text(p: &ParticleFrame, i: usize, materials: &[String]) -> String {
 }
 
 /// The particle drawn under `pointer` in a viewport `rect` (within 8 points
-/// of its centre, the front-most of several), from particle centres [km].
+/// of its centre, the front-most of several), from particle centres \[km\].
 pub fn pick(
     camera: &Camera,
     rect: egui::Rect,
