@@ -32,6 +32,7 @@ macro_rules! say {
     };
 }
 
+// After `say!`: a macro is in scope only below its definition.
 mod cli;
 
 /// A count flag (`--threads`, `--jobs`, `--rrd-every`, bench `--particles`
