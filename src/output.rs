@@ -77,12 +77,24 @@ impl SummaryWriter {
     /// Reopens a summary for appending, keeping its header and the first
     /// `rows` data rows (those of the checkpoint being resumed); rows written
     /// after that checkpoint are dropped, since they will be written again.
+    /// A summary without those rows whole (a row is flushed before its
+    /// checkpoint is written, so a kill cannot cause that; an edit can) is
+    /// refused rather than continued with a gap or a cut row.
     pub fn resume(path: &Path, rows: usize) -> io::Result<Self> {
         let text = std::fs::read_to_string(path)?;
-        let kept: Vec<&str> = text.lines().take(rows + 1).collect();
-        let mut body = kept.join("\n");
-        body.push('\n');
-        write_atomic(path, body.as_bytes())?;
+        let kept: Vec<&str> = text.split_inclusive('\n').take(rows + 1).collect();
+        let whole = kept.iter().filter(|l| l.ends_with('\n')).count();
+        if !kept.first().is_some_and(|h| h.starts_with(SUMMARY_HEADER)) || whole < rows + 1 {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidData,
+                format!(
+                    "{}: the header and the {rows} rows up to the checkpoint are not all there whole ({whole} whole lines of {}): the file was changed after the run wrote it",
+                    path.display(),
+                    rows + 1
+                ),
+            ));
+        }
+        write_atomic(path, kept.concat().as_bytes())?;
         let file = OpenOptions::new().append(true).open(path)?;
         Ok(Self {
             file: BufWriter::new(file),

@@ -137,6 +137,42 @@ fn resume_without_a_run_is_a_clear_error() {
     );
 }
 
+/// A summary.csv cut inside the rows the checkpoint was written after (an
+/// edit: a kill cannot, each row being flushed before its checkpoint) is
+/// refused and left as it was; resume kept the cut row and went on after it.
+/// A cut row after the checkpoint's, as a kill leaves, is dropped.
+#[test]
+fn a_summary_cut_before_its_checkpoint_is_refused() {
+    let root = tempfile::tempdir().unwrap();
+    let dir = root.path().join("sod");
+    let d = dir.to_str().unwrap();
+    shatter_ok(&["run", "sod", "--out", d, "-q"]);
+    let path = dir.join("summary.csv");
+    let whole = std::fs::read_to_string(&path).unwrap();
+    let cut = &whole[..whole.len() - 40];
+    std::fs::write(&path, cut).unwrap();
+    let out = shatter(&["resume", d, "-q", "--t-end-s", "0.25"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("summary.csv: the header and the 11 rows up to the checkpoint are not all there whole (11 whole lines of 12)"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), cut);
+    std::fs::write(&path, format!("{whole}0.22,0.0004")).unwrap();
+    shatter_ok(&["resume", d, "-q", "--t-end-s", "0.25"]);
+    let resumed = std::fs::read_to_string(&path).unwrap();
+    assert!(
+        resumed.starts_with(&whole),
+        "the rows before are kept whole"
+    );
+    assert_eq!(
+        resumed.lines().count(),
+        12 + 3,
+        "rows at 0.22, 0.24 and 0.25"
+    );
+}
+
 /// `resume --t-end-s` extends a finished run: the extension ends bit for bit
 /// where a run made to the later end in one go ends, and an end before the
 /// checkpoint is refused with the times named.
