@@ -77,7 +77,37 @@ impl Grid {
                 message: "models and every axis need at least one value".into(),
             });
         }
+        g.check_distinct().map_err(|message| GridError::Parse {
+            path: path.into(),
+            message,
+        })?;
         Ok(g)
+    }
+
+    /// Every grid point distinct: a value, model or key given twice made
+    /// two runs of one name into one folder (or one run set twice).
+    fn check_distinct(&self) -> Result<(), String> {
+        if let Some(m) = first_repeat(&self.models) {
+            return Err(format!("models: `{m}` is given twice"));
+        }
+        let keys: Vec<&String> = self.axes.iter().map(|a| &a.key).collect();
+        if let Some(k) = first_repeat(&keys) {
+            return Err(format!(
+                "axes: the key `{k}` has two axes; give one with all its values"
+            ));
+        }
+        if let Some(a) = self.axes.iter().find(|a| a.key == "run.model") {
+            return Err(format!(
+                "axes: `{}` is set by the grid's `models` list, not by an axis",
+                a.key
+            ));
+        }
+        for a in &self.axes {
+            if let Some(v) = first_repeat(&a.values) {
+                return Err(format!("axis `{}`: the value {v} is given twice", a.key));
+            }
+        }
+        Ok(())
     }
 
     /// Every combination of the axes, for every model, in a fixed order
@@ -115,4 +145,13 @@ impl Grid {
         }
         out
     }
+}
+
+/// The first item that comes again later in `items`.
+fn first_repeat<T: PartialEq>(items: &[T]) -> Option<&T> {
+    items
+        .iter()
+        .enumerate()
+        .find(|(i, x)| items[i + 1..].contains(x))
+        .map(|(_, x)| x)
 }

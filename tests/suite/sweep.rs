@@ -252,6 +252,44 @@ fn a_missing_grid_or_catalog_is_a_clear_error() {
     }
 }
 
+/// A value, model or key given twice is refused: a repeated value or model
+/// listed two runs of one name, into one folder; a repeated key, one run
+/// with the key set twice.
+#[test]
+fn a_grid_that_repeats_a_point_is_refused() {
+    let root = tempfile::tempdir().unwrap();
+    let axis = |key: &str, values: &str| format!("[[axes]]\nkey = {key:?}\nvalues = {values}\n");
+    for (models, axes, says) in [
+        (
+            r#"["hydro"]"#,
+            axis("impact.v0_mps", "[1000.0, 3000.0, 1000.0]"),
+            "axis `impact.v0_mps`: the value 1000 is given twice",
+        ),
+        (
+            r#"["hydro", "solid", "hydro"]"#,
+            axis("impact.v0_mps", "[1000.0]"),
+            "models: `hydro` is given twice",
+        ),
+        (
+            r#"["hydro"]"#,
+            axis("impact.v0_mps", "[1000.0]") + &axis("impact.v0_mps", "[2000.0]"),
+            "axes: the key `impact.v0_mps` has two axes",
+        ),
+        (
+            r#"["hydro"]"#,
+            axis("run.model", "[1.0]"),
+            "is set by the grid's `models` list",
+        ),
+    ] {
+        let grid = write_grid(root.path(), models, &axes);
+        let o = shatter(&["sweep", grid.to_str().unwrap(), "--list"]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(says), "{err}");
+        assert!(o.stdout.is_empty(), "nothing listed");
+    }
+}
+
 /// A grid of one hydro run on the paper's bodies, `key` = 1000.
 fn one_run_grid(dir: &Path, key: &str) -> std::path::PathBuf {
     write_grid(
