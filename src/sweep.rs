@@ -26,6 +26,10 @@ pub enum SweepError {
     },
     #[error("{path}: {message}")]
     Folder { path: PathBuf, message: String },
+    /// A sweep `--set` of a key the grid sets itself: every run would get
+    /// the one value under its grid point's name.
+    #[error("--set {key}: {why}")]
+    Override { key: String, why: String },
     /// A grid point whose scenario does not load: the grid (or the sweep's
     /// own `--set`) is wrong, so nothing is started.
     #[error("run {name} of the grid")]
@@ -77,6 +81,22 @@ pub fn check_scenarios(
     runs: &[PlannedRun],
     extra: &[String],
 ) -> Result<(), SweepError> {
+    for o in extra {
+        let key = o.split_once('=').map_or(o.as_str(), |(k, _)| k).trim();
+        let why = if key == "run.model" {
+            Some("the grid's `models` list sets the model of each run".to_string())
+        } else {
+            grid.axes.iter().any(|a| a.key == key).then(|| {
+                "an axis of the grid sets this key; change its values in the grid".to_string()
+            })
+        };
+        if let Some(why) = why {
+            return Err(SweepError::Override {
+                key: key.to_string(),
+                why,
+            });
+        }
+    }
     let base = grid.base_path(grid_file);
     for r in runs {
         let overrides: Vec<String> = r.point.overrides.iter().chain(extra).cloned().collect();

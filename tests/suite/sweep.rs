@@ -254,9 +254,9 @@ fn a_missing_grid_or_catalog_is_a_clear_error() {
 
 /// A value, model or key given twice is refused: a repeated value or model
 /// listed two runs of one name, into one folder; a repeated key, one run
-/// with the key set twice.
+/// with the key set twice. So is a sweep `--set` of a key the grid sets.
 #[test]
-fn a_grid_that_repeats_a_point_is_refused() {
+fn a_grid_that_repeats_a_point_or_a_set_that_overrides_it_is_refused() {
     let root = tempfile::tempdir().unwrap();
     let axis = |key: &str, values: &str| format!("[[axes]]\nkey = {key:?}\nvalues = {values}\n");
     for (models, axes, says) in [
@@ -287,6 +287,24 @@ fn a_grid_that_repeats_a_point_is_refused() {
         assert_eq!(o.status.code(), Some(2), "{err}");
         assert!(err.contains(says), "{err}");
         assert!(o.stdout.is_empty(), "nothing listed");
+    }
+    // The sweep's own --set of a key the grid sets ran every run at that
+    // one value, under its grid point's name.
+    let grid = repo("scenarios/maindl2015/grid.toml");
+    for (set, says) in [
+        (
+            "impact.v0_mps=5",
+            "--set impact.v0_mps: an axis of the grid sets this key",
+        ),
+        (
+            "run.model=\"solid\"",
+            "--set run.model: the grid's `models` list sets the model",
+        ),
+    ] {
+        let o = shatter(&["sweep", grid.to_str().unwrap(), "--list", "--set", set]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(says), "{err}");
     }
 }
 
