@@ -185,6 +185,20 @@ pub(crate) fn bench(args: BenchArgs, given: &[String]) -> anyhow::Result<()> {
         ))
         .into());
     }
+    // Keys the bench sets from its own flags: a --set of one was ignored
+    // (run.model) or made every row the same size under the flag's labels.
+    for o in &args.overrides {
+        let key = o.split_once('=').map_or(o.as_str(), |(k, _)| k).trim();
+        let why = match (key, args.what) {
+            ("setup.particles", _) => "the bench sets it for each measurement; give --particles",
+            ("run.model", BenchWhat::Fragments) => {
+                "the runs take the reference run's model, to be compared with it"
+            }
+            ("run.model", _) => "the bench sets it for each measurement; give --models",
+            _ => continue,
+        };
+        return Err(InputError(format!("--set {key}: {why}")).into());
+    }
     let out = args.out.as_path();
     shatter::output::into_dir(
         out,

@@ -122,6 +122,46 @@ fn throughput_table_covers_every_case() {
         dir.path().join("throughput.csv").exists(),
         "the folder is kept whole"
     );
+    // A --set of what the bench sets itself: run.model was ignored under
+    // the --models label, setup.particles made every row one size.
+    for (args, says) in [
+        (
+            vec![
+                "bench",
+                "--set",
+                "run.model=\"solid\"",
+                "--particles",
+                "400",
+            ],
+            "--set run.model: the bench sets it for each measurement; give --models",
+        ),
+        (
+            vec![
+                "bench",
+                "--set",
+                "setup.particles=800",
+                "--particles",
+                "400",
+            ],
+            "give --particles",
+        ),
+        (
+            vec![
+                "bench",
+                "fragments",
+                "--reference",
+                "r",
+                "--set",
+                "run.model=\"solid\"",
+            ],
+            "the runs take the reference run's model",
+        ),
+    ] {
+        let o = shatter(&[&args[..], &["--out", fresh_s]].concat());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
     // A file where the folder should be (it exited 1, "File exists").
     let file = dir.path().join("throughput.csv");
     let o = shatter(&[
