@@ -300,6 +300,20 @@ impl RecordArgs {
     }
 }
 
+/// Bad input when `overrides` already set `key`, which `flag` sets too: one
+/// of the two would silently win.
+fn set_once(overrides: &[String], flag: &str, key: &str) -> Result<(), InputError> {
+    match overrides
+        .iter()
+        .find(|o| o.split_once('=').is_some_and(|(k, _)| k.trim() == key))
+    {
+        Some(o) => Err(InputError(format!(
+            "{flag} and --set {o} both set {key}; give one"
+        ))),
+        None => Ok(()),
+    }
+}
+
 /// A scenario file, or an embedded scene by name when no such file exists.
 fn read_scenario(
     scenario: &str,
@@ -784,9 +798,11 @@ fn run_command(args: RunArgs) -> anyhow::Result<()> {
         quiet,
     } = args;
     if let Some(t) = t_end_s {
+        set_once(&overrides, "--t-end-s", "time.t_end_s")?;
         overrides.push(format!("time.t_end_s={t:e}"));
     }
     if let Some(n) = particles {
+        set_once(&overrides, "--particles", "setup.particles")?;
         overrides.push(format!("setup.particles={n}"));
     }
     let (scn, materials, origin) = read_scenario(&scenario, &overrides)?;
@@ -828,6 +844,7 @@ fn sweep(args: SweepArgs) -> anyhow::Result<()> {
         quiet,
     } = args;
     if let Some(n) = particles {
+        set_once(&overrides, "--particles", "setup.particles")?;
         overrides.push(format!("setup.particles={n}"));
     }
     if list {

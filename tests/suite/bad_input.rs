@@ -210,6 +210,17 @@ fn override_and_file_errors() {
     );
     let err = input_error(&["run", "sod", "--out", out, "-q", "--set", "setup.left=3"]);
     assert!(err.contains("is a table"), "{err}");
+    // A flag and a --set of its key: the flag won without a word.
+    for (flag, v, set) in [
+        ("--particles", "400", "setup.particles=800"),
+        ("--t-end-s", "600", "time.t_end_s=900"),
+    ] {
+        let err = input_error(&["run", "demo", "--out", out, "-q", flag, v, "--set", set]);
+        assert!(
+            err.contains(&format!("{flag} and --set {set} both set")),
+            "{err}"
+        );
+    }
     let err = input_error(&["run", "/definitely/missing.toml", "--out", out, "-q"]);
     assert!(
         err.contains("cannot read scenario /definitely/missing.toml"),
