@@ -314,11 +314,29 @@ fn set_once(overrides: &[String], flag: &str, key: &str) -> Result<(), InputErro
     }
 }
 
+/// Bad input when two `--set`s name one key: the last would silently win.
+fn sets_distinct(overrides: &[String]) -> Result<(), InputError> {
+    let key = |o: &String| {
+        o.split_once('=')
+            .map_or(o.clone(), |(k, _)| k.trim().to_string())
+    };
+    for (i, o) in overrides.iter().enumerate() {
+        if let Some(p) = overrides[i + 1..].iter().find(|p| key(p) == key(o)) {
+            return Err(InputError(format!(
+                "--set {o} and --set {p} both set {}; give one",
+                key(o)
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// A scenario file, or an embedded scene by name when no such file exists.
 fn read_scenario(
     scenario: &str,
     overrides: &[String],
 ) -> anyhow::Result<(shatter::scenario::Scenario, Vec<Material>, String)> {
+    sets_distinct(overrides)?;
     let path = PathBuf::from(scenario);
     match shatter::EMBEDDED_SCENARIOS
         .iter()
@@ -843,6 +861,7 @@ fn sweep(args: SweepArgs) -> anyhow::Result<()> {
         rrd,
         quiet,
     } = args;
+    sets_distinct(&overrides)?;
     if let Some(n) = particles {
         set_once(&overrides, "--particles", "setup.particles")?;
         overrides.push(format!("setup.particles={n}"));

@@ -185,6 +185,7 @@ pub(crate) fn bench(args: BenchArgs, given: &[String]) -> anyhow::Result<()> {
         ))
         .into());
     }
+    crate::sets_distinct(&args.overrides)?;
     // Keys the bench sets from its own flags: a --set of one was ignored
     // (run.model) or made every row the same size under the flag's labels.
     for o in &args.overrides {

@@ -210,6 +210,20 @@ fn override_and_file_errors() {
     );
     let err = input_error(&["run", "sod", "--out", out, "-q", "--set", "setup.left=3"]);
     assert!(err.contains("is a table"), "{err}");
+    // Two --sets of one key: the last won without a word.
+    for cmd in [&["run", "demo", "--out", out][..], &["validate", "sod"][..]] {
+        let err = input_error(
+            &[
+                cmd,
+                &["--set", "time.t_end_s=1", "--set", "time.t_end_s = 2"][..],
+            ]
+            .concat(),
+        );
+        assert!(
+            err.contains("--set time.t_end_s=1 and --set time.t_end_s = 2 both set time.t_end_s"),
+            "{err}"
+        );
+    }
     // A flag and a --set of its key: the flag won without a word.
     for (flag, v, set) in [
         ("--particles", "400", "setup.particles=800"),
