@@ -270,7 +270,7 @@ struct RecordArgs {
           default_missing_value = "rerun+http://127.0.0.1:9876/proxy", conflicts_with = "no_rrd")]
     rerun_connect: Option<String>,
     /// Particles in the recording every N outputs (default: at most 200 particle frames).
-    #[arg(long, allow_negative_numbers = true, value_name = "N", value_parser = count)]
+    #[arg(long, allow_negative_numbers = true, value_name = "N", value_parser = count, conflicts_with = "no_rrd")]
     rrd_every: Option<usize>,
 }
 
@@ -824,13 +824,33 @@ fn run_command(args: RunArgs) -> anyhow::Result<()> {
         overrides.push(format!("setup.particles={n}"));
     }
     let (scn, materials, origin) = read_scenario(&scenario, &overrides)?;
+    let recording = record.recording(&out)?;
+    // The default recording is of 3D scenes only, and only with rerun.
+    if record.rrd_every.is_some() && recording == Recording::Default {
+        let why = if !cfg!(feature = "rerun") {
+            Some(
+                "this build of shatter has no rerun support (build with the `rerun` feature)"
+                    .to_string(),
+            )
+        } else if scn.run.dimension != 3 {
+            Some(format!(
+                "a {}D scene writes no recording unless asked; give --rrd FILE",
+                scn.run.dimension
+            ))
+        } else {
+            None
+        };
+        if let Some(why) = why {
+            return Err(InputError(format!("--rrd-every: {why}")).into());
+        }
+    }
     let opts = RunOptions {
         out_dir: out.clone(),
         threads,
         snapshots,
         progress: !quiet,
         scenario_origin: origin,
-        record: record.recording(&out)?,
+        record: recording,
         record_every: record.rrd_every,
         ..RunOptions::default()
     };

@@ -98,6 +98,38 @@ fn an_rrd_file_that_cannot_be_made_is_refused_before_the_run() {
         assert!(err.contains(says), "{err}");
         assert!(!dir.exists(), "a refused run writes nothing");
     }
+    // A particle cadence for no recording was ignored without a word.
+    for (args, says) in [
+        (
+            vec![
+                "run",
+                "sod",
+                "--out",
+                dir.to_str().unwrap(),
+                "--rrd-every",
+                "2",
+            ],
+            "--rrd-every: a 1D scene writes no recording unless asked; give --rrd FILE",
+        ),
+        (
+            vec![
+                "run",
+                "demo",
+                "--out",
+                dir.to_str().unwrap(),
+                "--no-rrd",
+                "--rrd-every",
+                "2",
+            ],
+            "cannot be used with",
+        ),
+    ] {
+        let o = shatter(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(says), "{err}");
+        assert!(!dir.exists());
+    }
     let inside = dir.join("mine.rrd");
     let mut args = vec!["run", "demo", "--out", dir.to_str().unwrap()];
     args.extend_from_slice(SCENE);
