@@ -305,7 +305,7 @@ impl RecordArgs {
 fn set_once(overrides: &[String], flag: &str, key: &str) -> Result<(), InputError> {
     match overrides
         .iter()
-        .find(|o| o.split_once('=').is_some_and(|(k, _)| k.trim() == key))
+        .find(|o| o.contains('=') && shatter::scenario::override_key(o) == key)
     {
         Some(o) => Err(InputError(format!(
             "{flag} and --set {o} both set {key}; give one"
@@ -316,10 +316,7 @@ fn set_once(overrides: &[String], flag: &str, key: &str) -> Result<(), InputErro
 
 /// Bad input when two `--set`s name one key: the last would silently win.
 fn sets_distinct(overrides: &[String]) -> Result<(), InputError> {
-    let key = |o: &String| {
-        o.split_once('=')
-            .map_or(o.clone(), |(k, _)| k.trim().to_string())
-    };
+    let key = |o: &String| shatter::scenario::override_key(o).to_string();
     for (i, o) in overrides.iter().enumerate() {
         if let Some(p) = overrides[i + 1..].iter().find(|p| key(p) == key(o)) {
             return Err(InputError(format!(

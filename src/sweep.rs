@@ -82,7 +82,7 @@ pub fn check_scenarios(
     extra: &[String],
 ) -> Result<(), SweepError> {
     for o in extra {
-        let key = o.split_once('=').map_or(o.as_str(), |(k, _)| k).trim();
+        let key = crate::scenario::override_key(o);
         let why = if key == "run.model" {
             Some("the grid's `models` list sets the model of each run".to_string())
         } else {

@@ -189,7 +189,7 @@ pub(crate) fn bench(args: BenchArgs, given: &[String]) -> anyhow::Result<()> {
     // Keys the bench sets from its own flags: a --set of one was ignored
     // (run.model) or made every row the same size under the flag's labels.
     for o in &args.overrides {
-        let key = o.split_once('=').map_or(o.as_str(), |(k, _)| k).trim();
+        let key = shatter::scenario::override_key(o);
         let why = match (key, args.what) {
             ("setup.particles", _) => "the bench sets it for each measurement; give --particles",
             ("run.model", BenchWhat::Fragments) => {

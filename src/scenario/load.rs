@@ -119,6 +119,12 @@ pub(crate) fn locate(text: &str, key: &str) -> Option<usize> {
     span.map(|s| line_of(text, s.start))
 }
 
+/// The dotted key of a `--set KEY.PATH=VALUE` argument, trimmed (the whole
+/// argument when it has no `=`, which applying it refuses).
+pub fn override_key(arg: &str) -> &str {
+    arg.split_once('=').map_or(arg, |(k, _)| k).trim()
+}
+
 /// Applies one `key.path=value` override to the document text. The value is
 /// read as TOML (number, boolean, quoted string, array); anything that does
 /// not parse as TOML is taken as a bare string.

@@ -11,7 +11,7 @@ mod lattice;
 mod load;
 pub mod setup;
 
-pub use load::{PRESETS, ScenarioError, load_scenario, parse_scenario, preset};
+pub use load::{PRESETS, ScenarioError, load_scenario, override_key, parse_scenario, preset};
 
 use crate::eos::Eos;
 use crate::integrate::{Integrator, TimeStepParams};
