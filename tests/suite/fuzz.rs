@@ -1,10 +1,10 @@
 //! Fuzzing the scenario loader and the `--set` overrides for panics: every
-//! mutation of a shipped scenario either loads (and then sets up without a
-//! panic) or is refused with an error; never a panic.
+//! mutation of a shipped scenario either loads (and then sets up and takes
+//! a step without a panic) or is refused with an error; never a panic.
 
 use proptest::prelude::*;
-use shatter::scenario::parse_scenario;
-use shatter::scenario::setup::build;
+use shatter::material::Material;
+use shatter::scenario::{ModelKind, Scenario, parse_scenario};
 
 const SCENES: &[&str] = &[
     include_str!("../../scenarios/validation/sod.toml"),
@@ -14,6 +14,35 @@ const SCENES: &[&str] = &[
     include_str!("../../scenarios/validation/elastic_wave.toml"),
     include_str!("../../scenarios/maindl2015/demo.toml"),
     include_str!("../../scenarios/hard/far_ejecta.toml"),
+];
+
+/// Keys for `--set`: real ones, deeper ones, array indices, tables, none.
+const KEYS: &[&str] = &[
+    "run.dimension",
+    "run.model",
+    "time.t_end_s",
+    "time.output_interval_s",
+    "sph.h_over_spacing",
+    "sph.smoothing_length_m",
+    "setup.particles",
+    "setup.spacing_m",
+    "setup.bodies.0.radius_m",
+    "setup.bodies.1.center_m",
+    "setup.bodies.5.radius_m",
+    "setup.size_m",
+    "setup.size_m.1",
+    "setup.grip_layers",
+    "setup.left.rho_kgm3",
+    "setup.x_max_m",
+    "impact.v0_mps",
+    "impact.b0_km",
+    "impact.angle_deg",
+    "gravity.theta",
+    "materials.rock.strength.shear_modulus_pa",
+    "solid.damage",
+    "time_step.dt_min_s",
+    "setup",
+    "nonsense",
 ];
 
 /// Values that break naive parsers and validators.
@@ -44,7 +73,9 @@ const NASTY: &[&str] = &[
     "[1e9, -1e9, 0]",
 ];
 
-/// Loads (and, when small enough, sets up) a scenario; panics propagate.
+/// Loads (and, when small enough, sets up and steps once) a scenario;
+/// panics propagate. (A set-up that loaded but panicked in its first step,
+/// an infinite shock tube in the neighbour grid, was found by stepping.)
 fn exercise(text: &str, overrides: &[String]) {
     let Ok((s, m)) = parse_scenario(text, "fuzz.toml", overrides, None) else {
         return;
@@ -52,12 +83,27 @@ fn exercise(text: &str, overrides: &[String]) {
     if s.setup.particle_count(s.run.dimension) > 5000 {
         return;
     }
-    let h = shatter::run::smoothing_length_m(&s, &m);
-    let _ = match s.run.dimension {
-        1 => build::<1>(&s, &m, h).map(|_| ()),
-        2 => build::<2>(&s, &m, h).map(|_| ()),
-        _ => build::<3>(&s, &m, h).map(|_| ()),
-    };
+    match s.run.dimension {
+        1 => step_once::<1>(&s, &m),
+        2 => step_once::<2>(&s, &m),
+        _ => step_once::<3>(&s, &m),
+    }
+}
+
+/// Builds the scene in its model and takes one step; errors are answers.
+fn step_once<const D: usize>(s: &Scenario, m: &[Material]) {
+    match s.run.model {
+        ModelKind::Hydro => {
+            if let Ok(mut sim) = shatter::run::simulation::<D>(s, m) {
+                let _ = sim.step(f64::INFINITY);
+            }
+        }
+        ModelKind::Solid => {
+            if let Ok(mut sim) = shatter::run::solid_simulation::<D>(s, m) {
+                let _ = sim.step(f64::INFINITY);
+            }
+        }
+    }
 }
 
 proptest! {
@@ -105,18 +151,23 @@ proptest! {
 
     /// `--set` with random keys (real ones, deeper ones, array indices) and values.
     #[test]
-    fn overrides(scene in 0..SCENES.len(), keys in prop::collection::vec((0usize..24, 0..NASTY.len()), 1..4)) {
-        const KEYS: &[&str] = &[
-            "run.dimension", "run.model", "time.t_end_s", "time.output_interval_s",
-            "sph.h_over_spacing", "sph.smoothing_length_m", "setup.particles", "setup.spacing_m",
-            "setup.bodies.0.radius_m", "setup.bodies.1.center_m", "setup.bodies.5.radius_m",
-            "setup.size_m", "setup.size_m.1", "setup.grip_layers", "setup.left.rho_kgm3",
-            "impact.v0_mps", "impact.b0_km", "impact.angle_deg", "gravity.theta",
-            "materials.rock.strength.shear_modulus_pa", "solid.damage", "time_step.dt_min_s",
-            "setup", "nonsense",
-        ];
+    fn overrides(scene in 0..SCENES.len(), keys in prop::collection::vec((0..KEYS.len(), 0..NASTY.len()), 1..4)) {
         let o: Vec<String> = keys.iter().map(|(k, v)| format!("{}={}", KEYS[*k], NASTY[*v])).collect();
         exercise(SCENES[scene], &o);
+    }
+}
+
+/// Every key with every nasty value, one `--set` at a time, in every scene:
+/// no draw is left to chance (`setup.x_max_m=inf` panicked in sod's first
+/// step).
+#[test]
+fn every_key_with_every_nasty_value() {
+    for scene in SCENES {
+        for key in KEYS {
+            for v in NASTY {
+                exercise(scene, &[format!("{key}={v}")]);
+            }
+        }
     }
 }
 
