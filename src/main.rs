@@ -316,12 +316,15 @@ fn set_once(overrides: &[String], flag: &str, key: &str) -> Result<(), InputErro
 
 /// Bad input when two `--set`s name one key: the last would silently win.
 fn sets_distinct(overrides: &[String]) -> Result<(), InputError> {
-    let key = |o: &String| shatter::scenario::override_key(o).to_string();
-    for (i, o) in overrides.iter().enumerate() {
-        if let Some(p) = overrides[i + 1..].iter().find(|p| key(p) == key(o)) {
+    let keys: Vec<&str> = overrides
+        .iter()
+        .map(|o| shatter::scenario::override_key(o))
+        .collect();
+    for (i, k) in keys.iter().enumerate() {
+        if let Some(j) = keys[i + 1..].iter().position(|l| l == k) {
+            let (o, p) = (&overrides[i], &overrides[i + 1 + j]);
             return Err(InputError(format!(
-                "--set {o} and --set {p} both set {}; give one",
-                key(o)
+                "--set {o} and --set {p} both set {k}; give one"
             )));
         }
     }
