@@ -29,6 +29,7 @@ pub mod outcome;
 pub mod output;
 pub mod particles;
 pub mod plot;
+pub mod quote;
 pub mod record;
 pub mod run;
 pub mod scenario;

@@ -3,6 +3,7 @@
 use anyhow::Context as _;
 use clap::{CommandFactory as _, FromArgMatches as _, Parser, Subcommand};
 use shatter::material::{Material, MaterialError};
+use shatter::quote::Num;
 use shatter::run::{Recording, RunError, RunOptions, run, smoothing_length_m};
 use shatter::scenario::{ScenarioError, load_scenario, parse_scenario};
 use std::path::{Path, PathBuf};
@@ -406,7 +407,7 @@ fn check_file_target(flag: &str, path: &Path) -> Result<(), InputError> {
 /// `v` when `range` holds it, else bad input naming the flag, the range and
 /// where the range comes from.
 #[cfg(feature = "gui")]
-fn within<T: PartialOrd + std::fmt::Debug + std::fmt::Display>(
+fn within<T: PartialOrd + Copy + Quoted>(
     flag: &str,
     range: &std::ops::RangeInclusive<T>,
     v: T,
@@ -415,7 +416,35 @@ fn within<T: PartialOrd + std::fmt::Debug + std::fmt::Display>(
     if range.contains(&v) {
         return Ok(v);
     }
-    Err(InputError(format!("{flag} must be in {range:?} ({why}), got {v}")).into())
+    let [lo, hi, v] = [*range.start(), *range.end(), v].map(Quoted::quoted);
+    Err(InputError(format!("{flag} must be in {lo} to {hi} ({why}), got {v}")).into())
+}
+
+/// A flag's value as a message quotes it ([`Num`] for real numbers).
+#[cfg(feature = "gui")]
+trait Quoted {
+    fn quoted(self) -> String;
+}
+
+#[cfg(feature = "gui")]
+impl Quoted for f64 {
+    fn quoted(self) -> String {
+        Num(self).to_string()
+    }
+}
+
+#[cfg(feature = "gui")]
+impl Quoted for f32 {
+    fn quoted(self) -> String {
+        Num(self).to_string()
+    }
+}
+
+#[cfg(feature = "gui")]
+impl Quoted for usize {
+    fn quoted(self) -> String {
+        self.to_string()
+    }
 }
 
 /// Opens the workbench, or renders it off-screen to a PNG.
@@ -945,7 +974,8 @@ fn eos(args: EosArgs) -> anyhow::Result<()> {
     } = args;
     if !(rho > 0.0 && rho.is_finite()) {
         return Err(InputError(format!(
-            "--rho-kgm3 must be a positive finite density in kg/m^3, got {rho}"
+            "--rho-kgm3 must be a positive finite density in kg/m^3, got {}",
+            Num(rho)
         ))
         .into());
     }
@@ -953,7 +983,8 @@ fn eos(args: EosArgs) -> anyhow::Result<()> {
         // The equations of state take u >= 0: the solver evaluates a
         // negative u at 0, which here would print u = 0's state as this one.
         return Err(InputError(format!(
-            "--u-jkg must be a finite specific energy of at least 0 J/kg, got {u} (a run evaluates a negative u at 0 and counts it in summary.csv's n_u_negative)"
+            "--u-jkg must be a finite specific energy of at least 0 J/kg, got {} (a run evaluates a negative u at 0 and counts it in summary.csv's n_u_negative)",
+            Num(u)
         ))
         .into());
     }

@@ -6,6 +6,7 @@
 //! the same form, named by path.
 
 use crate::eos::Eos;
+use crate::quote::Num;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -168,7 +169,7 @@ impl Material {
             if !(v >= 0.0 && v.is_finite()) {
                 return Err((
                     k.into(),
-                    format!("must be a non-negative finite number, got {v}"),
+                    format!("must be a non-negative finite number, got {}", Num(v)),
                 ));
             }
         }
@@ -182,7 +183,7 @@ impl Material {
                 if !(v > 0.0 && v.is_finite()) {
                     return Err((
                         k.into(),
-                        format!("must be a positive finite number, got {v}"),
+                        format!("must be a positive finite number, got {}", Num(v)),
                     ));
                 }
             }
@@ -190,13 +191,13 @@ impl Material {
                 if !(a.epsilon > 0.0 && a.epsilon < 1.0) {
                     return Err((
                         "strength.artificial_stress.epsilon".into(),
-                        format!("must be in (0, 1), got {}", a.epsilon),
+                        format!("must be in (0, 1), got {}", Num(a.epsilon)),
                     ));
                 }
                 if !(a.exponent >= 1.0 && a.exponent.is_finite()) {
                     return Err((
                         "strength.artificial_stress.exponent".into(),
-                        format!("must be a finite number >= 1, got {}", a.exponent),
+                        format!("must be a finite number >= 1, got {}", Num(a.exponent)),
                     ));
                 }
             }

@@ -180,6 +180,7 @@ pub(crate) fn bench(args: BenchArgs, given: &[String]) -> anyhow::Result<()> {
         .iter()
         .find(|t| !(**t > 0.0 && **t <= max_theta))
     {
+        let t = shatter::quote::Num(*t);
         return Err(InputError(format!(
             "--thetas: {t} is not an opening angle; allowed: above 0 and at most {max_theta}, as a scene's gravity.theta"
         ))

@@ -2,6 +2,7 @@
 
 pub mod tillotson;
 
+use crate::quote::Num;
 use serde::{Deserialize, Serialize};
 pub use tillotson::{Domain, Tillotson};
 
@@ -98,14 +99,14 @@ impl Eos {
             } else {
                 Err((
                     k.to_string(),
-                    format!("must be a positive finite number, got {v}"),
+                    format!("must be a positive finite number, got {}", Num(v)),
                 ))
             }
         };
         match self {
             Eos::IdealGas { gamma } => {
                 if !(*gamma > 1.0 && gamma.is_finite()) {
-                    return Err(("gamma".into(), format!("must be > 1, got {gamma}")));
+                    return Err(("gamma".into(), format!("must be > 1, got {}", Num(*gamma))));
                 }
                 Ok(())
             }
@@ -127,20 +128,24 @@ impl Eos {
                 if t.ecv_jkg <= t.eiv_jkg {
                     return Err((
                         "ecv_jkg".into(),
-                        format!("must exceed eiv_jkg ({}), got {}", t.eiv_jkg, t.ecv_jkg),
+                        format!(
+                            "must exceed eiv_jkg ({}), got {}",
+                            Num(t.eiv_jkg),
+                            Num(t.ecv_jkg)
+                        ),
                     ));
                 }
                 if !(t.tension_cutoff_eta > 0.0 && t.tension_cutoff_eta <= 1.0) {
                     return Err((
                         "tension_cutoff_eta".into(),
-                        format!("must be in (0, 1], got {}", t.tension_cutoff_eta),
+                        format!("must be in (0, 1], got {}", Num(t.tension_cutoff_eta)),
                     ));
                 }
                 for (k, v) in [("a", t.a), ("b", t.b), ("alpha", t.alpha), ("beta", t.beta)] {
                     if !(v >= 0.0 && v.is_finite()) {
                         return Err((
                             k.into(),
-                            format!("must be a non-negative finite number, got {v}"),
+                            format!("must be a non-negative finite number, got {}", Num(v)),
                         ));
                     }
                 }

@@ -12,6 +12,7 @@ use crate::hydro::Hydro;
 use crate::material::Material;
 use crate::model::Model;
 use crate::particles::Particles;
+use crate::quote::Num;
 use crate::scenario::{ModelKind, Scenario};
 use crate::scenario::{SetupError, setup};
 use crate::sim::{SimError, Simulation};
@@ -257,7 +258,11 @@ pub fn resume_to(opts: &RunOptions, t_end_s: Option<f64>) -> Result<RunReport, R
         if !(t_end.is_finite() && t_end >= t_ckp) {
             return Err(bad(
                 "--t-end-s",
-                format!("must be a time at or after the checkpoint's t = {t_ckp} s, got {t_end}"),
+                format!(
+                    "must be a time at or after the checkpoint's t = {} s, got {}",
+                    Num(t_ckp),
+                    Num(t_end)
+                ),
             ));
         }
         s.time.t_end_s = t_end;

@@ -4,6 +4,7 @@
 use crate::material::Material;
 use crate::math::Vector;
 use crate::particles::{NewParticle, Particles};
+use crate::quote::Num;
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -70,7 +71,7 @@ impl Block {
             } else {
                 Err((
                     format!("setup.{k}"),
-                    format!("must be a positive finite number, got {v}"),
+                    format!("must be a positive finite number, got {}", Num(v)),
                 ))
             }
         };
@@ -84,7 +85,10 @@ impl Block {
         if !(self.u_jkg.is_finite() && self.u_jkg >= 0.0) {
             return Err((
                 "setup.u_jkg".into(),
-                format!("must be a non-negative finite number, got {}", self.u_jkg),
+                format!(
+                    "must be a non-negative finite number, got {}",
+                    Num(self.u_jkg)
+                ),
             ));
         }
         if !self.strain_rate_per_s.is_finite() {

@@ -7,6 +7,7 @@ use crate::eos::Eos;
 use crate::material::Material;
 use crate::math::Vector;
 use crate::particles::{NewParticle, Particles};
+use crate::quote::Num;
 use serde::{Deserialize, Serialize};
 
 pub use super::lattice::MAX_PARTICLES;
@@ -282,7 +283,7 @@ fn positive(key: &str, v: f64) -> Result<(), (String, String)> {
     } else {
         Err((
             key.to_string(),
-            format!("must be a positive finite number, got {v}"),
+            format!("must be a positive finite number, got {}", Num(v)),
         ))
     }
 }
@@ -293,7 +294,7 @@ fn non_negative(key: &str, v: f64) -> Result<(), (String, String)> {
     } else {
         Err((
             key.to_string(),
-            format!("must be a non-negative finite number, got {v}"),
+            format!("must be a non-negative finite number, got {}", Num(v)),
         ))
     }
 }
@@ -328,7 +329,7 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
             "time_step.cfl".into(),
             format!(
                 "must be at most 1 (a signal may cross at most one smoothing length h/2 per step), got {}; 0.3 is usual",
-                ts.cfl
+                Num(ts.cfl)
             ),
         ));
     }
@@ -352,7 +353,7 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
     if !(ts.dt_max_s > 0.0) {
         return Err((
             "time_step.dt_max_s".into(),
-            format!("must be positive, got {}", ts.dt_max_s),
+            format!("must be positive, got {}", Num(ts.dt_max_s)),
         ));
     }
     if ts.dt_min_s > ts.dt_max_s {
@@ -384,7 +385,7 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
                 format!(
                     "must be in (0, {}], got {}",
                     crate::gravity::MAX_THETA,
-                    g.theta
+                    Num(g.theta)
                 ),
             ));
         }
@@ -472,7 +473,10 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
                 ("setup.x_diaphragm_m", t.x_diaphragm_m),
             ] {
                 if !x.is_finite() {
-                    return Err((key.into(), format!("must be a finite position, got {x}")));
+                    return Err((
+                        key.into(),
+                        format!("must be a finite position, got {}", Num(x)),
+                    ));
                 }
             }
             if !(t.x_max_m - t.x_min_m).is_finite() {
@@ -555,7 +559,7 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
             if !(0.0..1.0).contains(&c.shell_mass_fraction) {
                 return Err((
                     "setup.shell_mass_fraction".into(),
-                    format!("must be in [0, 1), got {}", c.shell_mass_fraction),
+                    format!("must be in [0, 1), got {}", Num(c.shell_mass_fraction)),
                 ));
             }
             let Some(i) = &s.impact else {
@@ -583,7 +587,7 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
                 if !(0.0..=90.0).contains(&a) {
                     return Err((
                         "impact.angle_deg".into(),
-                        format!("must be in [0, 90], got {a}"),
+                        format!("must be in [0, 90], got {}", Num(a)),
                     ));
                 }
                 match (i.speed_mps, i.speed_vesc) {
@@ -599,7 +603,7 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
                 if let Some(f) = i.start_separation.filter(|f| !(*f > 1.0 && f.is_finite())) {
                     return Err((
                         "impact.start_separation".into(),
-                        format!("must exceed 1 (bodies touching), got {f}"),
+                        format!("must exceed 1 (bodies touching), got {}", Num(f)),
                     ));
                 }
                 if let Some(t) = i.aim_tolerance_deg {
@@ -659,7 +663,8 @@ fn validate_spheres(sp: &Spheres, dim: usize) -> Result<(), (String, String)> {
                     key("core.radius_m"),
                     format!(
                         "must be smaller than the body's radius {} m, got {}",
-                        b.radius_m, c.radius_m
+                        Num(b.radius_m),
+                        Num(c.radius_m)
                     ),
                 ));
             }
@@ -675,7 +680,11 @@ fn validate_spheres(sp: &Spheres, dim: usize) -> Result<(), (String, String)> {
             if r >= b.radius_m {
                 return Err((
                     key("inner_radius_m"),
-                    format!("must be smaller than radius_m = {}, got {r}", b.radius_m),
+                    format!(
+                        "must be smaller than radius_m = {}, got {}",
+                        Num(b.radius_m),
+                        Num(r)
+                    ),
                 ));
             }
         }
@@ -686,7 +695,7 @@ fn validate_spheres(sp: &Spheres, dim: usize) -> Result<(), (String, String)> {
         if !b.u_jkg.is_finite() || b.u_jkg < 0.0 {
             return Err((
                 key("u_jkg"),
-                format!("must be a non-negative finite number, got {}", b.u_jkg),
+                format!("must be a non-negative finite number, got {}", Num(b.u_jkg)),
             ));
         }
         if b.center_m

@@ -781,6 +781,75 @@ fn a_support_radius_outside_its_range_is_refused() {
     }
 }
 
+/// A number outside everyday magnitudes is quoted as a person writes it:
+/// `got -1e308` said `got -1000...0` in 309 digits, and `1e-320` came out
+/// as 325 characters of `0.000...`.
+#[test]
+fn extreme_numbers_are_quoted_as_typed() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let out = out.to_str().unwrap();
+    let base = repo("scenarios/maindl2015/base.toml");
+    let base = base.to_str().unwrap();
+    let gas = write_variant(dir.path(), "g.toml", "gamma = 1.4", "gamma = 1e-320");
+    let seed = dir.path().join("seed");
+    let seed = seed.to_str().unwrap();
+    let ran = shatter(&["run", "sod", "--out", seed, "-q", "--t-end-s", "0.01"]);
+    assert!(
+        ran.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ran.stderr)
+    );
+    let cases: [(&[&str], &str); 6] = [
+        (
+            &[
+                "run",
+                "demo",
+                "--out",
+                out,
+                "-q",
+                "--set",
+                "time.t_end_s=-1e308",
+            ],
+            "must be a positive finite number, got -1e308",
+        ),
+        (
+            &[
+                "run",
+                base,
+                "--out",
+                out,
+                "-q",
+                "--set",
+                "setup.shell_mass_fraction=1e308",
+            ],
+            "must be in [0, 1), got 1e308",
+        ),
+        (
+            &["run", &gas, "--out", out, "-q"],
+            "must be > 1, got 1e-320",
+        ),
+        (
+            &["eos", "basalt", "--rho-kgm3", "2700", "--u-jkg", "-1e308"],
+            "got -1e308 (a run evaluates",
+        ),
+        (
+            &["bench", "tree", "--out", out, "--thetas", "1e308"],
+            "--thetas: 1e308 is not an opening angle",
+        ),
+        (
+            &["resume", seed, "--t-end-s", "1e-320"],
+            "at or after the checkpoint's t = 0.01 s, got 1e-320",
+        ),
+    ];
+    for (args, wants) in cases {
+        let err = input_error(args);
+        says(&err, &[wants]);
+        assert!(!err.contains("00000000"), "{err}");
+    }
+    assert!(!Path::new(out).exists(), "nothing is written for them");
+}
+
 /// Output into a pipe its reader has closed (`shatter sweep --list | head
 /// -1`) ends the command quietly with 141, the status a shell gives a tool
 /// killed by SIGPIPE: `println!` panicked with "failed printing to stdout:

@@ -237,7 +237,7 @@ fn gui_screenshot_renders_the_workbench_off_screen() {
         assert_eq!(bad.status.code(), Some(2), "{flag} {v}: {err}");
         assert!(
             err.contains(&format!(
-                "{flag} must be in 1.0..=8192.0 (wgpu's guaranteed texture size, in points), got {v}"
+                "{flag} must be in 1 to 8192 (wgpu's guaranteed texture size, in points), got {v}"
             )),
             "{err}"
         );
@@ -247,9 +247,12 @@ fn gui_screenshot_renders_the_workbench_off_screen() {
     // a slider pulls an outside value into its range when drawn, so the
     // panel showed 300 particles beside runs started with 0.
     for (flag, v, range) in [
-        ("--particles", "0", "300..=20000"),
-        ("--speed-vesc", "0.3", "0.5..=10.0"),
-        ("--angle-deg", "91", "0.0..=90.0"),
+        ("--particles", "0", "300 to 20000"),
+        ("--speed-vesc", "0.3", "0.5 to 10"),
+        ("--angle-deg", "91", "0 to 90"),
+        // Quoted as typed, not as a 309-digit number.
+        ("--angle-deg", "1e308", "0 to 90"),
+        ("--speed-vesc", "1e-320", "0.5 to 10"),
     ] {
         let bad = shatter(&["gui", "--screenshot", png.to_str().unwrap(), flag, v]);
         let err = String::from_utf8_lossy(&bad.stderr);
