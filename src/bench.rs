@@ -893,8 +893,11 @@ pub fn fragments(
     Ok(rows)
 }
 
+/// The first line of [`accuracy_csv`]'s table.
+const ACCURACY_HEADER: &str = "problem,knob,value,error_name,error,wall_s";
+
 pub fn accuracy_csv(rows: &[AccuracyRow]) -> String {
-    let mut s = String::from("problem,knob,value,error_name,error,wall_s\n");
+    let mut s = format!("{ACCURACY_HEADER}\n");
     for r in rows {
         s += &format!(
             "{},{},{},\"{}\",{:.6e},{:.4}\n",
@@ -905,8 +908,19 @@ pub fn accuracy_csv(rows: &[AccuracyRow]) -> String {
 }
 
 /// Reads a table written by [`accuracy_csv`] back (to redraw its plots).
+/// Another file, or one without rows, is an error: redrawn, it gave empty
+/// tables and no plots under a success.
 pub fn accuracy_from_csv(text: &str) -> Result<Vec<AccuracyRow>, String> {
-    text.lines()
+    match text.lines().next() {
+        Some(h) if h.trim_end() == ACCURACY_HEADER => {}
+        _ => {
+            return Err(format!(
+                "line 1: not a `shatter bench accuracy` table (its first line is {ACCURACY_HEADER})"
+            ));
+        }
+    }
+    let rows = text
+        .lines()
         .skip(1)
         .enumerate()
         .filter(|(_, l)| !l.trim().is_empty())
@@ -930,7 +944,11 @@ pub fn accuracy_from_csv(text: &str) -> Result<Vec<AccuracyRow>, String> {
                 wall_s: f[5].parse().map_err(|_| bad())?,
             })
         })
-        .collect()
+        .collect::<Result<Vec<_>, _>>()?;
+    if rows.is_empty() {
+        return Err("no rows below the header: nothing to draw".into());
+    }
+    Ok(rows)
 }
 
 pub fn accuracy_markdown(rows: &[AccuracyRow]) -> String {

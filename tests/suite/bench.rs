@@ -81,6 +81,29 @@ fn throughput_table_covers_every_case() {
     let o = shatter(&["bench", "accuracy", "--replot", "nowhere.csv", "--out", out]);
     assert_eq!(o.status.code(), Some(2), "a missing --replot is bad input");
     assert!(String::from_utf8_lossy(&o.stderr).contains("cannot read nowhere.csv"));
+    // Nor is a table that is not the bench's, or has no rows: each wrote
+    // an empty accuracy.md and no plot, and said it had.
+    let header = "problem,knob,value,error_name,error,wall_s\n";
+    for (text, says) in [
+        ("", "line 1: not a `shatter bench accuracy` table"),
+        ("a,b\n1,2\n", "line 1: not a `shatter bench accuracy` table"),
+        (header, "no rows below the header"),
+    ] {
+        let csv = dir.path().join("other.csv");
+        std::fs::write(&csv, text).unwrap();
+        let o = shatter(&[
+            "bench",
+            "accuracy",
+            "--replot",
+            csv.to_str().unwrap(),
+            "--out",
+            out,
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{text:?}: {err}");
+        assert!(err.contains(says), "{text:?}: {err}");
+        assert!(!dir.path().join("accuracy.md").exists(), "{text:?}");
+    }
     // A refused bench into a new folder leaves none (it left an empty one);
     // a folder that was there stays.
     let fresh = dir.path().join("fresh");
