@@ -276,10 +276,32 @@ struct RecordArgs {
 }
 
 impl RecordArgs {
-    /// What to record; an `--rrd` file that cannot be made is bad input
-    /// before the run (it failed after the run's folder was written). The
-    /// run's folder `out` is made by the run, so a file in it may be named.
+    /// What to record; an `--rrd` file that cannot be made, an address
+    /// that is not a viewer's, or either in a build without rerun, is bad
+    /// input before the run (each failed after the run's folder was
+    /// written). The run's folder `out` is made by the run, so a file in it
+    /// may be named.
     fn recording(&self, out: &Path) -> Result<Recording, InputError> {
+        if !cfg!(feature = "rerun") && !self.no_rrd {
+            for (flag, given) in [
+                ("--rrd", self.rrd.is_some()),
+                ("--rerun-connect", self.rerun_connect.is_some()),
+            ] {
+                if given {
+                    return Err(InputError(format!(
+                        "{flag}: this build of shatter has no rerun support (build with the `rerun` feature)"
+                    )));
+                }
+            }
+        }
+        #[cfg(feature = "rerun")]
+        if let (Some(a), false) = (&self.rerun_connect, self.no_rrd) {
+            shatter::record::check_viewer_address(a).map_err(|e| {
+                InputError(format!(
+                    "--rerun-connect {a}: not a viewer's address ({e}); a viewer started with `rerun` listens on rerun+http://127.0.0.1:9876/proxy, the default of a bare --rerun-connect"
+                ))
+            })?;
+        }
         Ok(match (&self.rrd, &self.rerun_connect, self.no_rrd) {
             (_, _, true) => Recording::Off,
             (Some(p), _, _) => {

@@ -53,6 +53,19 @@ pub fn default_particles_every(n_outputs: usize) -> usize {
     n_outputs.div_ceil(DEFAULT_PARTICLE_FRAMES).max(1)
 }
 
+/// Why `url` is not a viewer's gRPC proxy address (`rerun+http://HOST:PORT/proxy`,
+/// `rerun://…` or `rerun+https://…`), in the SDK's words. Checked before a
+/// run starts: the stream is opened after the run's folder is written.
+#[cfg(feature = "rerun")]
+pub fn check_viewer_address(url: &str) -> Result<(), String> {
+    use rerun::external::re_uri::RedapUri;
+    match url.parse::<RedapUri>() {
+        Ok(RedapUri::Proxy(_)) => Ok(()),
+        Ok(_) => Err("an address of a dataset or a catalog, not of a viewer's proxy".into()),
+        Err(e) => Err(e.to_string()),
+    }
+}
+
 /// The file a resumed run records into from output `from` on.
 pub fn resumed_path(path: &Path, from: usize) -> PathBuf {
     let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("run");

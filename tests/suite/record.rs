@@ -139,6 +139,45 @@ fn an_rrd_file_that_cannot_be_made_is_refused_before_the_run() {
     assert!(c.times.contains_key("/hydro/particles"));
 }
 
+/// A --rerun-connect address the SDK cannot stream to: the run's folder
+/// was written and the run set up before the stream said so.
+#[test]
+fn an_address_that_is_not_a_viewer_s_is_refused_before_the_run() {
+    let root = tempfile::tempdir().unwrap();
+    let dir = root.path().join("run");
+    for (addr, says) in [
+        ("localhost:9876", "not of a viewer's proxy"),
+        ("viewer", "Invalid or missing scheme"),
+        ("", "Invalid or missing scheme"),
+        ("rerun+http://127.0.0.1:9876", "not of a viewer's proxy"),
+    ] {
+        let mut args = vec!["run", "demo", "--out", dir.to_str().unwrap()];
+        args.extend_from_slice(SCENE);
+        args.extend_from_slice(&["--rerun-connect", addr]);
+        let o = shatter(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{addr}: {err}");
+        assert!(
+            err.contains(&format!("--rerun-connect {addr}: not a viewer's address"))
+                && err.contains(says)
+                && err.contains("rerun+http://127.0.0.1:9876/proxy"),
+            "{addr}: {err}"
+        );
+        assert!(!dir.exists(), "{addr}: a refused run writes nothing");
+    }
+    for addr in [
+        "rerun+http://127.0.0.1:9876/proxy",
+        "rerun+https://example.org:443/proxy",
+        "rerun://example.org/proxy",
+    ] {
+        assert_eq!(
+            shatter::record::check_viewer_address(addr),
+            Ok(()),
+            "{addr}"
+        );
+    }
+}
+
 #[test]
 fn the_particle_cadence_thins_frames_but_keeps_the_last() {
     let root = tempfile::tempdir().unwrap();
