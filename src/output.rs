@@ -33,19 +33,32 @@ pub fn into_dir<T, E>(
     write: impl FnOnce() -> Result<T, E>,
 ) -> Result<T, E> {
     let fresh = !dir.exists();
-    if !fresh && !dir.is_dir() {
-        let e = io::Error::new(
-            io::ErrorKind::NotADirectory,
-            "a file is there, not a folder",
-        );
-        return Err(on_create(e));
-    }
-    std::fs::create_dir_all(dir).map_err(on_create)?;
+    folder_possible(dir)
+        .and_then(|()| std::fs::create_dir_all(dir))
+        .map_err(on_create)?;
     let written = write();
     if written.is_err() && fresh {
         let _ = std::fs::remove_dir(dir);
     }
     written
+}
+
+/// Whether `dir` is a folder or could be made one: its nearest existing
+/// ancestor must be a folder. The system's own "Not a directory" names
+/// neither the file in the way nor what to do.
+pub fn folder_possible(dir: &Path) -> io::Result<()> {
+    let Some(there) = dir.ancestors().find(|a| a.exists()) else {
+        return Ok(()); // a relative path in a folder that exists
+    };
+    if there.is_dir() {
+        return Ok(());
+    }
+    let what = if there == dir {
+        "a file is there, not a folder".to_string()
+    } else {
+        format!("{} is a file, not a folder", there.display())
+    };
+    Err(io::Error::new(io::ErrorKind::NotADirectory, what))
 }
 
 pub const SUMMARY_HEADER: &str =

@@ -478,7 +478,9 @@ pub fn run_sweep(
         path: path.to_path_buf(),
         message: e.to_string(),
     };
-    std::fs::create_dir_all(out.join("runs")).map_err(|e| folder_err(out, e))?;
+    crate::output::folder_possible(out)
+        .and_then(|()| std::fs::create_dir_all(out.join("runs")))
+        .map_err(|e| folder_err(out, e))?;
     let keys: Vec<String> = grid.axes.iter().map(|a| a.key.clone()).collect();
     let mut catalog = Catalog::open(out, &keys)?;
     let mut report = SweepReport {

@@ -117,6 +117,7 @@ pub fn prepare_output(dir: &Path, snapshots: bool) -> Result<MadeDirs, RunError>
             .map(Path::to_path_buf)
             .collect(),
     );
+    crate::output::folder_possible(dir).map_err(err)?;
     std::fs::create_dir_all(&deepest).map_err(err)?;
     let probe = dir.join(".write-test");
     std::fs::write(&probe, b"").map_err(err)?;

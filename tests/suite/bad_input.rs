@@ -781,6 +781,48 @@ fn a_support_radius_outside_its_range_is_refused() {
     }
 }
 
+/// An output folder with a file in its place, or in the place of one of
+/// its parents: each command said the system's "Not a directory (os error
+/// 20)", which names neither the file nor what is wrong with it.
+#[test]
+fn a_file_in_the_way_of_an_output_folder_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("f");
+    std::fs::write(&file, "kept").unwrap();
+    let under = file.join("out");
+    let (file_s, under_s) = (file.to_str().unwrap(), under.to_str().unwrap());
+    let seed = dir.path().join("seed");
+    let seed_s = seed.to_str().unwrap();
+    shatter_ok(&[
+        "run",
+        "demo",
+        "--out",
+        seed_s,
+        "-q",
+        "--particles",
+        "300",
+        "--t-end-s",
+        "60",
+    ]);
+    let grid = repo("scenarios/maindl2015/grid.toml");
+    let grid = grid.to_str().unwrap();
+    for (out, why) in [
+        (file_s, "a file is there, not a folder".to_string()),
+        (under_s, format!("{file_s} is a file, not a folder")),
+    ] {
+        for args in [
+            &["run", "sod", "-q", "--out", out][..],
+            &["bench", "--particles", "300", "--steps", "1", "--out", out][..],
+            &["plot", seed_s, "--out", out][..],
+            &["sweep", grid, "-q", "--out", out][..],
+        ] {
+            let err = input_error(args);
+            says(&err, &[&format!("{out}: "), &format!(": {why}")]);
+        }
+    }
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "kept");
+}
+
 /// A number outside everyday magnitudes is quoted as a person writes it:
 /// `got -1e308` said `got -1000...0` in 309 digits, and `1e-320` came out
 /// as 325 characters of `0.000...`.
