@@ -104,7 +104,11 @@ impl Grid {
         }
         for a in &self.axes {
             if let Some(v) = first_repeat(&a.values) {
-                return Err(format!("axis `{}`: the value {v} is given twice", a.key));
+                return Err(format!(
+                    "axis `{}`: the value {} is given twice",
+                    a.key,
+                    crate::quote::Num(*v)
+                ));
             }
         }
         Ok(())
@@ -132,7 +136,10 @@ impl Grid {
                 let mut name = model.clone();
                 let mut overrides = vec![format!("run.model={model:?}")];
                 for (k, v) in c {
-                    name.push_str(&format!("_{}{}", k.rsplit('.').next().unwrap_or(k), v));
+                    // 1e308 in a folder name, not 309 digits (past a file
+                    // name's 255 bytes).
+                    let v_shown = crate::quote::Num(*v);
+                    name.push_str(&format!("_{}{v_shown}", k.rsplit('.').next().unwrap_or(k)));
                     overrides.push(format!("{k}={v:?}"));
                 }
                 out.push(GridPoint {
