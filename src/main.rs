@@ -907,7 +907,7 @@ fn run_command(args: RunArgs) -> anyhow::Result<()> {
     };
     let report = run(&scn, &materials, &opts)?;
     say!(
-        "{}: {} particles, h = {:e} m, {} steps in {:.2} s; outputs in {}",
+        "{}: {} particles, h = {:.4e} m, {} steps in {:.2} s; outputs in {}",
         scn.run.name,
         report.n_particles,
         smoothing_length_m(&scn, &materials),
