@@ -257,7 +257,29 @@ impl<'a> Outputs<'a> {
             })?;
         sim.restore_progress(&progress);
         self.impact = ImpactWatch::from_array(progress.impact);
-        Ok(progress.output_index as usize)
+        let k = progress.output_index as usize;
+        if self.snapshots {
+            self.warn_missing_snapshots(k);
+        }
+        Ok(k)
+    }
+
+    /// Says which of the snapshots up to output `k` are gone: a resume goes
+    /// on without them (they are not needed to continue), but `shatter
+    /// plot` and readers of the series would meet the gap unwarned.
+    fn warn_missing_snapshots(&self, k: usize) {
+        let missing: Vec<usize> = (0..=k)
+            .filter(|&i| !snapshot_path(self.dir(), i).is_file())
+            .collect();
+        if let (Some(first), Some(last)) = (missing.first(), missing.last()) {
+            tracing::warn!(
+                "{} of the {} snapshots before the checkpoint are missing ({} to {}); the run goes on without them",
+                missing.len(),
+                k + 1,
+                snapshot_path(self.dir(), *first).display(),
+                snapshot_path(self.dir(), *last).display(),
+            );
+        }
     }
 
     /// summary.csv (created, or continued after output `resumed_at`),

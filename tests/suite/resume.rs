@@ -173,6 +173,41 @@ fn a_summary_cut_before_its_checkpoint_is_refused() {
     );
 }
 
+/// Snapshots deleted before a resume: it goes on (they are not needed to
+/// continue) and says which are gone, where it said nothing.
+#[test]
+fn a_resume_names_the_snapshots_that_are_gone() {
+    let root = tempfile::tempdir().unwrap();
+    let dir = root.path().join("sod");
+    let d = dir.to_str().unwrap();
+    shatter_ok(&[
+        "run",
+        "sod",
+        "--out",
+        d,
+        "-q",
+        "--t-end-s",
+        "0.1",
+        "--snapshots",
+    ]);
+    let snap = |k: usize| dir.join("snapshots").join(format!("{k:06}.csv"));
+    assert!(snap(5).is_file() && !snap(6).exists(), "outputs 0 to 5");
+    let kept = shatter_ok(&["resume", d, "-q", "--t-end-s", "0.12"]);
+    let err = String::from_utf8_lossy(&kept.stderr);
+    assert!(!err.contains("missing"), "{err}");
+    for k in [2, 3] {
+        std::fs::remove_file(snap(k)).unwrap();
+    }
+    let gaps = shatter_ok(&["resume", d, "-q", "--t-end-s", "0.14"]);
+    let err = String::from_utf8_lossy(&gaps.stderr);
+    assert!(
+        err.contains("2 of the 7 snapshots before the checkpoint are missing")
+            && err.contains(&format!("{} to {}", snap(2).display(), snap(3).display())),
+        "{err}"
+    );
+    assert!(snap(7).is_file(), "the run went on");
+}
+
 /// `resume --t-end-s` extends a finished run: the extension ends bit for bit
 /// where a run made to the later end in one go ends, and an end before the
 /// checkpoint is refused with the times named.
