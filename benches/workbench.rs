@@ -12,9 +12,11 @@
 //! upper bound too); the runs are paused, so the solver threads take no time
 //! from the frame.
 
-use eframe::egui;
 use egui_kittest::Harness;
 use shatter::gui::{AppOptions, ColorMode, Settings, Workbench};
+
+#[path = "../tests/suite/common/workbench.rs"]
+mod workbench_harness;
 
 const PARTICLES: usize = 20_000;
 
@@ -58,21 +60,16 @@ fn live_rates() {
 /// The workbench off-screen, with the solver threads as `shatter gui`
 /// chooses them.
 fn harness(playing: bool, lockstep: bool, settings: Settings) -> Harness<'static, Workbench> {
-    Harness::builder()
-        .with_size(egui::vec2(1600.0, 1000.0))
-        .wgpu()
-        .build_eframe(move |cc| {
-            Workbench::new(
-                cc,
-                AppOptions {
-                    playing,
-                    lockstep,
-                    threads: 0,
-                    record_dir: None,
-                    settings,
-                },
-            )
-        })
+    workbench_harness::off_screen(
+        [1600.0, 1000.0],
+        AppOptions {
+            playing,
+            lockstep,
+            threads: 0,
+            record_dir: None,
+            settings,
+        },
+    )
 }
 
 /// The workbench with both runs started and their first frames drawn.

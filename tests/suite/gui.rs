@@ -2,6 +2,7 @@
 //! whatever adapter there is: Mesa's lavapipe in CI).
 #![cfg(feature = "gui")]
 
+use crate::common::workbench::off_screen;
 use crate::common::{shatter, shatter_ok};
 use eframe::egui;
 use egui::accesskit::Role;
@@ -26,21 +27,16 @@ fn harness_with(
     settings: Settings,
     record_dir: Option<std::path::PathBuf>,
 ) -> Harness<'static, Workbench> {
-    Harness::builder()
-        .with_size([1400.0, 900.0])
-        .wgpu()
-        .build_eframe(move |cc| {
-            Workbench::new(
-                cc,
-                AppOptions {
-                    playing,
-                    lockstep: true,
-                    threads: 1,
-                    record_dir,
-                    settings,
-                },
-            )
-        })
+    off_screen(
+        [1400.0, 900.0],
+        AppOptions {
+            playing,
+            lockstep: true,
+            threads: 1,
+            record_dir,
+            settings,
+        },
+    )
 }
 
 #[test]

@@ -3,6 +3,8 @@
 
 #[cfg(feature = "rerun")]
 pub mod rrd;
+#[cfg(feature = "gui")]
+pub mod workbench;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
