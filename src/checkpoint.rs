@@ -7,12 +7,16 @@
 //! What must be saved beyond the particles: the rates of the last
 //! evaluation (the leapfrog's were taken at the *predicted* state and cannot
 //! be recomputed from the saved one), the step limit, the RK2 step proposal,
-//! the counters and the impact record. Files are written atomically.
+//! the counters and the impact record. Files are written atomically, and
+//! end in a CRC-32 of everything before it (format 6): a checkpoint changed
+//! on disk is refused rather than resumed into a run that looks sound.
 
 use crate::math::Vector;
 use crate::particles::{Fields, Particles, Rates};
 
-const MAGIC: &[u8; 8] = b"SHATCKP5";
+const MAGIC: &[u8; 8] = b"SHATCKP6";
+/// Format 5: format 6 without the checksum at the end.
+const MAGIC_V5: &[u8; 8] = b"SHATCKP5";
 /// Format 4: without the last gravity evaluation, which is recomputed from
 /// the positions (the interval's end then left them as the tree saw them).
 const MAGIC_V4: &[u8; 8] = b"SHATCKP4";
@@ -33,6 +37,21 @@ pub enum CheckpointError {
     OldFormatAfterContact,
     #[error("checkpoint is truncated")]
     Truncated,
+    #[error(
+        "checkpoint is damaged: its checksum does not match its contents (changed on disk since it was written); resume from an earlier copy or rerun"
+    )]
+    Checksum,
+    #[error("checkpoint has {0} bytes after its end (changed on disk since it was written)")]
+    Trailing(usize),
+    #[error(
+        "checkpoint's particle {index} is {what} {found}, the scenario's is {want}: not a checkpoint of this run's scene"
+    )]
+    Identity {
+        index: usize,
+        what: &'static str,
+        found: u64,
+        want: u64,
+    },
     #[error("checkpoint holds fields of another model")]
     ModelMismatch,
     #[error(
@@ -194,32 +213,52 @@ pub fn encode<const D: usize, F: Fields>(
         }
         None => w.u(0),
     }
+    let crc = crc32fast::hash(&w.0);
+    w.u(u64::from(crc));
     w.0
+}
+
+/// `bytes` without a format-6 checksum, once it is checked; older formats
+/// as they are.
+fn checked(bytes: &[u8]) -> Result<&[u8], CheckpointError> {
+    if !bytes.starts_with(MAGIC) {
+        return Ok(bytes);
+    }
+    let Some(split) = bytes.len().checked_sub(8).filter(|&k| k >= MAGIC.len()) else {
+        return Err(CheckpointError::Truncated);
+    };
+    let (body, tail) = bytes.split_at(split);
+    let stored = u64::from_le_bytes(tail.try_into().expect("8 bytes"));
+    if stored != u64::from(crc32fast::hash(body)) {
+        return Err(CheckpointError::Checksum);
+    }
+    Ok(body)
 }
 
 /// The simulated time a checkpoint was taken at, read from its header
 /// without restoring it (to check a resume's new end time first).
 pub fn peek_t_s(bytes: &[u8]) -> Result<f64, CheckpointError> {
-    let mut rd = Reader(bytes);
+    let mut rd = Reader(checked(bytes)?);
     let magic = rd.bytes::<8>()?;
-    if ![MAGIC, MAGIC_V4, MAGIC_V3, MAGIC_V2].contains(&&magic) {
+    if ![MAGIC, MAGIC_V5, MAGIC_V4, MAGIC_V3, MAGIC_V2].contains(&&magic) {
         return Err(CheckpointError::Magic);
     }
     let _dim_and_count = (rd.u()?, rd.u()?);
     rd.f()
 }
 
-/// Restores what [`encode`] wrote into `s` and `r` (which must have the
-/// scenario's particle count), returning the progress.
+/// Restores what [`encode`] wrote into `s` and `r` (which must hold the
+/// scenario's set-up state: each particle's id, material and body must be
+/// those the checkpoint has), returning the progress.
 pub fn decode<const D: usize, F: Fields>(
     bytes: &[u8],
     s: &mut Particles<D, F>,
     r: &mut Rates<D, F::Rates>,
 ) -> Result<Progress, CheckpointError> {
-    let mut rd = Reader(bytes);
+    let mut rd = Reader(checked(bytes)?);
     let magic = rd.bytes::<8>()?;
     let (impact_records, has_gravity_prev, has_gravity_last) = match &magic {
-        m if m == MAGIC => (2, true, true),
+        m if m == MAGIC || m == MAGIC_V5 => (2, true, true),
         m if m == MAGIC_V4 => (2, true, false),
         m if m == MAGIC_V3 => (2, false, false),
         m if m == MAGIC_V2 => (1, false, false),
@@ -246,10 +285,28 @@ pub fn decode<const D: usize, F: Fields>(
         return Err(CheckpointError::OldFormatAfterContact);
     }
     for i in 0..n {
+        // Particles keep their order, material and body for the whole run,
+        // so these are the set-up's (a material index beyond the table
+        // would panic in the first evaluation).
         let packed = rd.u()?;
-        s.id[i] = packed as u32;
-        s.material[i] = (packed >> 32) as u16;
-        s.body[i] = (packed >> 48) as u16;
+        for (what, found, want) in [
+            ("id", packed & 0xffff_ffff, u64::from(s.id[i])),
+            (
+                "material",
+                (packed >> 32) & 0xffff,
+                u64::from(s.material[i]),
+            ),
+            ("body", packed >> 48, u64::from(s.body[i])),
+        ] {
+            if found != want {
+                return Err(CheckpointError::Identity {
+                    index: i,
+                    what,
+                    found,
+                    want,
+                });
+            }
+        }
         s.frozen[i] = rd.u()? != 0;
     }
     s.pos = rd.vecs(n)?;
@@ -296,6 +353,9 @@ pub fn decode<const D: usize, F: Fields>(
         ),
         Some(_) => return Err(CheckpointError::Truncated),
     };
+    if !rd.0.is_empty() {
+        return Err(CheckpointError::Trailing(rd.0.len()));
+    }
     Ok(Progress {
         t_s,
         steps,
@@ -355,8 +415,18 @@ mod tests {
         }
     }
 
-    /// The same bytes in format 2: one impact record of six numbers.
+    /// The same bytes in format 5: without the checksum.
+    fn as_format_5(bytes: &[u8]) -> Vec<u8> {
+        let mut old = bytes[..bytes.len() - 8].to_vec();
+        old[..8].copy_from_slice(MAGIC_V5);
+        old
+    }
+
+    /// The same bytes in format 2: one impact record of six numbers, and
+    /// no gravity history (`bytes` must have none: two empty blocks).
     fn as_format_2(bytes: &[u8]) -> Vec<u8> {
+        let mut bytes = as_format_5(bytes);
+        bytes.truncate(bytes.len() - 16);
         // magic, dimension, count, 4 floats, 6 integers, then the records.
         let records = 8 + 16 + 32 + 48;
         let mut old = MAGIC_V2.to_vec();
@@ -396,16 +466,19 @@ mod tests {
         assert_eq!(back.gravity_prev, Some((12.5, field.clone())));
         assert_eq!(back.gravity_last, Some(last));
         assert!(back.rates_hold_gravity);
+        // Format 5 reads as format 6 does.
+        let back = decode(&as_format_5(&bytes), &mut s2, &mut r2).unwrap();
+        assert_eq!(back.gravity_last, p.gravity_last);
         // Format 4: the same bytes without the last evaluation's block.
         p.gravity_last = None;
-        let mut v4 = encode(&s, &r, &p);
+        let mut v4 = as_format_5(&encode(&s, &r, &p));
         v4[..8].copy_from_slice(MAGIC_V4);
         v4.truncate(v4.len() - 8);
         let back = decode(&v4, &mut s2, &mut r2).unwrap();
         assert_eq!(back.gravity_prev, Some((12.5, field)));
         assert_eq!(back.gravity_last, None);
         assert!(back.rates_hold_gravity);
-        let mut v3 = encode(&s, &r, &progress([f64::NAN; 12]));
+        let mut v3 = as_format_5(&encode(&s, &r, &progress([f64::NAN; 12])));
         v3[..8].copy_from_slice(MAGIC_V3);
         v3.truncate(v3.len() - 16);
         let back = decode(&v3, &mut s2, &mut r2).unwrap();
@@ -415,6 +488,52 @@ mod tests {
             "format 3 kept gravity out of the rates"
         );
         assert_eq!(s2.pos, s.pos);
+    }
+
+    /// Any byte changed, one added or one cut is refused with its reason:
+    /// a changed byte resumed a run from a state nobody computed, or
+    /// panicked on a material index beyond the table.
+    #[test]
+    fn a_checkpoint_changed_on_disk_is_refused() {
+        let s = state();
+        let r = s.zero_rates();
+        let mut p = progress([f64::NAN; 12]);
+        p.gravity_last = Some(vec![[1.0; 3]; 3]);
+        let bytes = encode(&s, &r, &p);
+        let (mut s2, mut r2) = (state(), state().zero_rates());
+        assert!(decode(&bytes, &mut s2, &mut r2).is_ok());
+        for k in 8..bytes.len() {
+            let mut bad = bytes.clone();
+            bad[k] ^= 0x10;
+            let e = decode(&bad, &mut s2, &mut r2).unwrap_err();
+            assert!(matches!(e, CheckpointError::Checksum), "byte {k}: {e}");
+        }
+        let mut longer = bytes.clone();
+        longer.push(0);
+        assert!(decode(&longer, &mut s2, &mut r2).is_err());
+        for cut in [1, 8, 9, bytes.len() - 9] {
+            let e = decode(&bytes[..cut], &mut s2, &mut r2).unwrap_err();
+            assert!(
+                matches!(
+                    e,
+                    CheckpointError::Truncated | CheckpointError::Checksum | CheckpointError::Magic
+                ),
+                "{cut}: {e}"
+            );
+        }
+        // Without a checksum (format 5), bytes after the end and a particle
+        // that is not the scene's are still caught.
+        let mut v5 = as_format_5(&bytes);
+        v5.push(0);
+        let e = decode(&v5, &mut s2, &mut r2).unwrap_err();
+        assert!(matches!(e, CheckpointError::Trailing(1)), "{e}");
+        let mut other = state();
+        other.material[2] = 1;
+        let e = decode(&as_format_5(&bytes), &mut other, &mut r2).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "checkpoint's particle 2 is material 0, the scenario's is 1: not a checkpoint of this run's scene"
+        );
     }
 
     /// Format 2 is read where it is complete (before contact) and refused,

@@ -252,7 +252,7 @@ impl<'a> Outputs<'a> {
             crate::checkpoint::decode(bytes, &mut sim.state, &mut sim.rates).map_err(|e| {
                 RunError::Resume {
                     dir: self.dir().to_path_buf(),
-                    message: e.to_string(),
+                    message: format!("checkpoint.bin: {e}"),
                 }
             })?;
         sim.restore_progress(&progress);

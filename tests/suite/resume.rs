@@ -173,6 +173,37 @@ fn a_summary_cut_before_its_checkpoint_is_refused() {
     );
 }
 
+/// A checkpoint changed on disk (one byte) is refused and the run's folder
+/// left as it was: it resumed from a state nobody computed, or panicked on
+/// a material index beyond the table.
+#[test]
+fn a_damaged_checkpoint_is_refused_and_nothing_is_touched() {
+    let root = tempfile::tempdir().unwrap();
+    let dir = root.path().join("sod");
+    let d = dir.to_str().unwrap();
+    shatter_ok(&["run", "sod", "--out", d, "-q", "--t-end-s", "0.05"]);
+    let files = [
+        "checkpoint.bin",
+        "summary.csv",
+        "run.json",
+        "snapshots/000000.csv",
+    ];
+    let read = || files.map(|f| std::fs::read(dir.join(f)).unwrap());
+    let mut ckp = std::fs::read(dir.join("checkpoint.bin")).unwrap();
+    let k = ckp.len() / 3;
+    ckp[k] ^= 1;
+    std::fs::write(dir.join("checkpoint.bin"), &ckp).unwrap();
+    let before = read();
+    let out = shatter(&["resume", d, "-q", "--t-end-s", "0.06"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("checkpoint.bin: checkpoint is damaged: its checksum does not match"),
+        "{err}"
+    );
+    assert!(read() == before, "the folder is left as it was");
+}
+
 /// Snapshots deleted before a resume: it goes on (they are not needed to
 /// continue) and says which are gone, where it said nothing.
 #[test]
