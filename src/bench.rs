@@ -526,13 +526,6 @@ fn snapshot_state(path: &Path) -> Result<TreeState, BenchError> {
         let mut v = [0.0; 4];
         for (slot, &c) in v.iter_mut().zip(&cols) {
             *slot = csv.number(k, c)?;
-            if !slot.is_finite() {
-                return Err(bad(format!(
-                    "{}: line {}: not finite: {slot}",
-                    file.display(),
-                    k + 2
-                )));
-            }
         }
         pos.push([v[0], v[1], v[2]]);
         mass.push(v[3]);

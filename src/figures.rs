@@ -39,30 +39,68 @@ fn io(path: &Path, source: std::io::Error) -> PlotError {
 }
 
 impl RunData {
+    /// Reads `dir`'s summary.csv and run.json. A last line without its
+    /// newline is a row still being written (a live or killed run) and is
+    /// left out; any other row must have a number in every column.
     pub fn load(dir: &Path) -> Result<Self, PlotError> {
         let path = dir.join("summary.csv");
         let text = std::fs::read_to_string(&path).map_err(|e| io(&path, e))?;
-        let mut lines = text.lines();
-        let header: Vec<String> = lines
-            .next()
-            .unwrap_or("")
-            .split(',')
-            .map(String::from)
-            .collect();
-        let mut rows = Vec::new();
-        for (k, line) in lines.enumerate() {
-            let row: Result<Vec<f64>, _> = line.split(',').map(str::parse::<f64>).collect();
-            rows.push(row.map_err(|e| PlotError::Format {
-                path: path.display().to_string(),
-                message: format!("line {}: {e}", k + 2),
-            })?);
+        let format = |message: String| PlotError::Format {
+            path: path.display().to_string(),
+            message,
+        };
+        let mut lines: Vec<&str> = text.lines().collect();
+        if !text.ends_with('\n') && lines.len() > 1 {
+            lines.pop();
         }
-        let run: serde_json::Value = std::fs::read(dir.join("run.json"))
-            .ok()
-            .and_then(|b| serde_json::from_slice(&b).ok())
-            .unwrap_or_default();
-        let model = run["scenario"]["run"]["model"].as_str().unwrap_or("hydro");
-        let name = run["scenario"]["run"]["name"].as_str().unwrap_or("run");
+        let Some(first) = lines.first() else {
+            return Err(format("empty: no header line".into()));
+        };
+        let header: Vec<String> = first.split(',').map(String::from).collect();
+        if !header.iter().any(|h| h == "t_s") {
+            return Err(format(format!(
+                "line 1: no `t_s` column: not a shatter summary (header: {first:.80})"
+            )));
+        }
+        let mut rows = Vec::new();
+        for (k, line) in lines[1..].iter().enumerate() {
+            let row: Vec<f64> = line
+                .split(',')
+                .map(str::parse::<f64>)
+                .collect::<Result<_, _>>()
+                .map_err(|e| format(format!("line {}: {e}", k + 2)))?;
+            if row.len() != header.len() {
+                return Err(format(format!(
+                    "line {}: {} columns, the header has {}",
+                    k + 2,
+                    row.len(),
+                    header.len()
+                )));
+            }
+            rows.push(row);
+        }
+        if rows.is_empty() {
+            return Err(format("no rows below the header: nothing to draw".into()));
+        }
+        // The label says which model drew which panel: a run.json that
+        // cannot be read would label a solid run `hydro`.
+        let run_path = dir.join("run.json");
+        let run: serde_json::Value = std::fs::read(&run_path)
+            .map_err(|e| io(&run_path, e))
+            .and_then(|b| {
+                serde_json::from_slice(&b).map_err(|e| PlotError::Format {
+                    path: run_path.display().to_string(),
+                    message: e.to_string(),
+                })
+            })?;
+        let text_of = |key: &str| run["scenario"]["run"][key].as_str();
+        let (Some(model), Some(name)) = (text_of("model"), text_of("name")) else {
+            return Err(PlotError::Format {
+                path: run_path.display().to_string(),
+                message: "no scenario.run.model and scenario.run.name: not a shatter run.json"
+                    .into(),
+            });
+        };
         Ok(Self {
             dir: dir.to_path_buf(),
             label: format!("{model}: {name}"),
@@ -334,6 +372,33 @@ fn figures_into(
             }
         })
         .collect::<Result<_, _>>()?;
+    // Their particles too: a snapshot that does not read is refused
+    // before the series figures are drawn.
+    let times = |r: &RunData| r.column("t_s").unwrap_or_default();
+    let mut rows = Vec::new();
+    let mut damage_rows = Vec::new();
+    for (run, chosen) in runs.iter().zip(&chosen) {
+        let Some(chosen) = chosen else { continue };
+        let t = times(run);
+        let minutes = t.last().is_some_and(|t| *t >= 600.0);
+        let title = |k: usize| match t.get(k) {
+            Some(t) if minutes => format!("t = {:.0} min", t / 60.0),
+            Some(t) => format!("t = {t:.3e} s"),
+            None => format!("snapshot {k}"),
+        };
+        let panels: Vec<Panel> = chosen
+            .iter()
+            .map(|(k, p)| snapshot_panel(p, title(*k), ColorBy::Material))
+            .collect::<Result<_, _>>()?;
+        rows.push((run.label.clone(), panels));
+        if run.column("mean_damage").is_some() {
+            let panels: Vec<Panel> = chosen
+                .iter()
+                .map(|(k, p)| snapshot_panel(p, title(*k), ColorBy::Damage))
+                .collect::<Result<_, _>>()?;
+            damage_rows.push((run.label.clone(), panels));
+        }
+    }
     let mut written = Vec::new();
     let specs: [SeriesSpec; 4] = [
         (
@@ -365,31 +430,6 @@ fn figures_into(
         let path = out_dir.join(file);
         if series_figure(&path, title, y, runs, cols)? {
             written.push(path);
-        }
-    }
-    let times = |r: &RunData| r.column("t_s").unwrap_or_default();
-    let mut rows = Vec::new();
-    let mut damage_rows = Vec::new();
-    for (run, chosen) in runs.iter().zip(&chosen) {
-        let Some(chosen) = chosen else { continue };
-        let t = times(run);
-        let minutes = t.last().is_some_and(|t| *t >= 600.0);
-        let title = |k: usize| match t.get(k) {
-            Some(t) if minutes => format!("t = {:.0} min", t / 60.0),
-            Some(t) => format!("t = {t:.3e} s"),
-            None => format!("snapshot {k}"),
-        };
-        let panels: Vec<Panel> = chosen
-            .iter()
-            .map(|(k, p)| snapshot_panel(p, title(*k), ColorBy::Material))
-            .collect::<Result<_, _>>()?;
-        rows.push((run.label.clone(), panels));
-        if run.column("mean_damage").is_some() {
-            let panels: Vec<Panel> = chosen
-                .iter()
-                .map(|(k, p)| snapshot_panel(p, title(*k), ColorBy::Damage))
-                .collect::<Result<_, _>>()?;
-            damage_rows.push((run.label.clone(), panels));
         }
     }
     if !rows.is_empty() {

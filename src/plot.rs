@@ -106,16 +106,23 @@ impl SnapshotCsv {
             path: shown.clone(),
             source,
         })?;
+        let format = |message: &str| PlotError::Format {
+            path: shown.clone(),
+            message: message.into(),
+        };
         let mut lines = text.lines();
         let header = lines
             .next()
-            .unwrap_or("")
+            .ok_or_else(|| format("empty: no header line"))?
             .split(',')
             .map(String::from)
             .collect();
-        let rows = lines
+        let rows: Vec<Vec<String>> = lines
             .map(|l| l.split(',').map(String::from).collect())
             .collect();
+        if rows.is_empty() {
+            return Err(format("no particles below the header"));
+        }
         Ok(Self {
             path: shown,
             header,
@@ -148,14 +155,17 @@ impl SnapshotCsv {
         self.rows[k].get(c).map_or("", String::as_str)
     }
 
-    /// Column `c` of particle `k` as a number.
+    /// Column `c` of particle `k` as a finite number (a run writes no
+    /// other: an `inf` or `NaN` here was put there since).
     pub fn number(&self, k: usize, c: usize) -> Result<f64, PlotError> {
         self.text(k, c)
             .parse::<f64>()
-            .map_err(|_| PlotError::Format {
+            .ok()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| PlotError::Format {
                 path: self.path.clone(),
                 message: format!(
-                    "line {}: `{}` is not a number: {:?}",
+                    "line {}: `{}` is not a finite number: {:?}",
                     k + 2,
                     self.header[c],
                     self.text(k, c)

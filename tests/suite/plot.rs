@@ -168,3 +168,105 @@ fn plot_draws_the_paper_figures_of_a_hydro_and_a_solid_run_side_by_side() {
     assert_eq!(png_size(&h.join("figures/masses.png")), (640, 420));
     assert!(!h.join("figures/damage.png").exists());
 }
+
+/// A run's files changed since the run wrote them: a short summary row
+/// panicked (index out of bounds); an empty summary drew only the xy view
+/// and a header-only one empty axes, both with success; an unreadable
+/// run.json labelled every panel `hydro: run`; an `inf` position drew the
+/// panel at a scale of zero. Each is now refused naming the file and line.
+/// A last row without its newline, as a live run leaves it, is left out.
+#[test]
+fn files_changed_since_the_run_are_refused_by_name() {
+    let root = tempfile::tempdir().unwrap();
+    let seed = root.path().join("seed");
+    shatter_ok(&[
+        "run",
+        "demo",
+        "--out",
+        seed.to_str().unwrap(),
+        "-q",
+        "--particles",
+        "300",
+        "--t-end-s",
+        "120",
+        "--snapshots",
+        "--no-rrd",
+        "--set",
+        "time.output_interval_s=30",
+    ]);
+    let summary = std::fs::read_to_string(seed.join("summary.csv")).unwrap();
+    let header = summary.lines().next().unwrap().to_string();
+    let snapshot = std::fs::read_to_string(seed.join("snapshots/000002.csv")).unwrap();
+    let n_cols = header.split(',').count();
+    let cases: Vec<(&str, String, String)> = vec![
+        (
+            "summary.csv",
+            String::new(),
+            "summary.csv: empty: no header line".into(),
+        ),
+        (
+            "summary.csv",
+            format!("{header}\n"),
+            "summary.csv: no rows below the header".into(),
+        ),
+        (
+            "summary.csv",
+            format!("{}1,2,3\n", &summary),
+            format!(
+                "summary.csv: line {}: 3 columns, the header has {n_cols}",
+                summary.lines().count() + 1
+            ),
+        ),
+        (
+            "summary.csv",
+            "a,b\n1,2\n".into(),
+            "summary.csv: line 1: no `t_s` column".into(),
+        ),
+        (
+            "run.json",
+            "{\"a\": 1}".into(),
+            "run.json: no scenario.run.model".into(),
+        ),
+        ("run.json", "{".into(), "run.json: EOF while parsing".into()),
+        (
+            "snapshots/000002.csv",
+            snapshot.lines().next().unwrap().to_string() + "\n",
+            "000002.csv: no particles below the header".into(),
+        ),
+        (
+            "snapshots/000002.csv",
+            snapshot.replacen("\n0,", "\n0,inf", 1),
+            "000002.csv: line 2: `x` is not a finite number: \"inf".into(),
+        ),
+    ];
+    for (file, text, says) in cases {
+        let run = root.path().join("run");
+        let _ = std::fs::remove_dir_all(&run);
+        copy_dir(&seed, &run);
+        std::fs::write(run.join(file), &text).unwrap();
+        let out = shatter(&["plot", run.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{file} {text:.60}: {err}");
+        assert!(err.contains(&says), "{file}: `{says}` missing in: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(!run.join("figures").exists(), "{file}: nothing drawn");
+    }
+    let run = root.path().join("run");
+    let _ = std::fs::remove_dir_all(&run);
+    copy_dir(&seed, &run);
+    std::fs::write(run.join("summary.csv"), format!("{summary}30,0.5")).unwrap();
+    shatter_ok(&["plot", run.to_str().unwrap()]);
+}
+
+fn copy_dir(from: &std::path::Path, to: &std::path::Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let p = e.unwrap().path();
+        let dest = to.join(p.file_name().unwrap());
+        if p.is_dir() {
+            copy_dir(&p, &dest);
+        } else {
+            std::fs::copy(&p, &dest).unwrap();
+        }
+    }
+}
