@@ -177,9 +177,26 @@ fn apply_override(doc: &mut toml_edit::DocumentMut, arg: &str) -> Result<(), Sce
                     }
                 }
             }
-            (_, entry) => entry
-                .as_table_like_mut()
-                .ok_or_else(|| err(&format!("`{part}` is a value, not a table")))?,
+            (_, entry) => {
+                let array_len = match &*entry {
+                    toml_edit::Item::ArrayOfTables(a) => Some(a.len()),
+                    toml_edit::Item::Value(toml_edit::Value::Array(a)) => Some(a.len()),
+                    _ => None,
+                };
+                match (array_len, parts.get(k + 1)) {
+                    // `bodies.-1.x`, `bodies.first.x`: an array is indexed
+                    // from 0.
+                    (Some(len), Some(next)) => {
+                        return Err(err(&format!(
+                            "`{part}` is an array of {len}: `{next}` is not an index of it (0 to {})",
+                            len.saturating_sub(1)
+                        )));
+                    }
+                    _ => entry
+                        .as_table_like_mut()
+                        .ok_or_else(|| err(&format!("`{part}` is a value, not a table")))?,
+                }
+            }
         };
         k += 1;
     }
