@@ -302,6 +302,18 @@ fn non_negative(key: &str, v: f64) -> Result<(), (String, String)> {
 /// Checks everything that can be checked before a run starts; errors give
 /// the dotted key and what is allowed.
 pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
+    // The name labels every output, the recording and the workbench's
+    // panels: a newline in it split the closing line of a run in two.
+    let why = if s.run.name.trim().is_empty() {
+        Some("must not be empty")
+    } else if s.run.name.chars().any(char::is_control) {
+        Some("must be one line, without a newline, tab or other control character")
+    } else {
+        None
+    };
+    if let Some(why) = why {
+        return Err(("run.name".into(), format!("{why}, got {:?}", s.run.name)));
+    }
     if !(1..=3).contains(&s.run.dimension) {
         return Err((
             "run.dimension".into(),

@@ -561,6 +561,19 @@ fn overrides_reach_into_arrays_of_bodies() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("index 5 is out of range"), "{err}");
+    // An index that is not one said `bodies` is a value.
+    for i in ["-1", "first"] {
+        let err =
+            shatter::scenario::load_scenario(&scene, &o(&format!("setup.bodies.{i}.u_jkg=1")))
+                .unwrap_err()
+                .to_string();
+        assert!(
+            err.contains(&format!(
+                "`bodies` is an array of 2: `{i}` is not an index of it (0 to 1)"
+            )),
+            "{err}"
+        );
+    }
     // Overlapping bodies are refused before the run, naming the body.
     let err = shatter::scenario::load_scenario(
         &scene,
@@ -821,6 +834,45 @@ fn a_file_in_the_way_of_an_output_folder_is_named() {
         }
     }
     assert_eq!(std::fs::read_to_string(&file).unwrap(), "kept");
+}
+
+/// A run's name labels its outputs, recording and panels: an empty one, or
+/// one with a newline (which split the run's closing line in two), is
+/// refused; any other text, Unicode included, is taken.
+#[test]
+fn a_run_name_must_be_one_line_of_text() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let out = out.to_str().unwrap();
+    for (name, why) in [
+        ("\"\"", "must not be empty, got \"\""),
+        ("\"  \"", "must not be empty"),
+        ("\"a\\nb\"", "must be one line, without a newline"),
+        ("\"a\\tb\"", "must be one line"),
+    ] {
+        let err = input_error(&[
+            "run",
+            "sod",
+            "--out",
+            out,
+            "-q",
+            "--set",
+            &format!("run.name={name}"),
+        ]);
+        says(&err, &["key `run.name`", why]);
+    }
+    let ok = shatter_ok(&[
+        "run",
+        "sod",
+        "--out",
+        out,
+        "-q",
+        "--t-end-s",
+        "0.001",
+        "--set",
+        "run.name=\"Ceres ø\"",
+    ]);
+    assert!(String::from_utf8_lossy(&ok.stdout).starts_with("Ceres ø: "));
 }
 
 /// A number outside everyday magnitudes is quoted as a person writes it:
