@@ -273,7 +273,7 @@ impl<'a> Outputs<'a> {
             .collect();
         if let (Some(first), Some(last)) = (missing.first(), missing.last()) {
             tracing::warn!(
-                "{} of the {} snapshots before the checkpoint are missing ({} to {}); the run goes on without them",
+                "{} of the {} snapshots before the checkpoint are missing (the first {}, the last {}); the run goes on without them",
                 missing.len(),
                 k + 1,
                 snapshot_path(self.dir(), *first).display(),

@@ -33,6 +33,7 @@ use crate::material::Material;
 use crate::math::{G_SI, Vector};
 use crate::outcome::escape_speed_mps;
 use crate::particles::{NewParticle, Particles};
+use crate::quote::Num;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -251,7 +252,7 @@ impl Collision {
         // Three figures at least, for a shell thinner than a kilometre
         // (metres, in exponent form, for one thinner than a metre).
         let km = |m: f64| {
-            if m < 1.0 {
+            if !(1.0..1e15).contains(&m) {
                 return format!("{m:.2e} m");
             }
             let decimals = if m >= 1e4 { 1 } else { 3 };
@@ -324,7 +325,7 @@ pub fn initial_relative_state(
                 "r0_km",
                 format!(
                     "the bodies overlap at the start: r0 must exceed R_P + R_T = {} km",
-                    sum / 1e3
+                    Num(sum / 1e3)
                 ),
             ));
         }
@@ -333,7 +334,7 @@ pub fn initial_relative_state(
                 "b0_km",
                 format!(
                     "must be smaller than the start distance r0 = {} km",
-                    r0 / 1e3
+                    Num(r0 / 1e3)
                 ),
             ));
         }
@@ -357,7 +358,7 @@ pub fn initial_relative_state(
             "start_separation",
             format!(
                 "must put the bodies farther apart than contact ({} km)",
-                contact_m / 1e3
+                Num(contact_m / 1e3)
             ),
         ));
     }
@@ -395,14 +396,14 @@ pub fn start_on_orbit(
         Some(a) if a < rs => {
             return Err(err(format!(
                 "this orbit's apoapsis lies within R_P + R_T ({} km): the bodies cannot start apart",
-                sum / 1e3
+                Num(sum / 1e3)
             )));
         }
         // Its periapsis lies beyond the start distance.
         _ => {
             return Err(err(format!(
                 "this orbit never comes within {} (R_P + R_T): start farther out",
-                rs / sum
+                Num(rs / sum)
             )));
         }
     };

@@ -356,7 +356,7 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
             "time_step.u_floor_jkg".into(),
             format!(
                 "must be positive when max_rel_change_u = {} limits the step: with no floor a cold particle (u = 0) that heats allows no step at all",
-                ts.max_rel_change_u
+                Num(ts.max_rel_change_u)
             ),
         ));
     }
@@ -502,7 +502,8 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
                     "setup.x_diaphragm_m".into(),
                     format!(
                         "must lie strictly between x_min_m = {} and x_max_m = {}",
-                        t.x_min_m, t.x_max_m
+                        Num(t.x_min_m),
+                        Num(t.x_max_m)
                     ),
                 ));
             }
@@ -555,7 +556,10 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
             {
                 return Err((
                     "setup.blast_center_m".into(),
-                    format!("must lie inside the box (|c| <= {})", 0.5 * b.box_size_m),
+                    format!(
+                        "must lie inside the box (|c| <= {})",
+                        Num(0.5 * b.box_size_m)
+                    ),
                 ));
             }
         }

@@ -894,7 +894,19 @@ fn extreme_numbers_are_quoted_as_typed() {
         "{}",
         String::from_utf8_lossy(&ran.stderr)
     );
-    let cases: [(&[&str], &str); 6] = [
+    let cases: [(&[&str], &str); 7] = [
+        (
+            &[
+                "run",
+                "sod",
+                "--out",
+                out,
+                "-q",
+                "--set",
+                "setup.x_max_m=-1e308",
+            ],
+            "must lie strictly between x_min_m = 0 and x_max_m = -1e308",
+        ),
         (
             &[
                 "run",

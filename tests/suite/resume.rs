@@ -233,7 +233,11 @@ fn a_resume_names_the_snapshots_that_are_gone() {
     let err = String::from_utf8_lossy(&gaps.stderr);
     assert!(
         err.contains("2 of the 7 snapshots before the checkpoint are missing")
-            && err.contains(&format!("{} to {}", snap(2).display(), snap(3).display())),
+            && err.contains(&format!(
+                "(the first {}, the last {})",
+                snap(2).display(),
+                snap(3).display()
+            )),
         "{err}"
     );
     assert!(snap(7).is_file(), "the run went on");
