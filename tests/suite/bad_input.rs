@@ -888,12 +888,7 @@ fn extreme_numbers_are_quoted_as_typed() {
     let gas = write_variant(dir.path(), "g.toml", "gamma = 1.4", "gamma = 1e-320");
     let seed = dir.path().join("seed");
     let seed = seed.to_str().unwrap();
-    let ran = shatter(&["run", "sod", "--out", seed, "-q", "--t-end-s", "0.01"]);
-    assert!(
-        ran.status.success(),
-        "{}",
-        String::from_utf8_lossy(&ran.stderr)
-    );
+    shatter_ok(&["run", "sod", "--out", seed, "-q", "--t-end-s", "0.01"]);
     let cases: [(&[&str], &str); 7] = [
         (
             &[
