@@ -279,6 +279,48 @@ fn finished_run_extends_bit_identically() {
     assert_eq!(run["scenario"]["time"]["t_end_s"], 6000.0);
 }
 
+/// A resume reads its materials back from run.json: a constant that needs
+/// all 17 digits (here A = 26700000000.000034 Pa) comes back bit for bit,
+/// so the extension still ends where one run to the later end ends.
+/// serde_json's default float parser read it one unit in the last place
+/// off, and the resumed run drifted from line 13 of its summary on.
+#[test]
+fn a_constant_that_needs_every_digit_resumes_bit_identically() {
+    let root = tempfile::tempdir().unwrap();
+    let basalt = std::fs::read_to_string(repo("assets/materials/basalt.toml")).unwrap();
+    let basalt = basalt.replace("bulk_a_pa = 26.7e9", "bulk_a_pa = 26700000000.000034");
+    assert!(basalt.contains("26700000000.000034"));
+    let file = root.path().join("basalt.toml");
+    std::fs::write(&file, basalt).unwrap();
+    let material = format!("materials.basalt.library={:?}", file.to_str().unwrap());
+    let (a, b) = (root.path().join("a"), root.path().join("b"));
+    let run = |dir: &Path, t_end: &str| {
+        shatter_ok(&[
+            "run",
+            "demo",
+            "--out",
+            dir.to_str().unwrap(),
+            "-q",
+            "--set",
+            "setup.particles=800",
+            "--set",
+            &material,
+            "--threads",
+            "2",
+            "--no-rrd",
+            "--t-end-s",
+            t_end,
+        ])
+    };
+    run(&a, "6000");
+    run(&b, "3000");
+    let run_b = resume_matches(&a, &b, &["--t-end-s", "6000"]);
+    assert_eq!(
+        run_b["materials"][0]["eos"]["bulk_a_pa"].as_f64(),
+        Some(26700000000.000034)
+    );
+}
+
 /// A run started by the shooting aim resumes from its checkpoint without
 /// aiming again: the extension ends bit for bit where one run to the later
 /// end ends, and run.json keeps the aim's record.
