@@ -10,7 +10,16 @@
 //! transaction once its run folder is complete, and the catalog is brought
 //! up to date from the run folders at every start, so a kill at any moment
 //! loses nothing and duplicates nothing.
+//!
+//! A finished or interrupted run is only kept or continued when it is the
+//! run this sweep would make: a sweep restarted with another `--particles`
+//! or `--set` is refused before anything starts, rather than mixing scenes
+//! in one catalog, and so is a folder whose run.json does not read, rather
+//! than clearing what it cannot account for. A finished collision run without a readable
+//! outcome.json is resumed from its last checkpoint, which writes it again.
 
+use crate::material::Material;
+use crate::scenario::Scenario;
 use crate::scenario::grid::{Grid, GridError, GridPoint};
 use rusqlite::{Connection, params_from_iter, types::Value};
 use std::path::{Path, PathBuf};
@@ -52,6 +61,7 @@ pub struct PlannedRun {
 /// What is known of a run folder.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum RunState {
+    /// No run.json, or a run killed before its first checkpoint.
     NotStarted,
     /// Killed or interrupted: has a checkpoint to resume from.
     Interrupted,
@@ -80,7 +90,7 @@ pub fn check_scenarios(
     grid_file: &Path,
     runs: &[PlannedRun],
     extra: &[String],
-) -> Result<(), SweepError> {
+) -> Result<Vec<(Scenario, Vec<Material>)>, SweepError> {
     for o in extra {
         let key = crate::scenario::override_key(o);
         let why = if key == "run.model" {
@@ -98,30 +108,111 @@ pub fn check_scenarios(
         }
     }
     let base = grid.base_path(grid_file);
-    for r in runs {
-        let overrides: Vec<String> = r.point.overrides.iter().chain(extra).cloned().collect();
-        crate::scenario::load_scenario(&base, &overrides).map_err(|e| SweepError::Scenario {
-            name: r.point.name.clone(),
-            source: Box::new(e),
-        })?;
-    }
-    Ok(())
+    runs.iter()
+        .map(|r| {
+            let overrides: Vec<String> = r.point.overrides.iter().chain(extra).cloned().collect();
+            crate::scenario::load_scenario(&base, &overrides).map_err(|e| SweepError::Scenario {
+                name: r.point.name.clone(),
+                source: Box::new(e),
+            })
+        })
+        .collect()
 }
 
 fn read_json(path: &Path) -> Option<serde_json::Value> {
     serde_json::from_slice(&std::fs::read(path).ok()?).ok()
 }
 
-/// The state of a run folder, from its run.json and checkpoint.
-pub fn state(dir: &Path) -> RunState {
-    let Some(run) = read_json(&dir.join("run.json")) else {
-        return RunState::NotStarted;
+/// The state of a run folder, from its run.json and checkpoint; why not,
+/// when a run.json is there but is not one a run writes.
+pub fn state(dir: &Path) -> Result<RunState, String> {
+    let bytes = match std::fs::read(dir.join("run.json")) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(RunState::NotStarted),
+        Err(e) => return Err(e.to_string()),
     };
+    let run: serde_json::Value = serde_json::from_slice(&bytes).map_err(|e| e.to_string())?;
     match run["status"].as_str() {
-        Some("finished") => RunState::Finished,
-        Some("failed") => RunState::Failed(run["error"].as_str().unwrap_or("failed").to_string()),
-        _ if dir.join("checkpoint.bin").is_file() => RunState::Interrupted,
-        _ => RunState::NotStarted,
+        Some("finished") => Ok(RunState::Finished),
+        Some("failed") => Ok(RunState::Failed(
+            run["error"].as_str().unwrap_or("failed").to_string(),
+        )),
+        Some("running") if dir.join("checkpoint.bin").is_file() => Ok(RunState::Interrupted),
+        Some("running") => Ok(RunState::NotStarted),
+        _ => Err(format!(
+            "its status is {}, not one a run writes (running, finished or failed)",
+            run["status"]
+        )),
+    }
+}
+
+/// Why the run recorded in `dir` is not the one `s` and `materials` make:
+/// the first key of its scene (run.json) that differs, with both values.
+/// `None` when they agree.
+fn recorded_difference(dir: &Path, s: &Scenario, materials: &[Material]) -> Option<String> {
+    let run = read_json(&dir.join("run.json"))?;
+    let Some(recorded) = run["scenario_toml"]
+        .as_str()
+        .and_then(|t| toml::from_str::<Scenario>(t).ok())
+    else {
+        return Some("its run.json holds no scene this version of shatter reads".into());
+    };
+    let Ok(recorded_materials) = serde_json::from_value::<Vec<Material>>(run["materials"].clone())
+    else {
+        return Some("its run.json holds no materials this version of shatter reads".into());
+    };
+    // Materials by name, so that a difference names the material.
+    let by_name = |m: &[Material]| {
+        serde_json::Value::Object(
+            m.iter()
+                .map(|m| (m.name.clone(), serde_json::to_value(m).unwrap_or_default()))
+                .collect(),
+        )
+    };
+    let scene = |s: &Scenario| serde_json::to_value(s).unwrap_or_default();
+    let (key, there, here) = first_difference(&scene(&recorded), &scene(s), "").or_else(|| {
+        first_difference(
+            &by_name(&recorded_materials),
+            &by_name(materials),
+            "material ",
+        )
+    })?;
+    Some(format!("`{key}` is {there} there, {here} here"))
+}
+
+/// The first path (dotted keys) at which `a` and `b` differ, with the two
+/// values (`absent` where one has no such key).
+fn first_difference(
+    a: &serde_json::Value,
+    b: &serde_json::Value,
+    path: &str,
+) -> Option<(String, String, String)> {
+    use serde_json::Value as J;
+    let join = |k: &str| {
+        if path.is_empty() || path.ends_with(' ') {
+            format!("{path}{k}")
+        } else {
+            format!("{path}.{k}")
+        }
+    };
+    match (a, b) {
+        (J::Object(x), J::Object(y)) => {
+            let keys: std::collections::BTreeSet<&String> = x.keys().chain(y.keys()).collect();
+            keys.into_iter().find_map(|k| match (x.get(k), y.get(k)) {
+                (Some(u), Some(v)) => first_difference(u, v, &join(k)),
+                (u, v) => {
+                    let show = |w: Option<&J>| w.map_or("absent".to_string(), J::to_string);
+                    Some((join(k), show(u), show(v)))
+                }
+            })
+        }
+        (J::Array(x), J::Array(y)) if x.len() == y.len() => x
+            .iter()
+            .zip(y)
+            .enumerate()
+            .find_map(|(i, (u, v))| first_difference(u, v, &join(&i.to_string()))),
+        _ if a == b => None,
+        _ => Some((path.to_string(), a.to_string(), b.to_string())),
     }
 }
 
@@ -360,10 +451,11 @@ fn row_of(run: &PlannedRun, axes: &[String]) -> Vec<(String, Value)> {
     }
     let rj = read_json(&run.dir.join("run.json")).unwrap_or_default();
     let (status, error) = match state(&run.dir) {
-        RunState::Finished => ("finished", None),
-        RunState::Failed(e) => ("failed", Some(e)),
-        RunState::Interrupted => ("interrupted", None),
-        RunState::NotStarted => ("not started", None),
+        Ok(RunState::Finished) => ("finished", None),
+        Ok(RunState::Failed(e)) => ("failed", Some(e)),
+        Ok(RunState::Interrupted) => ("interrupted", None),
+        Ok(RunState::NotStarted) => ("not started", None),
+        Err(e) => ("unreadable", Some(format!("run.json: {e}"))),
     };
     let particles = rj["n_particles"]
         .as_i64()
@@ -473,7 +565,39 @@ pub fn run_sweep(
     use std::sync::atomic::{AtomicUsize, Ordering};
     let grid = Grid::load(grid_file)?;
     let runs = plan(&grid, out);
-    check_scenarios(&grid, grid_file, &runs, &opts.overrides)?;
+    let scenes = check_scenarios(&grid, grid_file, &runs, &opts.overrides)?;
+    // Every run folder is read before anything is written or started.
+    let mut states = Vec::with_capacity(runs.len());
+    let mut differing = Vec::new();
+    for (r, (s, m)) in runs.iter().zip(&scenes) {
+        let st = state(&r.dir).map_err(|why| SweepError::Folder {
+            path: r.dir.join("run.json"),
+            message: format!(
+                "{why}: the sweep leaves this folder as it is; remove it to run this point again"
+            ),
+        })?;
+        // Only what is reused must match: a finished run's results, an
+        // interrupted run's state. A failed run is reported, or rerun.
+        if matches!(st, RunState::Finished | RunState::Interrupted)
+            && let Some(d) = recorded_difference(&r.dir, s, m)
+        {
+            differing.push((r, d));
+        }
+        states.push(st);
+    }
+    if let Some((r, d)) = differing.first() {
+        let more = match differing.len() - 1 {
+            0 => String::new(),
+            1 => " (1 more run folder differs too)".into(),
+            n => format!(" ({n} more run folders differ too)"),
+        };
+        return Err(SweepError::Folder {
+            path: r.dir.clone(),
+            message: format!(
+                "holds a run of another scene than this sweep gives it: {d}{more}; give another --out, or remove the folder to run this point again"
+            ),
+        });
+    }
     let folder_err = |path: &Path, e: std::io::Error| SweepError::Folder {
         path: path.to_path_buf(),
         message: e.to_string(),
@@ -488,19 +612,30 @@ pub fn run_sweep(
         ..SweepReport::default()
     };
     // The catalog catches up with folders completed before a kill.
+    // (run, whether it continues from its checkpoint)
     let mut todo = Vec::new();
-    for r in &runs {
-        match state(&r.dir) {
-            RunState::Finished => {
-                catalog.record(r)?;
-                report.skipped += 1;
-            }
+    for ((r, st), (s, _)) in runs.iter().zip(states).zip(&scenes) {
+        match st {
+            RunState::Finished => match outcome_unreadable(&r.dir, s) {
+                Some(why) => {
+                    tracing::warn!(
+                        "{}: outcome.json {why}: the finished run is resumed from its last checkpoint to write it again",
+                        r.dir.display()
+                    );
+                    todo.push((r, true));
+                }
+                None => {
+                    catalog.record(r)?;
+                    report.skipped += 1;
+                }
+            },
             RunState::Failed(e) if !opts.retry_failed => {
                 catalog.record(r)?;
                 report.failed.push((r.point.name.clone(), e));
                 report.skipped += 1;
             }
-            _ => todo.push(r),
+            RunState::Interrupted => todo.push((r, true)),
+            _ => todo.push((r, false)),
         }
     }
     let cores = opts
@@ -536,8 +671,9 @@ pub fn run_sweep(
             scope.spawn(move || {
                 loop {
                     let i = next.fetch_add(1, Ordering::SeqCst);
-                    let Some(r) = todo.get(i) else { break };
-                    let resumed = state(&r.dir) == RunState::Interrupted;
+                    let Some(&(r, resumed)) = todo.get(i) else {
+                        break;
+                    };
                     let opts_run = RunOptions {
                         out_dir: r.dir.clone(),
                         threads: Some(threads),
@@ -572,7 +708,7 @@ pub fn run_sweep(
             match rx.recv_timeout(std::time::Duration::from_millis(300)) {
                 Ok((i, resumed, result)) => {
                     done += 1;
-                    let r = todo[i];
+                    let (r, _) = todo[i];
                     catalog.record(r)?;
                     match result {
                         Ok(()) if resumed => report.resumed += 1,
@@ -605,8 +741,23 @@ pub fn run_sweep(
     Ok(report)
 }
 
+/// Why a finished run in `dir` lacks the outcome.json its scene writes
+/// (a collision's), if it does.
+fn outcome_unreadable(dir: &Path, s: &Scenario) -> Option<String> {
+    if !matches!(s.setup, crate::scenario::setup::Setup::Collision(_)) {
+        return None;
+    }
+    match std::fs::read(dir.join("outcome.json")) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Some("is missing".into()),
+        Err(e) => Some(format!("does not read ({e})")),
+        Ok(b) => serde_json::from_slice::<serde_json::Value>(&b)
+            .err()
+            .map(|e| format!("does not read ({e})")),
+    }
+}
+
 /// Makes one run: continues it from its checkpoint, or starts it afresh
-/// (clearing what a failed attempt left).
+/// (the run itself clears what a failed attempt left, and nothing else).
 fn execute(
     base: &Path,
     r: &PlannedRun,
@@ -618,10 +769,6 @@ fn execute(
         return crate::run::resume(opts)
             .map(|_| ())
             .map_err(|e| crate::error_chain(&e));
-    }
-    if r.dir.exists() {
-        std::fs::remove_dir_all(&r.dir)
-            .map_err(|e| format!("clearing {}: {e}", r.dir.display()))?;
     }
     let overrides: Vec<String> = r.point.overrides.iter().chain(extra).cloned().collect();
     let (s, materials) =

@@ -57,6 +57,16 @@ fn sweep_args<'a>(
     args
 }
 
+/// The catalog of a sweep as a header and rows (`shatter catalog --csv -`).
+fn csv_of_catalog(out: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let o = shatter_ok(&["catalog", out.to_str().unwrap(), "--csv", "-"]);
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    let mut lines = text
+        .lines()
+        .map(|l| l.split(',').map(str::to_string).collect());
+    (lines.next().unwrap(), lines.collect())
+}
+
 fn catalog_rows(out: &Path) -> usize {
     let o = shatter(&["catalog", out.to_str().unwrap(), "--csv", "-"]);
     if !o.status.success() {
@@ -385,4 +395,176 @@ fn a_sweep_with_failed_runs_exits_with_failure() {
         err.contains("1 of 1 runs failed (listed above); --retry-failed runs them again"),
         "{err}"
     );
+}
+
+/// A short, coarse run of the paper's bodies for the folder tests below.
+const QUICK: &[&str] = &[
+    "-q",
+    "--particles",
+    "400",
+    "--set",
+    "time.t_end_s=2400",
+    "--set",
+    "time.output_interval_s=600",
+    "--threads",
+    "1",
+];
+
+/// Every file under `dir` with its bytes, to show that nothing changed.
+fn files_of(dir: &Path) -> std::collections::BTreeMap<std::path::PathBuf, Vec<u8>> {
+    let mut files = std::collections::BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                files.insert(p.clone(), std::fs::read(&p).unwrap());
+            }
+        }
+    }
+    files
+}
+
+/// A sweep restarted with another scene (here `--particles 800` after a
+/// sweep at 400) is refused, naming the run and the key that differs, and
+/// leaves the sweep folder as it was: it reported the 400-particle runs as
+/// "done before" and catalogued them as the 800-particle sweep's.
+#[test]
+fn a_sweep_restarted_with_another_scene_is_refused() {
+    let root = tempfile::tempdir().unwrap();
+    let grid = one_run_grid(root.path(), "impact.v0_mps");
+    let out = root.path().join("sweep");
+    let mut args = sweep_args(&grid, &out, "-q", &[]);
+    args.extend_from_slice(&QUICK[1..]);
+    shatter_ok(&args);
+    let before = files_of(&out);
+    let mut other: Vec<&str> = sweep_args(&grid, &out, "-q", &[]);
+    other.extend_from_slice(&["--particles", "800"]);
+    other.extend_from_slice(&QUICK[3..]);
+    let o = shatter(&other);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("hydro_v0_mps1000: holds a run of another scene than this sweep gives it")
+            && err.contains("`setup.particles` is 400 there, 800 here")
+            && err.contains("give another --out, or remove the folder"),
+        "{err}"
+    );
+    assert!(files_of(&out) == before, "the sweep folder changed");
+    // The same command as before is still the same sweep.
+    let o = shatter_ok(&args);
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("1 run: 1 done before, 0 finished"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+}
+
+/// A run folder whose run.json does not read is left as it is, and the
+/// sweep says which file and what to do: it was taken for a run not
+/// started, and the whole folder (with anything else kept in it) was
+/// deleted and run again.
+#[test]
+fn a_run_folder_that_does_not_read_is_left_as_it_is() {
+    let root = tempfile::tempdir().unwrap();
+    let grid = one_run_grid(root.path(), "impact.v0_mps");
+    let out = root.path().join("sweep");
+    let mut args = sweep_args(&grid, &out, "-q", &[]);
+    args.extend_from_slice(&QUICK[1..]);
+    shatter_ok(&args);
+    let run = out.join("runs").join("hydro_v0_mps1000");
+    std::fs::write(run.join("notes.txt"), "mine").unwrap();
+    for (damage, said) in [
+        (r#"{"status": "finish"#, "EOF while parsing"),
+        (
+            r#"{"status": "done"}"#,
+            "its status is \"done\", not one a run writes",
+        ),
+    ] {
+        std::fs::write(run.join("run.json"), damage).unwrap();
+        let before = files_of(&out);
+        let o = shatter(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(
+            err.contains("hydro_v0_mps1000/run.json: ")
+                && err.contains(said)
+                && err.contains(
+                    "the sweep leaves this folder as it is; remove it to run this point again"
+                ),
+            "{err}"
+        );
+        assert!(files_of(&out) == before, "the sweep folder changed");
+    }
+}
+
+/// A finished collision run whose outcome.json is gone or damaged is
+/// resumed from its last checkpoint, which writes the same outcome.json
+/// again; its catalog row had no outcome and nothing said why.
+#[test]
+fn a_finished_run_without_its_outcome_is_resumed_to_write_it() {
+    let root = tempfile::tempdir().unwrap();
+    let grid = one_run_grid(root.path(), "impact.v0_mps");
+    let out = root.path().join("sweep");
+    let mut args = sweep_args(&grid, &out, "-q", &[]);
+    args.extend_from_slice(&QUICK[1..]);
+    shatter_ok(&args);
+    let outcome = out
+        .join("runs")
+        .join("hydro_v0_mps1000")
+        .join("outcome.json");
+    let written = std::fs::read(&outcome).unwrap();
+    for damage in [None, Some(&written[..written.len() / 2])] {
+        match damage {
+            None => std::fs::remove_file(&outcome).unwrap(),
+            Some(b) => std::fs::write(&outcome, b).unwrap(),
+        }
+        let o = shatter_ok(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains("outcome.json ")
+                && err.contains(
+                    "the finished run is resumed from its last checkpoint to write it again"
+                ),
+            "{err}"
+        );
+        assert!(
+            String::from_utf8_lossy(&o.stdout).contains("0 done before, 0 finished, 1 resumed"),
+            "{}",
+            String::from_utf8_lossy(&o.stdout)
+        );
+        assert!(std::fs::read(&outcome).unwrap() == written);
+    }
+    let (header, rows) = csv_of_catalog(&out);
+    let col = header.iter().position(|h| h == "n_fragments").unwrap();
+    assert!(!rows[0][col].is_empty(), "the catalog row has its outcome");
+}
+
+/// A failed run that `--retry-failed` runs again replaces its own files
+/// and leaves others in its folder: the whole folder was deleted.
+#[test]
+fn a_retried_run_keeps_what_else_is_in_its_folder() {
+    let root = tempfile::tempdir().unwrap();
+    let grid = one_run_grid(root.path(), "impact.v0_mps");
+    let out = root.path().join("sweep");
+    let run = out.join("runs").join("hydro_v0_mps1000");
+    std::fs::create_dir_all(&run).unwrap();
+    std::fs::write(
+        run.join("run.json"),
+        r#"{"status": "failed", "error": "x"}"#,
+    )
+    .unwrap();
+    std::fs::write(run.join("notes.txt"), "mine").unwrap();
+    let mut args = sweep_args(&grid, &out, "--retry-failed", &[]);
+    args.extend_from_slice(QUICK);
+    shatter_ok(&args);
+    assert_eq!(
+        std::fs::read_to_string(run.join("notes.txt")).unwrap(),
+        "mine"
+    );
+    let rj: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("run.json")).unwrap()).unwrap();
+    assert_eq!(rj["status"], "finished");
 }
