@@ -21,6 +21,7 @@ use crate::material::Material;
 use crate::model::Model;
 use crate::outcome::escape_speed_mps;
 use crate::plot::PlotError;
+use crate::quote::Num;
 use crate::scenario::{Scenario, ScenarioError, parse_scenario};
 use crate::sim::Simulation;
 use plotters::prelude::*;
@@ -843,15 +844,35 @@ pub fn fragments(
             .as_f64()
             .ok_or_else(|| bad(format!("{}: no fragments[0].mass_frac", path.display())))
     };
-    let outcome_path = reference.join("outcome.json");
-    let m1_ref = m1_of(&read_json(&outcome_path)?, &outcome_path)?;
     let run_path = reference.join("run.json");
     let run = read_json(&run_path)?;
+    // The reference is the end of a run: a killed or failed one has no
+    // final fragments to compare with.
+    if run["status"] != "finished" {
+        return Err(bad(format!(
+            "{}: the run's status is {}: the reference must be a finished run (`shatter resume {}` finishes a killed one)",
+            run_path.display(),
+            run["status"],
+            reference.display()
+        )));
+    }
     let text = run["scenario_toml"]
         .as_str()
         .ok_or_else(|| bad(format!("{}: no scenario_toml", run_path.display())))?
         .to_string();
-    let n_ref = run["n_particles"].as_u64().unwrap_or(0);
+    let n_ref = run["n_particles"]
+        .as_u64()
+        .ok_or_else(|| bad(format!("{}: no n_particles", run_path.display())))?;
+    let outcome_path = reference.join("outcome.json");
+    let m1_ref = m1_of(&read_json(&outcome_path)?, &outcome_path)?;
+    // The error is relative to it.
+    if !(m1_ref > 0.0 && m1_ref <= 1.0) {
+        return Err(bad(format!(
+            "{}: fragments[0].mass_frac is {}: a share of the total mass above 0 and at most 1 is needed",
+            outcome_path.display(),
+            Num(m1_ref)
+        )));
+    }
     let mut rows = Vec::new();
     for &n in particles {
         let mut o = vec![format!("setup.particles={n}")];
@@ -972,15 +993,26 @@ pub fn accuracy_figures(
     crate::figures::register_font();
     let problems = unique(rows.iter().map(|r| r.problem.as_str()));
     let mut written = Vec::new();
+    // What a log axis can show with its half decade of room; an infinite
+    // error (a reference mass of zero) sent the axis's tick search into an
+    // endless loop.
+    let drawable = |x: f64| (1e-300..=1e300).contains(&x);
     for p in problems {
-        let pts: Vec<&AccuracyRow> = rows
-            .iter()
-            .filter(|r| r.problem == p && r.error > 0.0 && r.wall_s > 0.0)
+        let of_p = || rows.iter().filter(|r| r.problem == p);
+        let pts: Vec<&AccuracyRow> = of_p()
+            .filter(|r| drawable(r.error) && drawable(r.wall_s))
             .collect();
+        let path = dir.join(format!("speed_vs_error_{p}.png"));
+        let left_out = of_p().count() - pts.len();
+        if left_out > 0 {
+            tracing::warn!(
+                "{}: {left_out} of the table's `{p}` rows left out: an error or wall time of zero, below 1e-300, above 1e300 or not a number has no place on a log axis",
+                path.display()
+            );
+        }
         if pts.is_empty() {
             continue;
         }
-        let path = dir.join(format!("speed_vs_error_{p}.png"));
         let err = |e: String| PlotError::Format {
             path: path.display().to_string(),
             message: e,

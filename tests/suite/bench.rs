@@ -267,6 +267,52 @@ fn accuracy_sweep_errors_behave() {
     }
 }
 
+/// A table with errors a log axis cannot show (infinite, zero, above
+/// 1e300) draws the rest and names how many rows it left out: an infinite
+/// error sent the axis's tick search into an endless loop that ate memory
+/// until the process was killed.
+#[test]
+fn errors_a_log_axis_cannot_show_are_left_out_of_the_plot() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("table.csv");
+    std::fs::write(
+        &csv,
+        "problem,knob,value,error_name,error,wall_s\n\
+         p,particles,1,\"e\",inf,1.0\n\
+         p,particles,2,\"e\",0.0,2.0\n\
+         p,particles,3,\"e\",1e301,3.0\n\
+         p,particles,4,\"e\",0.1,4.0\n\
+         p,particles,5,\"e\",0.01,8.0\n",
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_shatter"))
+        .args(["bench", "accuracy", "--replot"])
+        .arg(&csv)
+        .arg("--out")
+        .arg(&out)
+        .stderr(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > std::time::Duration::from_secs(60) {
+            child.kill().unwrap();
+            panic!("the plot did not finish in 60 s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let o = child.wait_with_output().unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{e}");
+    assert!(e.contains("3 of the table's `p` rows left out"), "{e}");
+    let img = image::open(out.join("speed_vs_error_p.png")).unwrap();
+    assert_eq!((img.width(), img.height()), (720, 480));
+    // The table itself keeps every row.
+    assert_eq!(rows(&out.join("accuracy.csv")).len(), 5);
+}
+
 /// The fragments comparison reruns the reference's own scene: at the
 /// reference's particle count it reproduces the reference's largest fragment
 /// exactly (error 0), at a lower count it gives a finite, nonzero error; a
@@ -322,10 +368,54 @@ fn fragments_against_a_reference_run() {
     ]);
     assert!(!o.status.success());
     let e = String::from_utf8_lossy(&o.stderr);
-    assert!(e.contains("nowhere") && e.contains("outcome.json"), "{e}");
+    assert!(e.contains("nowhere") && e.contains("run.json"), "{e}");
     let o = shatter(&["bench", "fragments", "--out", out.to_str().unwrap()]);
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("--reference"));
+
+    // A reference that is not a finished run's end is refused before any
+    // run: a killed run compared its last output's fragments, and a mass
+    // share of zero gave an infinite error whose plot never finished.
+    let edit = |file: &str, from: &str, to: &str| {
+        let p = reference.join(file);
+        let text = std::fs::read_to_string(&p).unwrap();
+        assert!(text.contains(from), "{file}: {from}");
+        std::fs::write(&p, text.replacen(from, to, 1)).unwrap();
+    };
+    let refused = |said: &str| {
+        let out = dir.path().join("refused");
+        let o = shatter(&[
+            "bench",
+            "fragments",
+            "--reference",
+            reference.to_str().unwrap(),
+            "--particles",
+            "400",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{e}");
+        assert!(e.contains(said), "{e}");
+        assert!(!out.exists(), "nothing is written");
+    };
+    edit(
+        "run.json",
+        "\"status\": \"finished\"",
+        "\"status\": \"running\"",
+    );
+    refused("the run's status is \"running\": the reference must be a finished run");
+    edit(
+        "run.json",
+        "\"status\": \"running\"",
+        "\"status\": \"finished\"",
+    );
+    edit(
+        "outcome.json",
+        "\"mass_frac\": ",
+        "\"mass_frac\": 0.0, \"was\": ",
+    );
+    refused("fragments[0].mass_frac is 0: a share of the total mass above 0 and at most 1");
 }
 
 /// `bench tree` on a run's snapshots: at a tiny opening angle the walk
