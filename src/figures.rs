@@ -77,6 +77,17 @@ impl RunData {
                     header.len()
                 )));
             }
+            // A run stops before its state turns non-finite, so such a
+            // value was put there since; an infinite one sent the axis's
+            // tick search into an endless loop.
+            if let Some(c) = row.iter().position(|v| !v.is_finite()) {
+                return Err(format(format!(
+                    "line {}, column `{}`: {} is not a finite number",
+                    k + 2,
+                    header[c],
+                    row[c]
+                )));
+            }
             rows.push(row);
         }
         if rows.is_empty() {

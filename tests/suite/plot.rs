@@ -198,6 +198,16 @@ fn files_changed_since_the_run_are_refused_by_name() {
     let header = summary.lines().next().unwrap().to_string();
     let snapshot = std::fs::read_to_string(seed.join("snapshots/000002.csv")).unwrap();
     let n_cols = header.split(',').count();
+    assert_eq!(
+        (header.split(',').nth(4), header.split(',').nth(16)),
+        (Some("e_kin_j"), Some("m1_frac"))
+    );
+    let last_row = summary.lines().last().unwrap();
+    let with_field = |row: &str, k: usize, v: &str| {
+        let mut f: Vec<&str> = row.split(',').collect();
+        f[k] = v;
+        f.join(",")
+    };
     let cases: Vec<(&str, String, String)> = vec![
         (
             "summary.csv",
@@ -221,6 +231,24 @@ fn files_changed_since_the_run_are_refused_by_name() {
             "summary.csv",
             "a,b\n1,2\n".into(),
             "summary.csv: line 1: no `t_s` column".into(),
+        ),
+        // An infinite value hung the figure (its axis's tick search never
+        // ended); NaN drew nothing where the value was.
+        (
+            "summary.csv",
+            format!("{}{}\n", &summary, with_field(last_row, 4, "inf")),
+            format!(
+                "summary.csv: line {}, column `e_kin_j`: inf is not a finite number",
+                summary.lines().count() + 1
+            ),
+        ),
+        (
+            "summary.csv",
+            format!("{}{}\n", &summary, with_field(last_row, 16, "NaN")),
+            format!(
+                "summary.csv: line {}, column `m1_frac`: NaN is not a finite number",
+                summary.lines().count() + 1
+            ),
         ),
         (
             "run.json",
