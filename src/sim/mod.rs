@@ -411,6 +411,13 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
                 particle: limit.particle,
             };
         }
+        // The physics' own limit must clear dt_min_s; the cuts below (to
+        // land on an output time, or on a gravity interval's end in equal
+        // steps) may shorten a step as far as they need. Checked after
+        // them, the collapse went unseen whenever a gravity interval
+        // shortened the step by a hair, which is nearly always: a run
+        // whose sound speed demanded 1e-5 s steps crawled on instead.
+        self.check_step(&limit)?;
         let split = self.gravity_split();
         if split
             && let Some(g) = self.gravity.as_mut()
@@ -444,7 +451,6 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
                 };
             }
         }
-        self.check_step(&limit)?;
         let mut before = self
             .spare_before
             .take()
@@ -484,12 +490,6 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
     }
 
     fn check_step(&self, limit: &StepLimit) -> Result<(), SimError> {
-        if matches!(
-            limit.limiter,
-            Limiter::OutputTime | Limiter::GravityInterval
-        ) {
-            return Ok(());
-        }
         if !(limit.dt_s > self.time_step.dt_min_s) || !limit.dt_s.is_finite() {
             return Err(SimError::StepCollapse {
                 dt_s: limit.dt_s,

@@ -542,6 +542,36 @@ fn collapsing_step_names_particle_and_limiter() {
     );
 }
 
+/// In a scene with self-gravity the collapse is seen too: when a gravity
+/// interval shortened a step by a hair (its end in equal steps), which is
+/// nearly always, the check was skipped, and this run (whose Courant limit
+/// falls to 4.99 s at contact, about t = 4010 s) finished with exit 0.
+#[test]
+fn a_step_collapse_under_self_gravity_stops_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = shatter(&[
+        "run",
+        "demo",
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+        "--no-rrd",
+        "--particles",
+        "300",
+        "--threads",
+        "1",
+        "--set",
+        "time_step.dt_min_s=5",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("(below dt_min_s = 5e0 s) at t = 4010 s, set by the courant criterion"),
+        "{err}"
+    );
+}
+
 #[test]
 fn overrides_reach_into_arrays_of_bodies() {
     let scene = repo("scenarios/validation/two_body_fall.toml");
