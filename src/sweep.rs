@@ -15,8 +15,9 @@
 //! run this sweep would make: a sweep restarted with another `--particles`
 //! or `--set` is refused before anything starts, rather than mixing scenes
 //! in one catalog, and so is a folder whose run.json does not read, rather
-//! than clearing what it cannot account for. A finished collision run without a readable
-//! outcome.json is resumed from its last checkpoint, which writes it again.
+//! than clearing what it cannot account for. A finished collision run
+//! without a readable outcome.json is resumed from its last checkpoint,
+//! which writes it again.
 
 use crate::material::Material;
 use crate::scenario::Scenario;
@@ -566,6 +567,11 @@ pub fn run_sweep(
     let grid = Grid::load(grid_file)?;
     let runs = plan(&grid, out);
     let scenes = check_scenarios(&grid, grid_file, &runs, &opts.overrides)?;
+    let folder_err = |path: &Path, e: std::io::Error| SweepError::Folder {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    crate::output::folder_possible(out).map_err(|e| folder_err(out, e))?;
     // Every run folder is read before anything is written or started.
     let mut states = Vec::with_capacity(runs.len());
     let mut differing = Vec::new();
@@ -598,13 +604,7 @@ pub fn run_sweep(
             ),
         });
     }
-    let folder_err = |path: &Path, e: std::io::Error| SweepError::Folder {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    };
-    crate::output::folder_possible(out)
-        .and_then(|()| std::fs::create_dir_all(out.join("runs")))
-        .map_err(|e| folder_err(out, e))?;
+    std::fs::create_dir_all(out.join("runs")).map_err(|e| folder_err(out, e))?;
     let keys: Vec<String> = grid.axes.iter().map(|a| a.key.clone()).collect();
     let mut catalog = Catalog::open(out, &keys)?;
     let mut report = SweepReport {
