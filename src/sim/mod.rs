@@ -489,8 +489,12 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         Ok(info)
     }
 
+    /// A step is collapsed when it is shorter than `dt_min_s` (a step of
+    /// exactly `dt_min_s`, as `dt_min_s = dt_max_s` asks for, is not), or
+    /// not a positive finite length at all.
     fn check_step(&self, limit: &StepLimit) -> Result<(), SimError> {
-        if !(limit.dt_s > self.time_step.dt_min_s) || !limit.dt_s.is_finite() {
+        let dt = limit.dt_s;
+        if !(dt > 0.0 && dt >= self.time_step.dt_min_s && dt.is_finite()) {
             return Err(SimError::StepCollapse {
                 dt_s: limit.dt_s,
                 dt_min_s: self.time_step.dt_min_s,

@@ -572,6 +572,38 @@ fn a_step_collapse_under_self_gravity_stops_the_run() {
     );
 }
 
+/// A floor equal to the cap (which validation allows) asks for steps of
+/// exactly that length: they were counted as collapsed at the first step.
+#[test]
+fn a_step_floor_equal_to_the_cap_is_kept_not_collapsed() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = shatter_ok(&[
+        "run",
+        "demo",
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+        "--no-rrd",
+        "--particles",
+        "300",
+        "--threads",
+        "1",
+        "--t-end-s",
+        "600",
+        "--set",
+        "time_step.dt_max_s=1",
+        "--set",
+        "time_step.dt_min_s=1",
+    ]);
+    // 600 steps of 1 s, each limited by dt_max_s.
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains(" 600 steps in "),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+}
+
 #[test]
 fn overrides_reach_into_arrays_of_bodies() {
     let scene = repo("scenarios/validation/two_body_fall.toml");
