@@ -337,16 +337,19 @@ impl Workbench {
     fn start_recording(&mut self) {
         #[cfg(feature = "rerun")]
         {
-            let name = format!(
-                "shatter-{}.rrd",
-                std::time::SystemTime::now()
-                    .duration_since(std::time::UNIX_EPOCH)
-                    .map_or(0, |d| d.as_secs())
-            );
-            let path = match &self.options.record_dir {
-                Some(d) => d.join(name),
-                None => std::path::PathBuf::from(name),
-            };
+            let secs = std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| d.as_secs());
+            let dir = self.options.record_dir.clone().unwrap_or_default();
+            // A second recording in the same second gets its own name
+            // rather than overwriting the first.
+            let path = (1..)
+                .map(|k| match k {
+                    1 => dir.join(format!("shatter-{secs}.rrd")),
+                    k => dir.join(format!("shatter-{secs}-{k}.rrd")),
+                })
+                .find(|p| !p.exists())
+                .expect("an unused name");
             let rec = match rerun::RecordingStreamBuilder::new("shatter").save(&path) {
                 Ok(r) => r,
                 Err(e) => {

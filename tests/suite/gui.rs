@@ -339,7 +339,8 @@ fn every_preset_runs() {
     }
 }
 
-/// Record writes both runs into one recording, under hydro/ and solid/.
+/// Record writes both runs into one recording, under hydro/ and solid/;
+/// each recording gets a file of its own.
 #[cfg(feature = "rerun")]
 #[test]
 fn record_writes_both_runs_to_one_rrd() {
@@ -349,6 +350,15 @@ fn record_writes_both_runs_to_one_rrd() {
         ..Settings::default()
     };
     let mut h = harness_with(false, settings, Some(dir.path().to_path_buf()));
+    h.step();
+    // A short recording first, then the one read below, well within a
+    // second of it: the two were named by the second they began, and the
+    // second overwrote the first.
+    h.get_by_label("Record (.rrd)").click();
+    h.step();
+    h.step();
+    h.get_by_label("Stop recording").click();
+    h.step();
     h.step();
     h.get_by_label("Record (.rrd)").click();
     h.step();
@@ -361,9 +371,15 @@ fn record_writes_both_runs_to_one_rrd() {
     h.get_by_label("Pause").click();
     h.step();
     drop(h);
-    let files: Vec<_> = std::fs::read_dir(dir.path()).unwrap().flatten().collect();
-    assert_eq!(files.len(), 1, "one recording");
-    let file = std::fs::File::open(files[0].path()).unwrap();
+    let mut files: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .collect();
+    assert_eq!(files.len(), 2, "two recordings: {files:?}");
+    // The longer one holds the played frames.
+    files.sort_by_key(|p| std::fs::metadata(p).unwrap().len());
+    let file = std::fs::File::open(&files[1]).unwrap();
     let mut entities = std::collections::BTreeSet::new();
     use rerun::external::re_log_encoding::DecoderApp;
     for msg in DecoderApp::decode_lazy(std::io::BufReader::new(file)) {
