@@ -542,15 +542,9 @@ fn collapsing_step_names_particle_and_limiter() {
     );
 }
 
-/// In a scene with self-gravity the collapse is seen too: when a gravity
-/// interval shortened a step by a hair (its end in equal steps), which is
-/// nearly always, the check was skipped, and this run (whose Courant limit
-/// falls to 4.99 s at contact, about t = 4010 s) finished with exit 0.
-#[test]
-fn a_step_collapse_under_self_gravity_stops_the_run() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("out");
-    let o = shatter(&[
+/// The default scene at 300 particles on one thread into `out`, with `extra`.
+fn demo_300(out: &Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec![
         "run",
         "demo",
         "--out",
@@ -561,9 +555,19 @@ fn a_step_collapse_under_self_gravity_stops_the_run() {
         "300",
         "--threads",
         "1",
-        "--set",
-        "time_step.dt_min_s=5",
-    ]);
+    ];
+    args.extend_from_slice(extra);
+    shatter(&args)
+}
+
+/// In a scene with self-gravity the collapse is seen too: when a gravity
+/// interval shortened a step by a hair (its end in equal steps), which is
+/// nearly always, the check was skipped, and this run (whose Courant limit
+/// falls to 4.99 s at contact, about t = 4010 s) finished with exit 0.
+#[test]
+fn a_step_collapse_under_self_gravity_stops_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = demo_300(&dir.path().join("out"), &["--set", "time_step.dt_min_s=5"]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(
@@ -577,25 +581,18 @@ fn a_step_collapse_under_self_gravity_stops_the_run() {
 #[test]
 fn a_step_floor_equal_to_the_cap_is_kept_not_collapsed() {
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("out");
-    let o = shatter_ok(&[
-        "run",
-        "demo",
-        "--out",
-        out.to_str().unwrap(),
-        "-q",
-        "--no-rrd",
-        "--particles",
-        "300",
-        "--threads",
-        "1",
-        "--t-end-s",
-        "600",
-        "--set",
-        "time_step.dt_max_s=1",
-        "--set",
-        "time_step.dt_min_s=1",
-    ]);
+    let o = demo_300(
+        &dir.path().join("out"),
+        &[
+            "--t-end-s",
+            "600",
+            "--set",
+            "time_step.dt_max_s=1",
+            "--set",
+            "time_step.dt_min_s=1",
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     // 600 steps of 1 s, each limited by dt_max_s.
     assert!(
         String::from_utf8_lossy(&o.stdout).contains(" 600 steps in "),

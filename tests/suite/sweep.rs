@@ -368,6 +368,16 @@ fn a_grid_whose_scenarios_do_not_load_is_refused_before_it_starts() {
     );
 }
 
+/// The folder of [`one_run_grid`]'s run in the sweep `out`, holding a
+/// run.json that says the run failed with `error`.
+fn failed_run(out: &Path, error: &str) -> std::path::PathBuf {
+    let run = out.join("runs").join("hydro_v0_mps1000");
+    std::fs::create_dir_all(&run).unwrap();
+    let json = serde_json::json!({"status": "failed", "error": error});
+    std::fs::write(run.join("run.json"), json.to_string()).unwrap();
+    run
+}
+
 /// A sweep that ends with failed runs (here one that failed before, not
 /// retried) says so in its exit status, for scripts and array jobs.
 #[test]
@@ -375,13 +385,7 @@ fn a_sweep_with_failed_runs_exits_with_failure() {
     let root = tempfile::tempdir().unwrap();
     let grid = one_run_grid(root.path(), "impact.v0_mps");
     let out = root.path().join("sweep");
-    let run = out.join("runs").join("hydro_v0_mps1000");
-    std::fs::create_dir_all(&run).unwrap();
-    std::fs::write(
-        run.join("run.json"),
-        r#"{"status": "failed", "error": "non-finite density"}"#,
-    )
-    .unwrap();
+    failed_run(&out, "non-finite density");
     let o = shatter(&sweep_args(&grid, &out, "-q", &[]));
     let said = String::from_utf8_lossy(&o.stdout);
     let err = String::from_utf8_lossy(&o.stderr);
@@ -549,13 +553,7 @@ fn a_retried_run_keeps_what_else_is_in_its_folder() {
     let root = tempfile::tempdir().unwrap();
     let grid = one_run_grid(root.path(), "impact.v0_mps");
     let out = root.path().join("sweep");
-    let run = out.join("runs").join("hydro_v0_mps1000");
-    std::fs::create_dir_all(&run).unwrap();
-    std::fs::write(
-        run.join("run.json"),
-        r#"{"status": "failed", "error": "x"}"#,
-    )
-    .unwrap();
+    let run = failed_run(&out, "x");
     std::fs::write(run.join("notes.txt"), "mine").unwrap();
     let mut args = sweep_args(&grid, &out, "--retry-failed", &[]);
     args.extend_from_slice(QUICK);
