@@ -40,6 +40,26 @@ fn resume_matches(a: &Path, b: &Path, extra: &[&str]) -> serde_json::Value {
     run
 }
 
+/// `shatter run SCENE ARGS` into `root/a` to `t_end` in one go and into
+/// `root/b` to the earlier `t_mid`, the pair an extension is checked on.
+fn one_go_and_shorter(
+    root: &Path,
+    scene: &[&str],
+    t_mid: &str,
+    t_end: &str,
+) -> (std::path::PathBuf, std::path::PathBuf) {
+    let (a, b) = (root.join("a"), root.join("b"));
+    for (dir, t) in [(&a, t_end), (&b, t_mid)] {
+        let mut args = vec!["run"];
+        args.extend_from_slice(&scene[..1]);
+        args.extend_from_slice(&["--out", dir.to_str().unwrap(), "-q"]);
+        args.extend_from_slice(&scene[1..]);
+        args.extend_from_slice(&["--t-end-s", t]);
+        shatter_ok(&args);
+    }
+    (a, b)
+}
+
 #[test]
 fn killed_run_resumes_bit_identically() {
     kill_and_resume(&[]);
@@ -249,16 +269,15 @@ fn a_resume_names_the_snapshots_that_are_gone() {
 #[test]
 fn finished_run_extends_bit_identically() {
     let root = tempfile::tempdir().unwrap();
-    let (a, b) = (root.path().join("a"), root.path().join("b"));
-    let scene = ["--set", "setup.particles=800", "--threads", "2", "--no-rrd"];
-    let run = |dir: &Path, t_end: &str| {
-        let mut args = vec!["run", "demo", "--out", dir.to_str().unwrap(), "-q"];
-        args.extend_from_slice(&scene);
-        args.extend_from_slice(&["--t-end-s", t_end]);
-        shatter(&args)
-    };
-    assert!(run(&a, "6000").status.success());
-    assert!(run(&b, "3000").status.success());
+    let scene = [
+        "demo",
+        "--set",
+        "setup.particles=800",
+        "--threads",
+        "2",
+        "--no-rrd",
+    ];
+    let (a, b) = one_go_and_shorter(root.path(), &scene, "3000", "6000");
     let out = shatter(&["resume", b.to_str().unwrap(), "-q", "--t-end-s", "2000"]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
@@ -293,27 +312,17 @@ fn a_constant_that_needs_every_digit_resumes_bit_identically() {
     let file = root.path().join("basalt.toml");
     std::fs::write(&file, basalt).unwrap();
     let material = format!("materials.basalt.library={:?}", file.to_str().unwrap());
-    let (a, b) = (root.path().join("a"), root.path().join("b"));
-    let run = |dir: &Path, t_end: &str| {
-        shatter_ok(&[
-            "run",
-            "demo",
-            "--out",
-            dir.to_str().unwrap(),
-            "-q",
-            "--set",
-            "setup.particles=800",
-            "--set",
-            &material,
-            "--threads",
-            "2",
-            "--no-rrd",
-            "--t-end-s",
-            t_end,
-        ])
-    };
-    run(&a, "6000");
-    run(&b, "3000");
+    let scene = [
+        "demo",
+        "--set",
+        "setup.particles=800",
+        "--set",
+        &material,
+        "--threads",
+        "2",
+        "--no-rrd",
+    ];
+    let (a, b) = one_go_and_shorter(root.path(), &scene, "3000", "6000");
     let run_b = resume_matches(&a, &b, &["--t-end-s", "6000"]);
     assert_eq!(
         run_b["materials"][0]["eos"]["bulk_a_pa"].as_f64(),
@@ -327,26 +336,16 @@ fn a_constant_that_needs_every_digit_resumes_bit_identically() {
 #[test]
 fn a_shooting_aim_run_extends_bit_identically_and_keeps_its_aim() {
     let root = tempfile::tempdir().unwrap();
-    let (a, b) = (root.path().join("a"), root.path().join("b"));
     let live = repo("scenarios/maindl2015/live.toml");
-    let run = |dir: &Path, t_end: &str| {
-        shatter_ok(&[
-            "run",
-            live.to_str().unwrap(),
-            "--out",
-            dir.to_str().unwrap(),
-            "-q",
-            "--snapshots",
-            "--no-rrd",
-            "--threads",
-            "2",
-            "--t-end-s",
-            t_end,
-        ])
-    };
-    run(&a, "2520");
-    // Past the first contact (about 650 s), so the aim is done.
-    run(&b, "1200");
+    let scene = [
+        live.to_str().unwrap(),
+        "--snapshots",
+        "--no-rrd",
+        "--threads",
+        "2",
+    ];
+    // 1200 s is past the first contact (about 650 s), so the aim is done.
+    let (a, b) = one_go_and_shorter(root.path(), &scene, "1200", "2520");
     let run_b = resume_matches(&a, &b, &["--t-end-s", "2520"]);
     let run_a: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(a.join("run.json")).unwrap()).unwrap();

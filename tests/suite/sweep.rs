@@ -414,6 +414,18 @@ const QUICK: &[&str] = &[
     "1",
 ];
 
+/// [`one_run_grid`] swept with [`QUICK`] into `root/sweep`: the sweep
+/// folder, and the arguments that made it.
+fn finished_quick_sweep(root: &Path) -> (std::path::PathBuf, Vec<String>) {
+    let grid = one_run_grid(root, "impact.v0_mps");
+    let out = root.join("sweep");
+    let mut args = sweep_args(&grid, &out, "-q", &[]);
+    args.extend_from_slice(&QUICK[1..]);
+    shatter_ok(&args);
+    let args = args.into_iter().map(String::from).collect();
+    (out, args)
+}
+
 /// Every file under `dir` with its bytes, to show that nothing changed.
 fn files_of(dir: &Path) -> std::collections::BTreeMap<std::path::PathBuf, Vec<u8>> {
     let mut files = std::collections::BTreeMap::new();
@@ -438,15 +450,15 @@ fn files_of(dir: &Path) -> std::collections::BTreeMap<std::path::PathBuf, Vec<u8
 #[test]
 fn a_sweep_restarted_with_another_scene_is_refused() {
     let root = tempfile::tempdir().unwrap();
-    let grid = one_run_grid(root.path(), "impact.v0_mps");
-    let out = root.path().join("sweep");
-    let mut args = sweep_args(&grid, &out, "-q", &[]);
-    args.extend_from_slice(&QUICK[1..]);
-    shatter_ok(&args);
+    let (out, args) = finished_quick_sweep(root.path());
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
     let before = files_of(&out);
-    let mut other: Vec<&str> = sweep_args(&grid, &out, "-q", &[]);
-    other.extend_from_slice(&["--particles", "800"]);
-    other.extend_from_slice(&QUICK[3..]);
+    // The same command with `--particles 800`.
+    let other: Vec<&str> = args
+        .iter()
+        .map(|a| if *a == "400" { "800" } else { a })
+        .collect();
+    assert!(other.windows(2).any(|w| w == ["--particles", "800"]));
     let o = shatter(&other);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
@@ -473,11 +485,8 @@ fn a_sweep_restarted_with_another_scene_is_refused() {
 #[test]
 fn a_run_folder_that_does_not_read_is_left_as_it_is() {
     let root = tempfile::tempdir().unwrap();
-    let grid = one_run_grid(root.path(), "impact.v0_mps");
-    let out = root.path().join("sweep");
-    let mut args = sweep_args(&grid, &out, "-q", &[]);
-    args.extend_from_slice(&QUICK[1..]);
-    shatter_ok(&args);
+    let (out, args) = finished_quick_sweep(root.path());
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
     let run = out.join("runs").join("hydro_v0_mps1000");
     std::fs::write(run.join("notes.txt"), "mine").unwrap();
     for (damage, said) in [
@@ -510,11 +519,8 @@ fn a_run_folder_that_does_not_read_is_left_as_it_is() {
 #[test]
 fn a_finished_run_without_its_outcome_is_resumed_to_write_it() {
     let root = tempfile::tempdir().unwrap();
-    let grid = one_run_grid(root.path(), "impact.v0_mps");
-    let out = root.path().join("sweep");
-    let mut args = sweep_args(&grid, &out, "-q", &[]);
-    args.extend_from_slice(&QUICK[1..]);
-    shatter_ok(&args);
+    let (out, args) = finished_quick_sweep(root.path());
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
     let outcome = out
         .join("runs")
         .join("hydro_v0_mps1000")
