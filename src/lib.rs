@@ -37,6 +37,7 @@ pub mod sim;
 pub mod solid;
 pub mod stream;
 pub mod sweep;
+pub mod tomltext;
 pub mod validation;
 
 /// Scenarios shipped inside the binary, by name.

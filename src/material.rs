@@ -117,9 +117,15 @@ pub enum MaterialError {
 impl Material {
     /// Parses a material file's text; `origin` names it in errors.
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, MaterialError> {
-        let m: Material = toml::from_str(text).map_err(|e| MaterialError::Parse {
-            origin: origin.to_string(),
-            message: e.to_string(),
+        let m: Material = toml::from_str(text).map_err(|e| {
+            let eos = |table: &str, kind: &str, body: &str| {
+                (table == "eos").then(|| Eos::variant_error(kind, body))?
+            };
+            let placed = crate::tomltext::place(text, &e, &eos);
+            MaterialError::Parse {
+                origin: format!("{origin}:{}", placed.line),
+                message: placed.to_string(),
+            }
         })?;
         m.validate()
             .map_err(|(key, message)| MaterialError::Invalid {

@@ -284,7 +284,7 @@ pub fn validate_scene(
     use crate::eos::Eos;
     use crate::scenario::setup::Setup;
     let gamma = || match materials.first().map(|m| &m.eos) {
-        Some(Eos::IdealGas { gamma }) => Ok(*gamma),
+        Some(Eos::IdealGas(g)) => Ok(g.gamma),
         _ => Err(ValidationError::Scene(
             "the shock tube and the blast use one ideal-gas material".into(),
         )),

@@ -11,16 +11,28 @@ pub use tillotson::{Domain, Tillotson};
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Eos {
     /// `p = (gamma - 1) rho u` (the shock-tube and blast-wave tests).
-    IdealGas { gamma: f64 },
+    IdealGas(IdealGas),
     /// Tillotson (1962), eqs. (7) and (8) of the paper.
     Tillotson(Tillotson),
     /// Linear elastic solid, `p = K (rho / rho0 - 1)`, `c = sqrt(K / rho0)`:
     /// the EOS of the elastic test problems (rubber rings, Gray et al. 2001;
     /// elastic waves), where the bulk modulus must be known exactly.
-    LinearElastic {
-        rho0_kgm3: f64,
-        bulk_modulus_pa: f64,
-    },
+    LinearElastic(LinearElastic),
+}
+
+/// The ideal gas's parameter.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IdealGas {
+    pub gamma: f64,
+}
+
+/// The linear elastic solid's parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinearElastic {
+    pub rho0_kgm3: f64,
+    pub bulk_modulus_pa: f64,
 }
 
 /// What an EOS evaluation gives a particle.
@@ -53,11 +65,8 @@ impl Eos {
         tillotson: impl Fn(&Tillotson, f64, f64) -> (f64, f64, Domain),
     ) -> EosState {
         match self {
-            Eos::IdealGas { gamma } => ideal_gas(*gamma, rho, u),
-            Eos::LinearElastic {
-                rho0_kgm3,
-                bulk_modulus_pa,
-            } => linear_elastic(*rho0_kgm3, *bulk_modulus_pa, rho),
+            Eos::IdealGas(g) => ideal_gas(g.gamma, rho, u),
+            Eos::LinearElastic(e) => linear_elastic(e.rho0_kgm3, e.bulk_modulus_pa, rho),
             Eos::Tillotson(t) => {
                 let (p, c, d) = tillotson(t, rho, u);
                 EosState {
@@ -69,12 +78,24 @@ impl Eos {
         }
     }
 
+    /// The error of reading `body`, an EOS table without its `kind`, as the
+    /// variant `kind` names (see [`crate::tomltext::place`]); `None` when it
+    /// reads or no variant has that name.
+    pub fn variant_error(kind: &str, body: &str) -> Option<toml::de::Error> {
+        match kind {
+            "ideal_gas" => toml::from_str::<IdealGas>(body).err(),
+            "tillotson" => toml::from_str::<Tillotson>(body).err(),
+            "linear_elastic" => toml::from_str::<LinearElastic>(body).err(),
+            _ => None,
+        }
+    }
+
     /// Reference density where the EOS has one [kg/m^3].
     pub fn reference_density(&self) -> Option<f64> {
         match self {
-            Eos::IdealGas { .. } => None,
+            Eos::IdealGas(_) => None,
             Eos::Tillotson(t) => Some(t.rho0_kgm3),
-            Eos::LinearElastic { rho0_kgm3, .. } => Some(*rho0_kgm3),
+            Eos::LinearElastic(e) => Some(e.rho0_kgm3),
         }
     }
 
@@ -83,11 +104,9 @@ impl Eos {
     /// longitudinal sound speed need; a gas has none.
     pub fn bulk_modulus_pa(&self) -> Option<f64> {
         match self {
-            Eos::IdealGas { .. } => None,
+            Eos::IdealGas(_) => None,
             Eos::Tillotson(t) => Some(t.bulk_a_pa),
-            Eos::LinearElastic {
-                bulk_modulus_pa, ..
-            } => Some(*bulk_modulus_pa),
+            Eos::LinearElastic(e) => Some(e.bulk_modulus_pa),
         }
     }
 
@@ -104,18 +123,15 @@ impl Eos {
             }
         };
         match self {
-            Eos::IdealGas { gamma } => {
+            Eos::IdealGas(IdealGas { gamma }) => {
                 if !(*gamma > 1.0 && gamma.is_finite()) {
                     return Err(("gamma".into(), format!("must be > 1, got {}", Num(*gamma))));
                 }
                 Ok(())
             }
-            Eos::LinearElastic {
-                rho0_kgm3,
-                bulk_modulus_pa,
-            } => {
-                pos("rho0_kgm3", *rho0_kgm3)?;
-                pos("bulk_modulus_pa", *bulk_modulus_pa)
+            Eos::LinearElastic(e) => {
+                pos("rho0_kgm3", e.rho0_kgm3)?;
+                pos("bulk_modulus_pa", e.bulk_modulus_pa)
             }
             Eos::Tillotson(t) => {
                 pos("rho0_kgm3", t.rho0_kgm3)?;

@@ -3,6 +3,7 @@
 
 use super::Scenario;
 use crate::material::{Material, MaterialError};
+use crate::tomltext::{line_of, locate, place};
 use std::path::{Path, PathBuf};
 
 /// A scenario that cannot be used, with where and what.
@@ -34,89 +35,6 @@ pub enum ScenarioError {
         name: String,
         source: MaterialError,
     },
-}
-
-/// Line (1-based) of byte `offset` in `text`.
-fn line_of(text: &str, offset: usize) -> usize {
-    text[..offset.min(text.len())]
-        .bytes()
-        .filter(|&b| b == b'\n')
-        .count()
-        + 1
-}
-
-/// The dotted key written at byte `offset`: the nearest `[table]` header
-/// above it and the bare key before the last `=` ahead of it on its line
-/// (inline tables add their key: `left = { rho_kgm3 = ... }` gives
-/// `setup.left.rho_kgm3`).
-fn key_at(text: &str, offset: usize) -> Option<String> {
-    let offset = offset.min(text.len());
-    let line_start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
-    let before = &text[line_start..offset];
-    let is_key = |c: char| c.is_ascii_alphanumeric() || c == '_' || c == '-' || c == '.';
-    let mut parts: Vec<String> = Vec::new();
-    // Keys of `k = {` openings and the final `k =` on this line, in order.
-    for seg in before
-        .split('=')
-        .collect::<Vec<_>>()
-        .iter()
-        .rev()
-        .skip(1)
-        .rev()
-    {
-        let k: String = seg
-            .trim_end()
-            .chars()
-            .rev()
-            .take_while(|&c| is_key(c))
-            .collect::<Vec<_>>()
-            .into_iter()
-            .rev()
-            .collect();
-        if !k.is_empty() {
-            parts.push(k);
-        }
-    }
-    if parts.is_empty() {
-        // The span is the key itself (unknown field): take the word there.
-        let word: String = text[offset..].chars().take_while(|&c| is_key(c)).collect();
-        if word.is_empty() {
-            return None;
-        }
-        parts.push(word);
-    }
-    let header = text[..line_start].lines().rev().find_map(|l| {
-        l.trim().strip_prefix('[').map(|h| {
-            h.trim_start_matches('[')
-                .split(']')
-                .next()
-                .unwrap_or("")
-                .trim()
-                .to_string()
-        })
-    });
-    let mut key = header
-        .filter(|h| !h.is_empty())
-        .map(|h| format!("{h}."))
-        .unwrap_or_default();
-    key.push_str(&parts.join("."));
-    Some(key)
-}
-
-/// Line where the dotted `key` is written, if it is.
-pub(crate) fn locate(text: &str, key: &str) -> Option<usize> {
-    let doc = toml_edit::Document::parse(text.to_string()).ok()?;
-    let mut item = doc.as_item();
-    let mut span = None;
-    for part in key.split('.') {
-        // Array elements by index (`setup.bodies.0.radius_m`).
-        item = match part.parse::<usize>() {
-            Ok(i) => item.get(i).or_else(|| item.get(part))?,
-            Err(_) => item.get(part)?,
-        };
-        span = item.span().or(span);
-    }
-    span.map(|s| line_of(text, s.start))
 }
 
 /// The dotted key of a `--set KEY.PATH=VALUE` argument, trimmed (the whole
@@ -309,6 +227,18 @@ fn apply_preset(
     Ok(())
 }
 
+/// The scenario's tagged tables, read as their variant (for [`place`]):
+/// `[setup]` and a material's inline `eos`.
+fn scenario_variant(table: &str, kind: &str, body: &str) -> Option<toml::de::Error> {
+    if table == "setup" {
+        super::setup::Setup::variant_error(kind, body)
+    } else if table.starts_with("materials.") && table.ends_with(".eos") {
+        crate::eos::Eos::variant_error(kind, body)
+    } else {
+        None
+    }
+}
+
 /// Parses scenario text (with overrides applied) and validates it.
 /// `origin` names the source in errors; `base_dir` resolves material paths.
 pub fn parse_scenario(
@@ -342,18 +272,7 @@ pub fn parse_scenario(
         format!("{origin} (with --set)")
     };
     let scenario: Scenario = toml::from_str(&effective).map_err(|e| {
-        let line = e.span().map_or(1, |s| line_of(&effective, s.start));
-        let near = e
-            .span()
-            .map(|s| effective[s].lines().next().unwrap_or("").trim().to_string())
-            .filter(|s| !s.is_empty())
-            .map(|s| format!(" (at `{s}`)"))
-            .unwrap_or_default();
-        let key = e
-            .span()
-            .and_then(|sp| key_at(&effective, sp.start))
-            .map(|k| format!("key `{k}`: "))
-            .unwrap_or_default();
+        let placed = place(&effective, &e, &scenario_variant);
         // A grid given where a scenario belongs: say which command takes it.
         let grid = if ["base", "models", "axes"]
             .iter()
@@ -365,8 +284,8 @@ pub fn parse_scenario(
         };
         ScenarioError::Parse {
             origin: origin_full.clone(),
-            line,
-            message: format!("{key}{}{near}{grid}", e.message().trim_end()),
+            line: placed.line,
+            message: format!("{placed}{grid}"),
         }
     })?;
     let invalid = |key: String, message: String| ScenarioError::Invalid {

@@ -197,6 +197,20 @@ pub struct Sedov {
 }
 
 impl Setup {
+    /// The error of reading `body`, a `[setup]` table without its `kind`,
+    /// as the variant `kind` names (see [`crate::tomltext::place`]); `None`
+    /// when it reads or no variant has that name.
+    pub fn variant_error(kind: &str, body: &str) -> Option<toml::de::Error> {
+        match kind {
+            "shock_tube" => toml::from_str::<ShockTube>(body).err(),
+            "sedov" => toml::from_str::<Sedov>(body).err(),
+            "spheres" => toml::from_str::<Spheres>(body).err(),
+            "block" => toml::from_str::<super::block::Block>(body).err(),
+            "collision" => toml::from_str::<super::collision::Collision>(body).err(),
+            _ => None,
+        }
+    }
+
     pub fn material_name(&self) -> &str {
         match self {
             Setup::ShockTube(s) => &s.material,
@@ -745,7 +759,7 @@ fn validate_spheres(sp: &Spheres, dim: usize) -> Result<(), (String, String)> {
 
 fn ideal_gamma(m: &Material, key: &str) -> Result<f64, SetupError> {
     match m.eos {
-        Eos::IdealGas { gamma } => Ok(gamma),
+        Eos::IdealGas(g) => Ok(g.gamma),
         _ => Err(SetupError {
             key: key.into(),
             message: format!(

@@ -123,6 +123,44 @@ fn scenario_errors_name_file_line_and_key() {
             1,
             vec!["key `time_step.u_floor_jkg`", "cold particle"],
         ),
+        // In `[setup]` and an `eos` (tables serde reads whole to find their
+        // `kind`) an error was put on the table's first line, with no key.
+        (
+            "whole.toml",
+            "particles = 1000 ",
+            "particles = 1000.0 ",
+            0,
+            vec!["key `setup.particles`", "floating point `1000.0`"],
+        ),
+        (
+            "setup_field.toml",
+            "particles = 1000 ",
+            "particles = 1000\nparticle_count = 3\n",
+            1,
+            vec!["key `setup.particle_count`", "unknown field"],
+        ),
+        (
+            "inline.toml",
+            "left = { rho_kgm3 = 1.0",
+            "left = { rho_kgm3 = \"dense\"",
+            0,
+            vec!["key `setup.left.rho_kgm3`", "invalid type: string"],
+        ),
+        (
+            "gas.toml",
+            "gamma = 1.4",
+            "gamma = \"air\"",
+            0,
+            vec!["key `materials.gas.eos.gamma`", "expected f64"],
+        ),
+        // Serde wrote 1e308 out in 309 digits.
+        (
+            "digits.toml",
+            "particles = 1000 ",
+            "particles = 1e308 ",
+            0,
+            vec!["key `setup.particles`", "floating point `1e308`"],
+        ),
         ("syntax.toml", "[sph]", "[sph", 0, vec!["unclosed table"]),
         (
             "gradient.toml",
@@ -153,6 +191,7 @@ fn scenario_errors_name_file_line_and_key() {
         for f in fragments {
             assert!(err.contains(f), "{name}: `{f}` missing in: {err}");
         }
+        assert!(!err.contains("000000000000"), "{name}: {err}");
     }
 }
 
@@ -440,6 +479,40 @@ fn override_and_file_errors() {
         err.contains("rock.toml") && err.contains("eos.bulk_a_pa"),
         "{err}"
     );
+}
+
+/// A material file's error names the file, the line and the key inside its
+/// `[eos]`; it was put on the `[eos]` line.
+#[test]
+fn a_material_file_error_names_its_line_and_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let basalt = include_str!("../../assets/materials/basalt.toml");
+    let line = basalt[..basalt.find("e0_jkg").unwrap()]
+        .matches('\n')
+        .count()
+        + 1;
+    let cases = [
+        (
+            "e0_jkg = 487.0e6",
+            "e0_jkg = \"hot\"",
+            "eos.e0_jkg",
+            "expected f64",
+        ),
+        (
+            "e0_jkg = 487.0e6",
+            "e0_jkg2 = 487.0e6",
+            "eos.e0_jkg2",
+            "unknown field",
+        ),
+    ];
+    for (from, to, key, what) in cases {
+        let mat = dir.path().join("rock.toml");
+        std::fs::write(&mat, basalt.replacen(from, to, 1)).unwrap();
+        let out = shatter(&["eos", mat.to_str().unwrap(), "--rho", "2700", "--u", "0"]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        says(&err, &[&format!("rock.toml:{line}: key `{key}`: "), what]);
+    }
 }
 
 #[test]

@@ -1,7 +1,7 @@
 //! Pieces of the hydro right-hand side checked in isolation.
 
 use nalgebra::SVector;
-use shatter::eos::Eos;
+use shatter::eos::{Eos, IdealGas};
 use shatter::hydro::{balsara_factors, monaghan_viscosity};
 use shatter::kernel::{Kernel, KernelEval};
 use shatter::material::Material;
@@ -13,7 +13,7 @@ use shatter::particles::{NewParticle, Particles};
 fn gas() -> Material {
     Material {
         name: "gas".into(),
-        eos: Eos::IdealGas { gamma: 1.4 },
+        eos: Eos::IdealGas(IdealGas { gamma: 1.4 }),
         viscosity: Default::default(),
         strength: None,
     }
