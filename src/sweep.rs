@@ -21,7 +21,7 @@
 
 use crate::material::Material;
 use crate::scenario::Scenario;
-use crate::scenario::grid::{Grid, GridError, GridPoint};
+use crate::scenario::grid::{Axis, AxisValue, Grid, GridError, GridPoint};
 use rusqlite::{Connection, params_from_iter, types::Value};
 use std::path::{Path, PathBuf};
 
@@ -299,21 +299,26 @@ impl Catalog {
         sweep_dir.join("catalog.sqlite")
     }
 
-    /// Opens (or creates) the catalog for a grid with these axis keys.
-    pub fn open(sweep_dir: &Path, axis_keys: &[String]) -> Result<Self, SweepError> {
+    /// Opens (or creates) the catalog for a grid with these axes.
+    pub fn open(sweep_dir: &Path, grid_axes: &[Axis]) -> Result<Self, SweepError> {
         let path = Self::path(sweep_dir);
         let e = |source| SweepError::Catalog {
             path: path.clone(),
             source,
         };
         let conn = Connection::open(&path).map_err(e)?;
-        let axes: Vec<String> = axis_keys.iter().map(|k| column_name(k)).collect();
+        let axes: Vec<String> = grid_axes.iter().map(|a| column_name(&a.key)).collect();
         let mut cols = vec![
             "grid_index INTEGER NOT NULL".to_string(),
             "name TEXT PRIMARY KEY".to_string(),
             "model TEXT NOT NULL".to_string(),
         ];
-        cols.extend(axes.iter().map(|a| format!("{a} REAL")));
+        cols.extend(
+            grid_axes
+                .iter()
+                .zip(&axes)
+                .map(|(a, c)| format!("{c} {}", a.column_type())),
+        );
         cols.extend(OUTCOME_COLUMNS.iter().map(|(n, t)| format!("{n} {t}")));
         conn.execute_batch(&format!(
             "PRAGMA busy_timeout = 10000; CREATE TABLE IF NOT EXISTS runs ({});",
@@ -447,7 +452,13 @@ fn row_of(run: &PlannedRun, axes: &[String]) -> Vec<(String, Value)> {
     for (key, v) in &run.point.values {
         let c = column_name(key);
         if axes.contains(&c) {
-            row.push((c, Value::Real(*v)));
+            let value = match v {
+                AxisValue::Integer(i) => Value::Integer(*i),
+                AxisValue::Real(x) => Value::Real(*x),
+                AxisValue::Text(t) => Value::Text(t.clone()),
+                AxisValue::Bool(b) => Value::Integer(i64::from(*b)),
+            };
+            row.push((c, value));
         }
     }
     let rj = read_json(&run.dir.join("run.json")).unwrap_or_default();
@@ -605,8 +616,7 @@ pub fn run_sweep(
         });
     }
     std::fs::create_dir_all(out.join("runs")).map_err(|e| folder_err(out, e))?;
-    let keys: Vec<String> = grid.axes.iter().map(|a| a.key.clone()).collect();
-    let mut catalog = Catalog::open(out, &keys)?;
+    let mut catalog = Catalog::open(out, &grid.axes)?;
     let mut report = SweepReport {
         runs: runs.len(),
         ..SweepReport::default()

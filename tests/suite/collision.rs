@@ -390,17 +390,19 @@ fn friends_of_friends_matches_brute_force() {
 
 #[test]
 fn grid_is_table_3() {
+    use shatter::scenario::grid::{AxisValue, Grid};
     let path = repo("scenarios/maindl2015/grid.toml");
-    let g = shatter::scenario::grid::Grid::load(&path).unwrap();
+    let g = Grid::load(&path).unwrap();
     let points = g.points();
     assert_eq!(points.len(), 84);
+    let reals = |vs: &[f64]| -> Vec<AxisValue> { vs.iter().map(|&v| AxisValue::Real(v)).collect() };
     assert_eq!(
         g.axes[0].values,
-        vec![231.0, 516.0, 537.0, 1000.0, 1500.0, 2000.0, 3000.0]
+        reals(&[231.0, 516.0, 537.0, 1000.0, 1500.0, 2000.0, 3000.0])
     );
     assert_eq!(
         g.axes[1].values,
-        vec![0.0, 219.0, 437.0, 819.0, 946.0, 1892.0]
+        reals(&[0.0, 219.0, 437.0, 819.0, 946.0, 1892.0])
     );
     let names: std::collections::BTreeSet<_> = points.iter().map(|p| p.name.clone()).collect();
     assert_eq!(names.len(), 84, "names must be unique");

@@ -228,6 +228,116 @@ fn list_prints_one_self_contained_command_per_run() {
     assert!(text.contains("runs/hydro_v0_mps2.5e17 "), "{text}");
 }
 
+/// An axis takes the values its key takes: whole numbers (a resolution
+/// study: `setup.particles` refused every real, and TOML's 200 was read as
+/// one), names and switches; each reaches its run and its catalog column.
+#[test]
+fn an_axis_of_whole_numbers_names_or_switches_reaches_its_runs() {
+    let root = tempfile::tempdir().unwrap();
+    let grid = write_grid(
+        root.path(),
+        r#"["hydro"]"#,
+        "[[axes]]\nkey = \"setup.particles\"\nvalues = [200, 400]\n\n[[axes]]\nkey = \"sph.kernel\"\nvalues = [\"cubic_spline\", \"wendland_c2\"]\n\n[[axes]]\nkey = \"sph.balsara\"\nvalues = [true]\n",
+    );
+    let out = root.path().join("sweep");
+    let o = shatter_ok(&sweep_args(&grid, &out, "--list", &[]));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(text.lines().count(), 4, "{text}");
+    for want in [
+        "runs/hydro_particles200_kernelcubic_spline_balsaratrue ",
+        "--set setup.particles=400 ",
+        "--set 'sph.kernel=\"wendland_c2\"'",
+        "--set sph.balsara=true ",
+    ] {
+        assert!(text.contains(want), "`{want}` missing in: {text}");
+    }
+    let quick = [
+        "-q",
+        "--set",
+        "time.t_end_s=60",
+        "--set",
+        "time.output_interval_s=60",
+    ];
+    shatter_ok(&sweep_args(&grid, &out, quick[0], &quick[1..]));
+    let (header, rows) = csv_of_catalog(&out);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let got: Vec<(String, String, String, String)> = rows
+        .iter()
+        .map(|r| {
+            let c = |n: &str| r[col(n)].clone();
+            (
+                c("setup_particles"),
+                c("sph_kernel"),
+                c("sph_balsara"),
+                c("status"),
+            )
+        })
+        .collect();
+    let row = |n: &str, k: &str| {
+        (
+            n.to_string(),
+            k.to_string(),
+            "1".to_string(),
+            "finished".to_string(),
+        )
+    };
+    assert_eq!(
+        got,
+        [
+            row("200", "cubic_spline"),
+            row("200", "wendland_c2"),
+            row("400", "cubic_spline"),
+            row("400", "wendland_c2")
+        ]
+    );
+    // The count reached the runs: each made its own lattice.
+    let n = |name: &str| {
+        let run: serde_json::Value = serde_json::from_slice(
+            &std::fs::read(out.join("runs").join(name).join("run.json")).unwrap(),
+        )
+        .unwrap();
+        run["n_particles"].as_u64().unwrap()
+    };
+    assert!(
+        n("hydro_particles200_kernelcubic_spline_balsaratrue")
+            < n("hydro_particles400_kernelcubic_spline_balsaratrue")
+    );
+}
+
+/// An axis value no run can take, or no folder can be named after, is
+/// refused by the grid's file, line and axis.
+#[test]
+fn an_axis_value_no_run_can_take_is_refused_by_line() {
+    let root = tempfile::tempdir().unwrap();
+    for (values, says) in [
+        (
+            "[1000.0, nan]",
+            "grid.toml:5: axis `impact.v0_mps`: NaN is not a finite number",
+        ),
+        (
+            "[inf]",
+            "grid.toml:5: axis `impact.v0_mps`: inf is not a finite number",
+        ),
+        (
+            "[1000.0, \"fast\"]",
+            "axis `impact.v0_mps`: fast is a string, the values before it a number",
+        ),
+        ("[\"../up\"]", "cannot be part of a run's folder name"),
+        ("[[1000.0]]", "array is not an axis value"),
+        (
+            "[1000, 1000.0]",
+            "axis `impact.v0_mps`: the value 1000 is given twice",
+        ),
+    ] {
+        let axes = format!("[[axes]]\nkey = \"impact.v0_mps\"\nvalues = {values}\n");
+        let grid = write_grid(root.path(), r#"["hydro"]"#, &axes);
+        let o = shatter(&["sweep", grid.to_str().unwrap(), "--list"]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{values}: {err}");
+        assert!(err.contains(says), "{values}: `{says}` missing in: {err}");
+    }
+}
+
 #[test]
 fn a_missing_grid_or_catalog_is_a_clear_error() {
     let root = tempfile::tempdir().unwrap();
