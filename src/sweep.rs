@@ -302,10 +302,7 @@ impl Catalog {
     /// Opens (or creates) the catalog for a grid with these axes.
     pub fn open(sweep_dir: &Path, grid_axes: &[Axis]) -> Result<Self, SweepError> {
         let path = Self::path(sweep_dir);
-        let e = |source| SweepError::Catalog {
-            path: path.clone(),
-            source,
-        };
+        let e = |source| catalog_error(&path, source);
         let conn = Connection::open(&path).map_err(e)?;
         let axes: Vec<String> = grid_axes.iter().map(|a| column_name(&a.key)).collect();
         let mut cols = vec![
@@ -343,6 +340,16 @@ impl Catalog {
                 ),
             });
         }
+        // A catalog of an earlier version lacks the outcome columns added
+        // since: add them (every row is rewritten from its run folder at
+        // the start of a sweep), rather than fail at the first row.
+        for (name, ty) in OUTCOME_COLUMNS {
+            if !have.iter().any(|h| h == name) {
+                let ty = ty.trim_end_matches(" NOT NULL");
+                conn.execute_batch(&format!("ALTER TABLE runs ADD COLUMN {name} {ty}"))
+                    .map_err(e)?;
+            }
+        }
         Ok(Self { conn, path, axes })
     }
 
@@ -355,10 +362,7 @@ impl Catalog {
             names.join(", "),
             vec!["?"; names.len()].join(", ")
         );
-        let e = |source| SweepError::Catalog {
-            path: self.path.clone(),
-            source,
-        };
+        let e = |source| catalog_error(&self.path, source);
         let tx = self.conn.transaction().map_err(e)?;
         tx.execute(&sql, params_from_iter(row.into_iter().map(|(_, v)| v)))
             .map_err(e)?;
@@ -367,10 +371,7 @@ impl Catalog {
 
     /// Names of the runs in the catalog.
     pub fn names(&self) -> Result<Vec<String>, SweepError> {
-        let e = |source| SweepError::Catalog {
-            path: self.path.clone(),
-            source,
-        };
+        let e = |source| catalog_error(&self.path, source);
         let mut st = self
             .conn
             .prepare("SELECT name FROM runs ORDER BY grid_index")
@@ -379,6 +380,27 @@ impl Catalog {
             .map_err(e)?
             .collect::<Result<_, _>>()
             .map_err(e)
+    }
+}
+
+/// A catalog error; a damaged file is named as such, with what to do: the
+/// catalog holds nothing its run folders do not.
+fn catalog_error(path: &Path, source: rusqlite::Error) -> SweepError {
+    use rusqlite::ErrorCode::{DatabaseCorrupt, NotADatabase};
+    match source.sqlite_error_code() {
+        Some(DatabaseCorrupt | NotADatabase) => SweepError::Folder {
+            path: path.into(),
+            message: format!(
+                "is damaged ({}); it holds only what the run folders hold: remove it and run the sweep's command again, which writes it anew",
+                source
+                    .sqlite_error()
+                    .map_or_else(|| source.to_string(), |f| f.to_string())
+            ),
+        },
+        _ => SweepError::Catalog {
+            path: path.into(),
+            source,
+        },
     }
 }
 
@@ -391,12 +413,23 @@ pub fn read_catalog(sweep_dir: &Path) -> Result<(Vec<String>, Vec<Vec<String>>),
             message: "no catalog here (is this the --out folder of a sweep?)".into(),
         });
     }
-    let e = |source| SweepError::Catalog {
-        path: path.clone(),
-        source,
-    };
+    let e = |source| catalog_error(&path, source);
     let conn = Connection::open_with_flags(&path, rusqlite::OpenFlags::SQLITE_OPEN_READ_ONLY)
         .map_err(e)?;
+    // An empty file, or another program's database.
+    let has_runs: bool = conn
+        .query_row(
+            "SELECT count(*) > 0 FROM sqlite_master WHERE type = 'table' AND name = 'runs'",
+            [],
+            |r| r.get(0),
+        )
+        .map_err(e)?;
+    if !has_runs {
+        return Err(SweepError::Folder {
+            path: path.clone(),
+            message: "holds no sweep catalog (no table `runs`); the sweep's own command writes it from the run folders".into(),
+        });
+    }
     let mut st = conn
         .prepare("SELECT * FROM runs ORDER BY grid_index")
         .map_err(e)?;

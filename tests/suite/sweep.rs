@@ -383,6 +383,56 @@ fn a_missing_grid_or_catalog_is_a_clear_error() {
     }
 }
 
+/// A catalog that does not read is named as damaged, with what to do, by
+/// the sweep and by `shatter catalog`, and left as it is (the sweep and the
+/// catalog command gave SQLite's bare "file is not a database"); a catalog
+/// of an earlier version, without the outcome columns added since, gains
+/// them and is filled from the run folders (the sweep failed at its first
+/// row).
+#[test]
+fn a_damaged_or_older_catalog_is_named_or_brought_up_to_date() {
+    let root = tempfile::tempdir().unwrap();
+    let (out, args) = finished_quick_sweep(root.path());
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let cat = out.join("catalog.sqlite");
+    let (header, rows) = csv_of_catalog(&out);
+    let good = std::fs::read(&cat).unwrap();
+    let show = ["catalog", out.to_str().unwrap()];
+    for bytes in [good[..3000].to_vec(), vec![0x5a; 8192]] {
+        std::fs::write(&cat, &bytes).unwrap();
+        for cmd in [&args[..], &show[..]] {
+            let o = shatter(cmd);
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(2), "{err}");
+            assert!(
+                err.contains("catalog.sqlite: is damaged")
+                    && err.contains("remove it and run the sweep's command again"),
+                "{err}"
+            );
+            assert_eq!(std::fs::read(&cat).unwrap(), bytes, "left as it is");
+        }
+    }
+    std::fs::write(&cat, b"").unwrap();
+    let o = shatter(&show);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("holds no sweep catalog"), "{err}");
+    std::fs::write(&cat, &good).unwrap();
+    let conn = rusqlite::Connection::open(&cat).unwrap();
+    conn.execute_batch(
+        "ALTER TABLE runs DROP COLUMN m1_frac; ALTER TABLE runs DROP COLUMN classification;",
+    )
+    .unwrap();
+    drop(conn);
+    shatter_ok(&args);
+    let (header_now, rows_now) = csv_of_catalog(&out);
+    for name in ["m1_frac", "classification"] {
+        let at = |h: &[String]| h.iter().position(|c| c == name).unwrap();
+        assert_eq!(rows_now[0][at(&header_now)], rows[0][at(&header)], "{name}");
+        assert!(!rows[0][at(&header)].is_empty(), "{name}");
+    }
+}
+
 /// A value, model or key given twice is refused: a repeated value or model
 /// listed two runs of one name, into one folder; a repeated key, one run
 /// with the key set twice. So is a sweep `--set` of a key the grid sets.
