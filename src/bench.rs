@@ -528,6 +528,14 @@ fn snapshot_state(path: &Path) -> Result<TreeState, BenchError> {
         for (slot, &c) in v.iter_mut().zip(&cols) {
             *slot = csv.number(k, c)?;
         }
+        if v[3] <= 0.0 {
+            return Err(bad(format!(
+                "{}: line {}: `mass` must be positive, got {}",
+                file.display(),
+                k + 2,
+                crate::quote::Num(v[3])
+            )));
+        }
         pos.push([v[0], v[1], v[2]]);
         mass.push(v[3]);
     }

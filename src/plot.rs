@@ -111,17 +111,50 @@ impl SnapshotCsv {
             message: message.into(),
         };
         let mut lines = text.lines();
-        let header = lines
+        let header: Vec<String> = lines
             .next()
             .ok_or_else(|| format("empty: no header line"))?
             .split(',')
             .map(String::from)
             .collect();
+        if let Some((i, h)) = header
+            .iter()
+            .enumerate()
+            .find(|(i, h)| header[..*i].contains(h))
+        {
+            return Err(format(&format!(
+                "the header gives column `{h}` twice (columns {} and {}): which one holds it?",
+                header.iter().position(|x| x == h).unwrap_or(0) + 1,
+                i + 1
+            )));
+        }
         let rows: Vec<Vec<String>> = lines
             .map(|l| l.split(',').map(String::from).collect())
             .collect();
         if rows.is_empty() {
             return Err(format("no particles below the header"));
+        }
+        // A run writes every line whole: a short or long one was cut or
+        // changed since (a cut line read as missing values).
+        if let Some((k, r)) = rows
+            .iter()
+            .enumerate()
+            .find(|(_, r)| r.len() != header.len())
+        {
+            return Err(format(&format!(
+                "line {} has {} fields, the header {}: the file was cut or changed since its run wrote it",
+                k + 2,
+                r.len(),
+                header.len()
+            )));
+        }
+        // A file cut at a line's end reads whole: its run (DIR/run.json of
+        // DIR/snapshots/NNNNNN.csv) knows how many particles it wrote.
+        if let Some(n) = run_particles(path).filter(|&n| n != rows.len()) {
+            return Err(format(&format!(
+                "holds {} particles, its run {n} (run.json `n_particles`): the file was cut or changed since its run wrote it",
+                rows.len()
+            )));
         }
         Ok(Self {
             path: shown,
@@ -172,6 +205,21 @@ impl SnapshotCsv {
                 ),
             })
     }
+}
+
+/// The particle count of the finished run whose snapshot `path`
+/// (`DIR/snapshots/NNNNNN.csv`) is, from `DIR/run.json`; `None` for a
+/// snapshot kept elsewhere or a run that has not finished.
+fn run_particles(path: &Path) -> Option<usize> {
+    let dir = path
+        .parent()
+        .filter(|d| d.ends_with("snapshots"))?
+        .parent()?;
+    let run: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("run.json")).ok()?).ok()?;
+    run["n_particles"]
+        .as_u64()
+        .and_then(|n| usize::try_from(n).ok())
 }
 
 /// Panels side by side on one common scale (equal aspect), as SVG text.

@@ -542,11 +542,53 @@ fn tree_against_direct_summation_on_a_run_s_state() {
     );
     let bad = dir.path().join("bad");
     std::fs::create_dir_all(bad.join("snapshots")).unwrap();
-    std::fs::copy(run.join("run.json"), bad.join("run.json")).unwrap();
+    // The run.json of a run that has not finished: no particle count.
+    let mut run_json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(run.join("run.json")).unwrap()).unwrap();
+    let n = run_json
+        .as_object_mut()
+        .unwrap()
+        .remove("n_particles")
+        .unwrap();
+    std::fs::write(bad.join("run.json"), run_json.to_string()).unwrap();
     let snap = bad.join("snapshots").join("000000.csv");
-    std::fs::write(&snap, "id,x,y,z,mass\n0,1,2,3,4\n1,1,2,oops,4\n").unwrap();
+    for (text, says) in [
+        (
+            "id,x,y,z,mass\n0,1,2,3,4\n1,1,2,oops,4\n",
+            vec!["line 3", "`z`"],
+        ),
+        (
+            "id,x,y,z,mass\n0,1,2,3,4\n1,1,2,3,0\n",
+            vec!["line 3", "`mass` must be positive, got 0"],
+        ),
+        // Cut in a line: it read as missing values.
+        (
+            "id,x,y,z,mass\n0,1,2,3,4\n1,1,2\n",
+            vec!["line 3 has 3 fields, the header 5", "cut or changed"],
+        ),
+        (
+            "id,x,y,z,x,mass\n0,1,2,3,4,5\n1,1,2,3,4,5\n",
+            vec!["column `x` twice (columns 2 and 5)"],
+        ),
+    ] {
+        std::fs::write(&snap, text).unwrap();
+        let mut needles = vec!["000000.csv"];
+        needles.extend(says);
+        fails_with(&["--state", snap.to_str().unwrap()], &needles);
+    }
+    // Cut at a line's end, the file reads whole: a finished run's count
+    // tells it.
+    let whole = std::fs::read_to_string(&first).unwrap();
+    let cut: String = whole.lines().take(101).map(|l| format!("{l}\n")).collect();
+    let cut_run = dir.path().join("cut");
+    std::fs::create_dir_all(cut_run.join("snapshots")).unwrap();
+    std::fs::copy(run.join("run.json"), cut_run.join("run.json")).unwrap();
+    std::fs::write(cut_run.join("snapshots").join("000000.csv"), cut).unwrap();
     fails_with(
-        &["--state", snap.to_str().unwrap()],
-        &["000000.csv", "line 3", "`z`"],
+        &["--state", cut_run.to_str().unwrap()],
+        &[
+            &format!("holds 100 particles, its run {n}"),
+            "cut or changed",
+        ],
     );
 }
