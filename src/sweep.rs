@@ -677,8 +677,15 @@ pub fn run_sweep(
                 report.failed.push((r.point.name.clone(), e));
                 report.skipped += 1;
             }
+            RunState::Failed(_) => {
+                tracing::warn!(
+                    "{}: failed before; run again from its start (--retry-failed)",
+                    r.point.name
+                );
+                todo.push((r, false));
+            }
             RunState::Interrupted => todo.push((r, true)),
-            _ => todo.push((r, false)),
+            RunState::NotStarted => todo.push((r, false)),
         }
     }
     let cores = opts

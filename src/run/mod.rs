@@ -139,7 +139,7 @@ pub(crate) fn clear_previous_run(dir: &Path) -> Result<(), RunError> {
     };
     if dir.join("run.json").is_file() {
         tracing::warn!(
-            "{} holds an earlier run: this run replaces it (give another --out to keep it)",
+            "{} holds an earlier run: this run replaces its snapshots, checkpoint, outcome and recording",
             dir.display()
         );
     }

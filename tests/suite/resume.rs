@@ -399,7 +399,7 @@ fn a_run_into_an_earlier_run_s_folder_replaces_it_whole() {
     let o = shatter_ok(&["run", "sod", "-q", "--out", out]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("holds an earlier run: this run replaces it"),
+        err.contains("holds an earlier run: this run replaces its snapshots"),
         "{err}"
     );
     assert_eq!(

@@ -723,7 +723,15 @@ fn a_retried_run_keeps_what_else_is_in_its_folder() {
     std::fs::write(run.join("notes.txt"), "mine").unwrap();
     let mut args = sweep_args(&grid, &out, "--retry-failed", &[]);
     args.extend_from_slice(QUICK);
-    shatter_ok(&args);
+    let o = shatter_ok(&args);
+    // Said as a sweep's retry, not with `shatter run`'s advice of another
+    // --out (which a sweep does not take per run).
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("failed before; run again from its start (--retry-failed)"),
+        "{err}"
+    );
+    assert!(!err.contains("--out"), "{err}");
     assert_eq!(
         std::fs::read_to_string(run.join("notes.txt")).unwrap(),
         "mine"
