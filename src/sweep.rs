@@ -660,12 +660,23 @@ pub fn run_sweep(
     for ((r, st), (s, _)) in runs.iter().zip(states).zip(&scenes) {
         match st {
             RunState::Finished => match outcome_unreadable(&r.dir, s) {
-                Some(why) => {
+                // Without a checkpoint to resume, the run is made again
+                // from its start (the same run: results do not depend on
+                // when or how often it is made); resuming failed at every
+                // invocation.
+                Some(why) if r.dir.join("checkpoint.bin").is_file() => {
                     tracing::warn!(
                         "{}: outcome.json {why}: the finished run is resumed from its last checkpoint to write it again",
                         r.dir.display()
                     );
                     todo.push((r, true));
+                }
+                Some(why) => {
+                    tracing::warn!(
+                        "{}: outcome.json {why} and there is no checkpoint.bin to resume: the run is made again from its start",
+                        r.dir.display()
+                    );
+                    todo.push((r, false));
                 }
                 None => {
                     catalog.record(r)?;

@@ -674,10 +674,11 @@ fn a_run_folder_that_does_not_read_is_left_as_it_is() {
 }
 
 /// A finished collision run whose outcome.json is gone or damaged is
-/// resumed from its last checkpoint, which writes the same outcome.json
-/// again; its catalog row had no outcome and nothing said why.
+/// resumed from its last checkpoint (or, without one, made again from its
+/// start), which writes the same outcome.json again; its catalog row had no
+/// outcome and nothing said why.
 #[test]
-fn a_finished_run_without_its_outcome_is_resumed_to_write_it() {
+fn a_finished_run_without_its_outcome_is_made_again_to_write_it() {
     let root = tempfile::tempdir().unwrap();
     let (out, args) = finished_quick_sweep(root.path());
     let args: Vec<&str> = args.iter().map(String::as_str).collect();
@@ -710,6 +711,24 @@ fn a_finished_run_without_its_outcome_is_resumed_to_write_it() {
     let (header, rows) = csv_of_catalog(&out);
     let col = header.iter().position(|h| h == "n_fragments").unwrap();
     assert!(!rows[0][col].is_empty(), "the catalog row has its outcome");
+    // With its checkpoint gone too, the run is made again from its start,
+    // to the same outcome: resuming failed at every invocation.
+    let run = outcome.parent().unwrap();
+    std::fs::remove_file(&outcome).unwrap();
+    std::fs::remove_file(run.join("checkpoint.bin")).unwrap();
+    let o = shatter_ok(&args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("no checkpoint.bin to resume: the run is made again from its start"),
+        "{err}"
+    );
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("0 done before, 1 finished, 0 resumed"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    assert!(std::fs::read(&outcome).unwrap() == written);
+    assert!(run.join("checkpoint.bin").is_file());
 }
 
 /// A failed run that `--retry-failed` runs again replaces its own files
