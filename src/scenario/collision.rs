@@ -258,11 +258,20 @@ impl Collision {
             let decimals = if m >= 1e4 { 1 } else { 3 };
             format!("{:.*} km", decimals, m / 1e3)
         };
+        // The layer's material and density: a radius of nothing (a density
+        // of 1e308 kg/m^3 in a material file) comes from there.
+        let rho = self.densities_by_name(density);
+        let names = [
+            &self.projectile_material,
+            &self.core_material,
+            &self.shell_material,
+        ];
+        let of = format!("{} at {} kg/m^3", names[k], Num(rho[k]));
         let what = match k {
-            0 => format!("the projectile (radius {})", km(radii.projectile_m)),
-            1 => format!("the target's core (radius {})", km(radii.core_m)),
+            0 => format!("the projectile (radius {}, {of})", km(radii.projectile_m)),
+            1 => format!("the target's core (radius {}, {of})", km(radii.core_m)),
             _ => format!(
-                "the target's shell ({} thick)",
+                "the target's shell ({} thick, {of})",
                 km(radii.target_m - radii.core_m)
             ),
         };

@@ -734,7 +734,7 @@ fn a_lattice_that_leaves_a_body_or_a_layer_empty_is_refused() {
         &[
             "key `setup.particles`",
             "3 particles give a lattice spacing of 670.0 km",
-            "leaves the projectile (radius 436.9 km) without a particle",
+            "leaves the projectile (radius 436.9 km, basalt at 2700 kg/m^3) without a particle",
             "ask for at least 32",
         ],
     );
@@ -791,8 +791,22 @@ fn a_lattice_that_leaves_a_body_or_a_layer_empty_is_refused() {
         "setup.shell_mass_fraction=1e-4",
     ]);
     assert!(
-        err.contains("the target's shell (0.043 km thick) without a particle"),
+        err.contains("the target's shell (0.043 km thick, ice at 917 kg/m^3) without a particle"),
         "{err}"
+    );
+    // A body of no size names the density that makes it so (a material
+    // file's rho0 of 1e308 kg/m^3 gave "radius 0.00e0 m" and nothing more).
+    let rock = dir.path().join("dense.toml");
+    let basalt = include_str!("../../assets/materials/basalt.toml");
+    std::fs::write(
+        &rock,
+        basalt.replacen("rho0_kgm3 = 2700.0", "rho0_kgm3 = 1e308", 1),
+    )
+    .unwrap();
+    let library = format!("materials.basalt.library={:?}", rock.to_str().unwrap());
+    says(
+        &input_error(&["run", "demo", "--out", out, "-q", "--set", &library]),
+        &["the projectile (radius 0.00e0 m, basalt at 1e308 kg/m^3) without a particle"],
     );
     // A body of a `spheres` set-up smaller than the spacing, and a core
     // too small for it, named with the body's line.
