@@ -121,7 +121,8 @@ impl Material {
             let eos = |table: &str, kind: &str, body: &str| {
                 (table == "eos").then(|| Eos::variant_error(kind, body))?
             };
-            let placed = crate::tomltext::place(text, &e, &eos);
+            let reread = |t: &str| toml::from_str::<Material>(t).err();
+            let placed = crate::tomltext::place(text, &e, &eos, &reread);
             MaterialError::Parse {
                 origin: format!("{origin}:{}", placed.line),
                 message: placed.to_string(),

@@ -119,7 +119,12 @@ pub type Variant<'a> = &'a dyn Fn(&str, &str, &str) -> Option<toml::de::Error>;
 /// at the table, with no key: `particles = 300.0` was reported on the
 /// `[setup]` line. Such a table is read once more, without its `kind`, as
 /// the variant named (`variant`); that error has its own key and line.
-pub fn place(text: &str, e: &toml::de::Error, variant: Variant) -> Placed {
+///
+/// Where a name (an enum's variant: `sph.kernel`, `run.model`) is given a
+/// number or a list, serde says only "wanted string or table"; `reread`
+/// reads the text once more with a name no variant has in that place, and
+/// its answer lists the names allowed.
+pub fn place(text: &str, e: &toml::de::Error, variant: Variant, reread: Reread) -> Placed {
     let Some(span) = e.span() else {
         return Placed {
             line: 1,
@@ -130,12 +135,46 @@ pub fn place(text: &str, e: &toml::de::Error, variant: Variant) -> Placed {
     let outer = Placed {
         line: line_of(text, span.start),
         key: key_at(text, span.start),
-        message: format!("{}{}", serde_message(e), near(text, span.clone())),
+        message: format!(
+            "{}{}",
+            with_names(e, names_allowed(text, e, reread)),
+            near(text, span.clone())
+        ),
     };
     let table = table_at(text, span.start).or_else(|| outer.key.clone());
     table
         .and_then(|t| place_in_variant(text, &t, variant))
         .unwrap_or(outer)
+}
+
+/// Reads a whole text again (the type `place`'s error came from): its
+/// error, `None` when it reads.
+pub type Reread<'a> = &'a dyn Fn(&str) -> Option<toml::de::Error>;
+
+/// `expected one of `a`, `b``: the names serde allows where `e` says a name
+/// was wanted and something else was given.
+fn names_allowed(text: &str, e: &toml::de::Error, reread: Reread) -> Option<String> {
+    let m = e.message();
+    if !(m.starts_with("wanted string or table") || m.contains("expected variant identifier")) {
+        return None;
+    }
+    let span = e.span()?;
+    let probe = format!("{}\"\"{}", text.get(..span.start)?, text.get(span.end..)?);
+    let again = reread(&probe)?;
+    let m = again.message();
+    m.starts_with("unknown variant ``")
+        .then(|| m.find("expected ").map(|i| m[i..].trim_end().to_string()))?
+}
+
+/// Serde's message, with the names allowed (where found) in place of what
+/// it says of them.
+fn with_names(e: &toml::de::Error, names: Option<String>) -> String {
+    let m = serde_message(e);
+    match names {
+        Some(n) if m.starts_with("wanted string or table") => format!("wanted a name: {n}"),
+        Some(n) => m.replacen("expected variant identifier", &n, 1),
+        None => m,
+    }
 }
 
 /// Serde's message, with a number it quotes in full (``floating point
@@ -151,7 +190,7 @@ fn serde_message(e: &toml::de::Error) -> String {
     };
     // Short ones as serde has them: `300.0` says it is not a whole number.
     match m[start..start + len].parse::<f64>() {
-        Ok(x) if len > 24 => format!("{}{}{}", &m[..start], Num(x), &m[start + len..]),
+        Ok(x) if len > 17 => format!("{}{}{}", &m[..start], Num(x), &m[start + len..]),
         _ => m.to_string(),
     }
 }
@@ -192,6 +231,8 @@ fn place_in_variant(text: &str, table: &str, variant: Variant) -> Option<Placed>
     body.set_implicit(false);
     let body_text = toml_edit::DocumentMut::from(body).to_string();
     let inner = variant(table, &kind, &body_text)?;
+    let reread_body = |t: &str| variant(table, &kind, t);
+    let names = names_allowed(&body_text, &inner, &reread_body);
     let inner_span = inner.span();
     let inner_key = inner_span.clone().and_then(|s| key_at(&body_text, s.start));
     let key = inner_key.map(|k| format!("{table}.{k}"));
@@ -203,7 +244,7 @@ fn place_in_variant(text: &str, table: &str, variant: Variant) -> Option<Placed>
     Some(Placed {
         line,
         key: key.or_else(|| Some(table.to_string())),
-        message: format!("{}{at}", serde_message(&inner)),
+        message: format!("{}{at}", with_names(&inner, names)),
     })
 }
 
@@ -319,7 +360,8 @@ mod tests {
         let eos = |table: &str, kind: &str, body: &str| {
             (table == "eos").then(|| Eos::variant_error(kind, body))?
         };
-        let placed = place(text, &e, &eos);
+        let reread = |t: &str| toml::from_str::<crate::material::Material>(t).err();
+        let placed = place(text, &e, &eos, &reread);
         assert_eq!(placed.line, 6);
         assert_eq!(placed.key.as_deref(), Some("eos.gamma"));
         assert!(
@@ -327,8 +369,43 @@ mod tests {
             "{placed}"
         );
         // Without the variant reader it is where serde put it: the header.
-        let outer = place(text, &e, &|_: &str, _: &str, _: &str| None);
+        let outer = place(text, &e, &|_: &str, _: &str, _: &str| None, &reread);
         assert_eq!((outer.line, outer.key), (3, None));
+    }
+
+    /// A real serde quotes in full is written short; one as short as
+    /// typed keeps its `.0`, which says it is not a whole number.
+    #[test]
+    fn a_long_real_in_a_message_is_written_short() {
+        #[derive(Debug, serde::Deserialize)]
+        struct Count {
+            #[allow(dead_code)]
+            n: usize,
+        }
+        let message = |text: &str| {
+            let e = toml::from_str::<Count>(text).unwrap_err();
+            place(text, &e, &|_: &str, _: &str, _: &str| None, &|_: &str| None).message
+        };
+        assert!(message("n = 1e20").contains("floating point `1e20`"));
+        assert!(message("n = 1e308").contains("floating point `1e308`"));
+        assert!(message("n = 300.0").contains("floating point `300.0`"));
+        assert!(message("n = 2.5").contains("floating point `2.5`"));
+    }
+
+    /// A name given a number or a list is told the names allowed.
+    #[test]
+    fn a_name_given_something_else_is_told_the_names_allowed() {
+        let text = "name = \"g\"\n[eos]\nkind = 3\n";
+        let reread = |t: &str| toml::from_str::<crate::material::Material>(t).err();
+        let e = reread(text).unwrap();
+        let placed = place(text, &e, &|_: &str, _: &str, _: &str| None, &reread);
+        assert_eq!(placed.key.as_deref(), Some("eos.kind"));
+        assert!(
+            placed.message.starts_with(
+                "invalid type: integer `3`, expected one of `ideal_gas`, `tillotson`, `linear_elastic`"
+            ),
+            "{placed}"
+        );
     }
 
     /// The serialised form of an EOS (run.json, resumes) is as it was

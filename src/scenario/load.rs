@@ -272,7 +272,8 @@ pub fn parse_scenario(
         format!("{origin} (with --set)")
     };
     let scenario: Scenario = toml::from_str(&effective).map_err(|e| {
-        let placed = place(&effective, &e, &scenario_variant);
+        let reread = |t: &str| toml::from_str::<Scenario>(t).err();
+        let placed = place(&effective, &e, &scenario_variant, &reread);
         // A grid given where a scenario belongs: say which command takes it.
         let grid = if ["base", "models", "axes"]
             .iter()

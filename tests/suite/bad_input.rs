@@ -153,6 +153,17 @@ fn scenario_errors_name_file_line_and_key() {
             0,
             vec!["key `materials.gas.eos.gamma`", "expected f64"],
         ),
+        // A name given a number was told only "wanted string or table".
+        (
+            "kernel.toml",
+            "kernel = \"cubic_spline\"",
+            "kernel = 2",
+            0,
+            vec![
+                "key `sph.kernel`",
+                "wanted a name: expected `cubic_spline` or `wendland_c2`",
+            ],
+        ),
         // Serde wrote 1e308 out in 309 digits.
         (
             "digits.toml",
