@@ -868,7 +868,13 @@ fn run_command(args: RunArgs) -> anyhow::Result<()> {
     } = args;
     if let Some(t) = t_end_s {
         set_once(&overrides, "--t-end-s", "time.t_end_s")?;
-        overrides.push(format!("time.t_end_s={t:e}"));
+        // As TOML writes it: `nan` (Rust's `NaN` would read as a string).
+        let t = if t.is_nan() {
+            "nan".to_string()
+        } else {
+            format!("{t:e}")
+        };
+        overrides.push(format!("time.t_end_s={t}"));
     }
     if let Some(n) = particles {
         set_once(&overrides, "--particles", "setup.particles")?;

@@ -1046,7 +1046,7 @@ fn extreme_numbers_are_quoted_as_typed() {
     let seed = dir.path().join("seed");
     let seed = seed.to_str().unwrap();
     shatter_ok(&["run", "sod", "--out", seed, "-q", "--t-end-s", "0.01"]);
-    let cases: [(&[&str], &str); 7] = [
+    let cases: [(&[&str], &str); 8] = [
         (
             &[
                 "run",
@@ -1058,6 +1058,11 @@ fn extreme_numbers_are_quoted_as_typed() {
                 "setup.x_max_m=-1e308",
             ],
             "must lie strictly between x_min_m = 0 and x_max_m = -1e308",
+        ),
+        // Passed on as Rust writes it, `NaN` read as a string.
+        (
+            &["run", "demo", "--out", out, "-q", "--t-end-s", "nan"],
+            "key `time.t_end_s`: must be a positive finite number, got NaN",
         ),
         (
             &[
