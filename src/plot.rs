@@ -77,7 +77,15 @@ pub fn snapshot_panel(path: &Path, title: String, color: ColorBy) -> Result<Pane
     let (cx, cy) = (csv.column("x")?, csv.column("y")?);
     let cc = match color {
         ColorBy::Material => csv.column("material")?,
-        ColorBy::Damage => csv.column("damage")?,
+        ColorBy::Damage => csv.column("damage").map_err(|e| match e {
+            PlotError::Format { path, message } => PlotError::Format {
+                path,
+                message: format!(
+                    "{message}: a hydro run has no damage; --color damage is for solid runs"
+                ),
+            },
+            other => other,
+        })?,
     };
     let mut others = Vec::new();
     let mut points = Vec::new();

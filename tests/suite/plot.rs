@@ -46,6 +46,36 @@ fn plot_draws_the_chosen_snapshots() {
     let err = shatter(&["plot", dir.path().to_str().unwrap()]);
     assert_eq!(err.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&err.stderr).contains("summary.csv"));
+    // Damage of a hydro run: said why there is none.
+    let hydro = dir.path().join("rod-hydro");
+    shatter_ok(&[
+        "run",
+        repo("scenarios/validation/tension_rod.toml")
+            .to_str()
+            .unwrap(),
+        "--out",
+        hydro.to_str().unwrap(),
+        "-q",
+        "--t-end-s",
+        "3e-5",
+        "--set",
+        "run.model=\"hydro\"",
+    ]);
+    let err = shatter(&[
+        "plot",
+        hydro.to_str().unwrap(),
+        "--color",
+        "damage",
+        "--out",
+        svg.to_str().unwrap(),
+    ]);
+    assert_eq!(err.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&err.stderr)
+            .contains("a hydro run has no damage; --color damage is for solid runs"),
+        "{}",
+        String::from_utf8_lossy(&err.stderr)
+    );
     let svg_of_nothing = dir.path().join("nothing.svg");
     let err = shatter(&[
         "plot",
