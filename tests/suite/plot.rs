@@ -4,21 +4,27 @@
 
 use crate::common::*;
 
+/// The tension rod to 30 us (four snapshots) into `out`, with `extra` flags.
+fn run_rod(out: &std::path::Path, extra: &[&str]) {
+    let scene = repo("scenarios/validation/tension_rod.toml");
+    let mut args = vec![
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+        "--t-end-s",
+        "3e-5",
+    ];
+    args.extend_from_slice(extra);
+    shatter_ok(&args);
+}
+
 #[test]
 fn plot_draws_the_chosen_snapshots() {
     let dir = tempfile::tempdir().unwrap();
     let run = dir.path().join("rod");
-    shatter_ok(&[
-        "run",
-        repo("scenarios/validation/tension_rod.toml")
-            .to_str()
-            .unwrap(),
-        "--out",
-        run.to_str().unwrap(),
-        "-q",
-        "--t-end-s",
-        "3e-5",
-    ]);
+    run_rod(&run, &[]);
     let svg = dir.path().join("rod.svg");
     for color in ["material", "damage"] {
         shatter_ok(&[
@@ -48,19 +54,7 @@ fn plot_draws_the_chosen_snapshots() {
     assert!(String::from_utf8_lossy(&err.stderr).contains("summary.csv"));
     // Damage of a hydro run: said why there is none.
     let hydro = dir.path().join("rod-hydro");
-    shatter_ok(&[
-        "run",
-        repo("scenarios/validation/tension_rod.toml")
-            .to_str()
-            .unwrap(),
-        "--out",
-        hydro.to_str().unwrap(),
-        "-q",
-        "--t-end-s",
-        "3e-5",
-        "--set",
-        "run.model=\"hydro\"",
-    ]);
+    run_rod(&hydro, &["--set", "run.model=\"hydro\""]);
     let err = shatter(&[
         "plot",
         hydro.to_str().unwrap(),
