@@ -21,29 +21,23 @@ pub fn key_at(text: &str, offset: usize) -> Option<String> {
     let line_start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
     let before = &text[line_start..offset];
     let is_key = |c: char| c.is_ascii_alphanumeric() || c == '_' || c == '-' || c == '.';
-    let mut parts: Vec<String> = Vec::new();
-    // Keys of `k = {` openings and the final `k =` on this line, in order.
-    for seg in before
-        .split('=')
-        .collect::<Vec<_>>()
+    // Keys of `k = {` openings and the final `k =` on this line, in order:
+    // the key characters that end each piece before an `=`.
+    let pieces: Vec<&str> = before.split('=').collect();
+    let mut parts: Vec<String> = pieces[..pieces.len() - 1]
         .iter()
-        .rev()
-        .skip(1)
-        .rev()
-    {
-        let k: String = seg
-            .trim_end()
-            .chars()
-            .rev()
-            .take_while(|&c| is_key(c))
-            .collect::<Vec<_>>()
-            .into_iter()
-            .rev()
-            .collect();
-        if !k.is_empty() {
-            parts.push(k);
-        }
-    }
+        .map(|seg| {
+            let seg = seg.trim_end();
+            let start = seg
+                .char_indices()
+                .rev()
+                .take_while(|&(_, c)| is_key(c))
+                .last()
+                .map_or(seg.len(), |(i, _)| i);
+            seg[start..].to_string()
+        })
+        .filter(|k| !k.is_empty())
+        .collect();
     if parts.is_empty() {
         // The span is the key itself (unknown field): take the word there.
         let word: String = text[offset..].chars().take_while(|&c| is_key(c)).collect();
@@ -371,6 +365,18 @@ mod tests {
         // Without the variant reader it is where serde put it: the header.
         let outer = place(text, &e, &|_: &str, _: &str, _: &str| None, &reread);
         assert_eq!((outer.line, outer.key), (3, None));
+    }
+
+    /// The dotted key at an offset: header, inline-table keys and the key
+    /// itself; text before a key that is not a key character (`é`) ends it.
+    #[test]
+    fn the_key_at_an_offset_joins_header_and_inline_keys() {
+        let text = "[setup]\nleft = { rho_kgm3 = 1.0 }\n[run]\n\u{e9}model = 2\nt_end_s = 3\n";
+        let at = |needle: &str| key_at(text, text.find(needle).unwrap());
+        assert_eq!(at("1.0").as_deref(), Some("setup.left.rho_kgm3"));
+        assert_eq!(at("2\n").as_deref(), Some("run.model"));
+        assert_eq!(at("t_end_s").as_deref(), Some("run.t_end_s"));
+        assert_eq!(at("3\n").as_deref(), Some("run.t_end_s"));
     }
 
     /// A real serde quotes in full is written short; one as short as
