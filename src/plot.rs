@@ -125,14 +125,13 @@ impl SnapshotCsv {
             .split(',')
             .map(String::from)
             .collect();
-        if let Some((i, h)) = header
-            .iter()
-            .enumerate()
-            .find(|(i, h)| header[..*i].contains(h))
-        {
+        if let Some((first, i, h)) = header.iter().enumerate().find_map(|(i, h)| {
+            let first = header[..i].iter().position(|x| x == h)?;
+            Some((first, i, h))
+        }) {
             return Err(format(&format!(
                 "the header gives column `{h}` twice (columns {} and {}): which one holds it?",
-                header.iter().position(|x| x == h).unwrap_or(0) + 1,
+                first + 1,
                 i + 1
             )));
         }

@@ -693,18 +693,13 @@ fn a_finished_run_without_its_outcome_is_made_again_to_write_it() {
             Some(b) => std::fs::write(&outcome, b).unwrap(),
         }
         let o = shatter_ok(&args);
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert!(
-            err.contains("outcome.json ")
-                && err.contains(
-                    "the finished run is resumed from its last checkpoint to write it again"
-                ),
-            "{err}"
-        );
-        assert!(
-            String::from_utf8_lossy(&o.stdout).contains("0 done before, 0 finished, 1 resumed"),
-            "{}",
-            String::from_utf8_lossy(&o.stdout)
+        warns_and_counts(
+            &o,
+            &[
+                "outcome.json ",
+                "the finished run is resumed from its last checkpoint to write it again",
+            ],
+            "0 done before, 0 finished, 1 resumed",
         );
         assert!(std::fs::read(&outcome).unwrap() == written);
     }
@@ -717,18 +712,24 @@ fn a_finished_run_without_its_outcome_is_made_again_to_write_it() {
     std::fs::remove_file(&outcome).unwrap();
     std::fs::remove_file(run.join("checkpoint.bin")).unwrap();
     let o = shatter_ok(&args);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        err.contains("no checkpoint.bin to resume: the run is made again from its start"),
-        "{err}"
-    );
-    assert!(
-        String::from_utf8_lossy(&o.stdout).contains("0 done before, 1 finished, 0 resumed"),
-        "{}",
-        String::from_utf8_lossy(&o.stdout)
+    warns_and_counts(
+        &o,
+        &["no checkpoint.bin to resume: the run is made again from its start"],
+        "0 done before, 1 finished, 0 resumed",
     );
     assert!(std::fs::read(&outcome).unwrap() == written);
     assert!(run.join("checkpoint.bin").is_file());
+}
+
+/// A sweep's output warns with every one of `warnings` (stderr) and counts
+/// its runs as `counts` (stdout).
+fn warns_and_counts(o: &std::process::Output, warnings: &[&str], counts: &str) {
+    let err = String::from_utf8_lossy(&o.stderr);
+    for w in warnings {
+        assert!(err.contains(w), "{w:?} not in: {err}");
+    }
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(said.contains(counts), "{counts:?} not in: {said}");
 }
 
 /// A failed run that `--retry-failed` runs again replaces its own files
