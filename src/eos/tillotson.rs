@@ -96,11 +96,24 @@ pub struct Branch {
 }
 
 impl Tillotson {
+    /// `omega = 1 + u / (E0 eta^2)` of eqs. (7) and (8). At `u = 0` it is 1
+    /// at every density, also where `eta^2` underflows to zero (below about
+    /// 1e-320 kg/m^3 for basalt), where the quotient would be 0/0 and the
+    /// pressure NaN; elsewhere the two forms have the same bits.
+    #[inline]
+    fn omega(&self, eta: f64, u: f64) -> f64 {
+        if u == 0.0 {
+            1.0
+        } else {
+            1.0 + u / (self.e0_jkg * eta * eta)
+        }
+    }
+
     /// Eq. (7): compressed and cold expanded states.
     pub fn eq7(&self, rho: f64, u: f64) -> Branch {
         let eta = rho / self.rho0_kgm3;
         let mu = eta - 1.0;
-        let omega = 1.0 + u / (self.e0_jkg * eta * eta);
+        let omega = self.omega(eta, u);
         let p =
             (self.a + self.b / omega) * rho * u + self.bulk_a_pa * mu + self.bulk_b_pa * mu * mu;
         // d omega / d rho = -2 (omega - 1) / rho; d omega / d u = 1 / (E0 eta^2)
@@ -117,7 +130,7 @@ impl Tillotson {
     pub fn eq8(&self, rho: f64, u: f64) -> Branch {
         let eta = rho / self.rho0_kgm3;
         let mu = eta - 1.0;
-        let omega = 1.0 + u / (self.e0_jkg * eta * eta);
+        let omega = self.omega(eta, u);
         let z = self.rho0_kgm3 / rho - 1.0;
         let dz_drho = -self.rho0_kgm3 / (rho * rho);
         let e_beta = (-self.beta * z).exp();

@@ -208,6 +208,40 @@ fn hydro_model_carries_no_tension_below_the_cutoff() {
     assert_eq!(t.evaluate_strengthless(rho, u).1, t.sound_speed_floor_mps);
 }
 
+/// A cold state at a density so low that `eta^2` underflows: eq. (7) at
+/// `u = 0` is `A mu + B mu^2` at every density, and printed NaN there
+/// (`u / (E0 eta^2)` was 0/0).
+#[test]
+fn a_cold_state_at_vanishing_density_is_eq_7_s_limit_not_nan() {
+    for name in ["basalt", "ice"] {
+        let t = tillotson(name);
+        for rho in [1e-320, 1e-310, 1e-200, 1e-3] {
+            let mu = rho / t.rho0_kgm3 - 1.0;
+            let (p, c, d) = t.evaluate(rho, 0.0);
+            assert_eq!(d, Domain::ColdExpanded, "{name} at {rho:e}");
+            assert_eq!(
+                p,
+                t.bulk_a_pa * mu + t.bulk_b_pa * mu * mu,
+                "{name} at {rho:e}"
+            );
+            assert!(c.is_finite() && c > 0.0, "{name} at {rho:e}: c = {c}");
+            assert_eq!(t.evaluate_strengthless(rho, 0.0).0, p.max(0.0), "{name}");
+        }
+        // Where eta^2 is still representable, the paper's form to rounding
+        // (A mu and B mu^2 cancel to 4e-7 of either).
+        let rho = 1e-3;
+        let paper = paper_pressure(&t, rho, 0.0);
+        assert!(
+            (t.evaluate(rho, 0.0).0 - paper).abs() <= 1e-15 * t.bulk_a_pa,
+            "{name}"
+        );
+    }
+    let out = shatter_ok(&["eos", "basalt", "--rho", "1e-320", "--u", "0", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["domain"], "cold-expanded");
+    assert_eq!(v["pressure_hydro_pa"], 0.0);
+}
+
 #[test]
 fn cli_eos_json_agrees_with_the_paper() {
     let t = tillotson("basalt");
