@@ -2,6 +2,7 @@
 //! snapshots and `run.json`, each file written whole to a temporary name and
 //! renamed, so a killed run leaves only complete files.
 
+use crate::quote::Num;
 use crate::sim::Budget;
 use crate::stream::{Cadence, Frame, ParticleFrame, Sink, SinkError};
 use std::fmt::Write as _;
@@ -132,11 +133,19 @@ impl SummaryWriter {
         let [lx, ly, lz] = b.angular_momentum;
         writeln!(
             self.file,
-            "{t_s},{dt_s},{steps},{n},{},{},{},{},{px},{py},{pz},{lx},{ly},{lz},{}{extra}",
-            b.e_kin_j,
-            b.e_int_j,
-            b.e_grav_j,
-            b.e_tot_j(),
+            "{},{},{steps},{n},{},{},{},{},{},{},{},{},{},{},{}{extra}",
+            Num(t_s),
+            Num(dt_s),
+            Num(b.e_kin_j),
+            Num(b.e_int_j),
+            Num(b.e_grav_j),
+            Num(b.e_tot_j()),
+            Num(px),
+            Num(py),
+            Num(pz),
+            Num(lx),
+            Num(ly),
+            Num(lz),
             b.n_u_negative
         )?;
         self.file.flush()
@@ -145,8 +154,9 @@ impl SummaryWriter {
 
 pub const SNAPSHOT_HEADER: &str = "id,x,y,z,vx,vy,vz,mass,rho,p,u,material";
 
-/// A particle snapshot as CSV text (floats in shortest round-trip form, so
-/// equal text means equal bits). With fragments, the columns `body,fragment`
+/// A particle snapshot as CSV text (floats as [`Num`] writes them: the
+/// shortest form that reads back to the same bits, so equal text means equal
+/// bits). With fragments, the columns `body,fragment`
 /// follow; then the model's own columns (the solid model's
 /// `damage,sxx,syy,szz,sxy,sxz,syz`).
 pub fn snapshot_csv(f: &ParticleFrame, material_names: &[String]) -> String {
@@ -165,19 +175,25 @@ pub fn snapshot_csv(f: &ParticleFrame, material_names: &[String]) -> String {
         let [vx, vy, vz] = f.vel_mps[i];
         let _ = write!(
             out,
-            "{},{x},{y},{z},{vx},{vy},{vz},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{}",
             f.id[i],
-            f.mass_kg[i],
-            f.rho_kgm3[i],
-            f.p_pa[i],
-            f.u_jkg[i],
+            Num(x),
+            Num(y),
+            Num(z),
+            Num(vx),
+            Num(vy),
+            Num(vz),
+            Num(f.mass_kg[i]),
+            Num(f.rho_kgm3[i]),
+            Num(f.p_pa[i]),
+            Num(f.u_jkg[i]),
             material_names[f.material[i] as usize]
         );
         if let Some(frag) = &f.fragment {
             let _ = write!(out, ",{},{}", f.body[i], frag[i]);
         }
         for (_, v) in &f.columns {
-            let _ = write!(out, ",{}", v[i]);
+            let _ = write!(out, ",{}", Num(v[i]));
         }
         out.push('\n');
     }
@@ -249,11 +265,15 @@ impl Sink for SummarySink {
             let _ = write!(
                 extra,
                 ",{},{},{},{},{}",
-                fr.n_frag, fr.m_frac[0], fr.m_frac[1], fr.m_frac[2], fr.water3_frac
+                fr.n_frag,
+                Num(fr.m_frac[0]),
+                Num(fr.m_frac[1]),
+                Num(fr.m_frac[2]),
+                Num(fr.water3_frac)
             );
         }
         if let Some(d) = r.mean_damage {
-            let _ = write!(extra, ",{d}");
+            let _ = write!(extra, ",{}", Num(d));
         }
         self.writer
             .row_with(r.t_s, r.dt_s, r.steps, r.n_particles, &r.budget, &extra)

@@ -1,9 +1,12 @@
-//! How messages quote numbers a person gave.
+//! How numbers are written for people: in messages, and in the CSV files a
+//! run writes (`summary.csv`, snapshots, a sweep's catalog).
 //!
 //! Rust prints an `f64` in full positional notation, so an error about
-//! `--set time.t_end_s=-1e308` would quote a 309-digit number. [`Num`] keeps
-//! ordinary magnitudes as typed and switches to scientific notation outside
-//! them; both forms are the shortest that read back to the same value.
+//! `--set time.t_end_s=-1e308` would quote a 309-digit number, and a Ceres-mass
+//! body's kinetic energy filled a summary column with 27 digits, most of them
+//! zeros. [`Num`] keeps ordinary magnitudes as typed and switches to
+//! scientific notation outside them; both forms are the shortest that read
+//! back to the same value, so a file read back holds the run's exact bits.
 
 use std::fmt;
 

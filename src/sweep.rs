@@ -442,7 +442,7 @@ pub fn read_catalog(sweep_dir: &Path) -> Result<(Vec<String>, Vec<Vec<String>>),
                     Ok(match r.get::<_, Value>(i)? {
                         Value::Null => String::new(),
                         Value::Integer(v) => v.to_string(),
-                        Value::Real(v) => v.to_string(),
+                        Value::Real(v) => crate::quote::Num(v).to_string(),
                         Value::Text(t) => t,
                         Value::Blob(_) => "<blob>".into(),
                     })
