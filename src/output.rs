@@ -346,4 +346,52 @@ mod tests {
             assert_eq!(snapshot_index(Path::new(other)), None, "{other}");
         }
     }
+
+    /// A snapshot's reals read back to the same bits, and a Ceres-scale mass
+    /// is written in scientific notation, not as 18 positional digits.
+    #[test]
+    fn snapshot_reals_are_short_and_read_back_exactly() {
+        let reals = [1.2180330970556158e17, 2701.3535589958788, -0.0, 3.0e-7];
+        let f = ParticleFrame {
+            dimension: 3,
+            id: vec![0],
+            pos_m: vec![[66770.07227301353, -1.5e6, 1e-300]],
+            vel_mps: vec![[-4.5, 507.2, 0.0]],
+            mass_kg: vec![reals[0]],
+            rho_kgm3: vec![reals[1]],
+            p_pa: vec![reals[2]],
+            u_jkg: vec![reals[3]],
+            material: vec![0],
+            body: vec![1],
+            fragment: Some(vec![2]),
+            damage: None,
+            columns: vec![("damage", vec![0.25])],
+        };
+        let text = snapshot_csv(&f, &["basalt".into()]);
+        let row: Vec<&str> = text.lines().nth(1).unwrap().split(',').collect();
+        assert_eq!(
+            row,
+            [
+                "0",
+                "66770.07227301353",
+                "-1500000",
+                "1e-300",
+                "-4.5",
+                "507.2",
+                "0",
+                "1.2180330970556158e17",
+                "2701.3535589958788",
+                "-0",
+                "3e-7",
+                "basalt",
+                "1",
+                "2",
+                "0.25"
+            ]
+        );
+        for (k, x) in reals.iter().enumerate() {
+            let back: f64 = row[7 + k].parse().unwrap();
+            assert_eq!(back.to_bits(), x.to_bits(), "{}", row[7 + k]);
+        }
+    }
 }
