@@ -74,7 +74,7 @@ enum Command {
         #[arg(long, allow_negative_numbers = true, value_parser = count)]
         threads: Option<usize>,
         /// Move the run's end to this simulated time [s] (extends a finished run).
-        #[arg(long, allow_negative_numbers = true)]
+        #[arg(long, allow_hyphen_values = true)]
         t_end_s: Option<f64>,
         /// No progress bar.
         #[arg(long, short)]
@@ -144,10 +144,10 @@ enum Command {
         #[arg(long, default_value = "free-collision")]
         preset: String,
         /// Impact angle at contact [deg] (collision presets), 0 to 90.
-        #[arg(long, allow_negative_numbers = true)]
+        #[arg(long, allow_hyphen_values = true)]
         angle_deg: Option<f64>,
         /// Impact speed at contact in units of the mutual escape speed (collision presets), 0.5 to 10.
-        #[arg(long, allow_negative_numbers = true)]
+        #[arg(long, allow_hyphen_values = true)]
         speed_vesc: Option<f64>,
         /// Particles of the collision scene, 300 to 20000 (the slider's range).
         #[arg(long, allow_negative_numbers = true)]
@@ -158,7 +158,7 @@ enum Command {
         /// Screenshot width in points.
         #[arg(
             long,
-            allow_negative_numbers = true,
+            allow_hyphen_values = true,
             default_value_t = 1600.0,
             requires = "screenshot"
         )]
@@ -166,7 +166,7 @@ enum Command {
         /// Screenshot height in points.
         #[arg(
             long,
-            allow_negative_numbers = true,
+            allow_hyphen_values = true,
             default_value_t = 1000.0,
             requires = "screenshot"
         )]
@@ -189,7 +189,7 @@ struct RunArgs {
     #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
     overrides: Vec<String>,
     /// End time [s] (same as --set time.t_end_s=T).
-    #[arg(long = "t-end-s", value_name = "T", allow_negative_numbers = true)]
+    #[arg(long = "t-end-s", value_name = "T", allow_hyphen_values = true)]
     t_end_s: Option<f64>,
     /// Worker threads (default: all cores).
     #[arg(long, allow_negative_numbers = true, value_parser = count)]
@@ -247,10 +247,10 @@ struct EosArgs {
     /// Built-in material (basalt, ice) or a material file.
     material: String,
     /// Density [kg/m^3] (also `--rho`).
-    #[arg(long = "rho-kgm3", alias = "rho", allow_negative_numbers = true)]
+    #[arg(long = "rho-kgm3", alias = "rho", allow_hyphen_values = true)]
     rho_kgm3: f64,
     /// Specific internal energy [J/kg] (also `--u`).
-    #[arg(long = "u-jkg", alias = "u", allow_negative_numbers = true)]
+    #[arg(long = "u-jkg", alias = "u", allow_hyphen_values = true)]
     u_jkg: f64,
     /// Print a JSON object.
     #[arg(long)]
@@ -1119,13 +1119,14 @@ mod tests {
 
     /// Every numeric flag takes a negative value, so that our checks (or
     /// its parser) name what is wrong with it: otherwise clap reads `-1` as
-    /// an unknown flag ("unexpected argument '-1' found").
+    /// an unknown flag ("unexpected argument '-1' found"). A real one also
+    /// takes `-inf` and `-nan`, which clap's negative numbers (digits only)
+    /// leave out: it takes any value starting with `-`.
     #[test]
     fn every_numeric_flag_takes_a_negative_value() {
         use std::any::TypeId;
-        let numeric = [
-            TypeId::of::<f64>(),
-            TypeId::of::<f32>(),
+        let real = [TypeId::of::<f64>(), TypeId::of::<f32>()];
+        let whole = [
             TypeId::of::<usize>(),
             TypeId::of::<u64>(),
             TypeId::of::<u32>(),
@@ -1136,19 +1137,26 @@ mod tests {
         for cmd in std::iter::once(&cli).chain(cli.get_subcommands()) {
             for arg in cmd.get_arguments() {
                 let ty = arg.get_value_parser().type_id();
-                if numeric.iter().any(|t| ty == *t) {
-                    numeric_flags += 1;
-                    if !arg.is_allow_negative_numbers_set() {
-                        refused.push(format!("{} --{}", cmd.get_name(), arg.get_id()));
-                    }
+                let takes = if real.iter().any(|t| ty == *t) {
+                    arg.is_allow_hyphen_values_set()
+                } else if whole.iter().any(|t| ty == *t) {
+                    arg.is_allow_negative_numbers_set()
+                } else {
+                    continue;
+                };
+                numeric_flags += 1;
+                if !takes {
+                    refused.push(format!("{} --{}", cmd.get_name(), arg.get_id()));
                 }
             }
         }
         assert!(numeric_flags >= 20, "{numeric_flags} numeric flags found");
         assert!(refused.is_empty(), "take no negative value: {refused:?}");
         // A negative time parses, for the resume's own check to refuse.
-        let parsed = Cli::try_parse_from(["shatter", "resume", "d", "--t-end-s", "-1"]);
-        assert!(parsed.is_ok(), "{:?}", parsed.err());
+        for t in ["-1", "-inf", "-NaN"] {
+            let parsed = Cli::try_parse_from(["shatter", "resume", "d", "--t-end-s", t]);
+            assert!(parsed.is_ok(), "{t}: {:?}", parsed.err());
+        }
         let err = Cli::try_parse_from(["shatter", "run", "--out", "d", "--threads", "-1"])
             .err()
             .map(|e| e.to_string())

@@ -52,7 +52,7 @@ pub(crate) struct BenchArgs {
     #[arg(long, value_delimiter = ',', value_name = "PATH")]
     state: Vec<PathBuf>,
     /// Tree: the opening angles.
-    #[arg(long, allow_negative_numbers = true, value_delimiter = ',', default_values_t = [0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 1.0])]
+    #[arg(long, allow_hyphen_values = true, value_delimiter = ',', default_values_t = [0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 1.0])]
     thetas: Vec<f64>,
 }
 

@@ -1046,7 +1046,21 @@ fn extreme_numbers_are_quoted_as_typed() {
     let seed = dir.path().join("seed");
     let seed = seed.to_str().unwrap();
     shatter_ok(&["run", "sod", "--out", seed, "-q", "--t-end-s", "0.01"]);
-    let cases: [(&[&str], &str); 8] = [
+    let cases: [(&[&str], &str); 11] = [
+        // A value starting with `-` that is not digits (`-inf`) is ours to
+        // refuse: clap read it as the flag `-i`.
+        (
+            &["run", "demo", "--out", out, "-q", "--t-end-s", "-inf"],
+            "key `time.t_end_s`: must be a positive finite number, got -inf",
+        ),
+        (
+            &["eos", "basalt", "--rho-kgm3", "-inf", "--u-jkg", "0"],
+            "--rho-kgm3 must be a positive finite density in kg/m^3, got -inf",
+        ),
+        (
+            &["bench", "tree", "--out", out, "--thetas", "0.5,-inf"],
+            "--thetas: -inf is not an opening angle",
+        ),
         (
             &[
                 "run",

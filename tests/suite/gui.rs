@@ -249,6 +249,8 @@ fn gui_screenshot_renders_the_workbench_off_screen() {
         // Quoted as typed, not as a 309-digit number.
         ("--angle-deg", "1e308", "0 to 90"),
         ("--speed-vesc", "1e-320", "0.5 to 10"),
+        // Read as a number, not as the flag `-i`.
+        ("--angle-deg", "-inf", "0 to 90"),
     ] {
         let bad = shatter(&["gui", "--screenshot", png.to_str().unwrap(), flag, v]);
         let err = String::from_utf8_lossy(&bad.stderr);
