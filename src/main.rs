@@ -3,7 +3,6 @@
 use anyhow::Context as _;
 use clap::{CommandFactory as _, FromArgMatches as _, Parser, Subcommand};
 use shatter::material::{Material, MaterialError};
-use shatter::quote::Num;
 use shatter::run::{Recording, RunError, RunOptions, run, smoothing_length_m};
 use shatter::scenario::{ScenarioError, load_scenario, parse_scenario};
 use std::path::{Path, PathBuf};
@@ -116,7 +115,7 @@ enum Command {
     /// Run every scenario of a grid (e.g. scenarios/maindl2015/grid.toml, the
     /// paper's Table 3), each in DIR/runs/NAME, with an outcome catalog;
     /// the same command continues an interrupted sweep.
-    Sweep(SweepArgs),
+    Sweep(cli::sweep::SweepArgs),
     /// Measure speed: whole solver steps of the paper's scene (throughput),
     /// error against wall time for each accuracy knob (accuracy), the
     /// largest fragment's mass against a high-resolution run (fragments), or
@@ -173,7 +172,7 @@ enum Command {
         height: f32,
     },
     /// Evaluate a material's equation of state.
-    Eos(EosArgs),
+    Eos(cli::eos::EosArgs),
 }
 
 /// `shatter run`: one scenario, headless.
@@ -205,56 +204,6 @@ struct RunArgs {
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
-}
-
-/// `shatter sweep`: every run of a grid.
-#[derive(clap::Args)]
-struct SweepArgs {
-    /// Grid file.
-    grid: PathBuf,
-    /// Sweep folder.
-    #[arg(long, short, required_unless_present = "list")]
-    out: Option<PathBuf>,
-    /// Runs at a time (the cores are shared among them).
-    #[arg(long, allow_negative_numbers = true, default_value_t = 1, value_parser = count)]
-    jobs: usize,
-    /// Worker threads in all (default: all cores).
-    #[arg(long, allow_negative_numbers = true, value_parser = count)]
-    threads: Option<usize>,
-    /// Override a key of every run, e.g. --set time.t_end_s=3600 (repeatable).
-    #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
-    overrides: Vec<String>,
-    /// Total particle count of every run (same as --set setup.particles=N).
-    #[arg(long, allow_negative_numbers = true)]
-    particles: Option<usize>,
-    /// Print the self-contained `shatter run` command of each run and exit.
-    #[arg(long)]
-    list: bool,
-    /// Rerun the runs that failed before.
-    #[arg(long)]
-    retry_failed: bool,
-    /// Write a rerun recording (run.rrd) in every run folder.
-    #[arg(long)]
-    rrd: bool,
-    /// No progress bars.
-    #[arg(long, short)]
-    quiet: bool,
-}
-
-/// `shatter eos`: one state of a material.
-#[derive(clap::Args)]
-struct EosArgs {
-    /// Built-in material (basalt, ice) or a material file.
-    material: String,
-    /// Density [kg/m^3] (also `--rho`).
-    #[arg(long = "rho-kgm3", alias = "rho", allow_hyphen_values = true)]
-    rho_kgm3: f64,
-    /// Specific internal energy [J/kg] (also `--u`).
-    #[arg(long = "u-jkg", alias = "u", allow_hyphen_values = true)]
-    u_jkg: f64,
-    /// Print a JSON object.
-    #[arg(long)]
-    json: bool,
 }
 
 /// Rerun recording flags.
@@ -426,199 +375,6 @@ fn check_file_target(flag: &str, path: &Path) -> Result<(), InputError> {
     }
 }
 
-/// `v` when `range` holds it, else bad input naming the flag, the range and
-/// where the range comes from.
-#[cfg(feature = "gui")]
-fn within<T: PartialOrd + Copy + Quoted>(
-    flag: &str,
-    range: &std::ops::RangeInclusive<T>,
-    v: T,
-    why: &str,
-) -> anyhow::Result<T> {
-    if range.contains(&v) {
-        return Ok(v);
-    }
-    let [lo, hi, v] = [*range.start(), *range.end(), v].map(Quoted::quoted);
-    Err(InputError(format!("{flag} must be in {lo} to {hi} ({why}), got {v}")).into())
-}
-
-/// A flag's value as a message quotes it ([`Num`] for real numbers).
-#[cfg(feature = "gui")]
-trait Quoted {
-    fn quoted(self) -> String;
-}
-
-#[cfg(feature = "gui")]
-impl Quoted for f64 {
-    fn quoted(self) -> String {
-        Num(self).to_string()
-    }
-}
-
-#[cfg(feature = "gui")]
-impl Quoted for f32 {
-    fn quoted(self) -> String {
-        Num(self).to_string()
-    }
-}
-
-#[cfg(feature = "gui")]
-impl Quoted for usize {
-    fn quoted(self) -> String {
-        self.to_string()
-    }
-}
-
-/// Opens the workbench, or renders it off-screen to a PNG.
-#[allow(clippy::too_many_arguments)]
-fn gui(
-    screenshot: Option<PathBuf>,
-    frames: usize,
-    preset: &str,
-    angle_deg: Option<f64>,
-    speed_vesc: Option<f64>,
-    particles: Option<usize>,
-    paused: bool,
-    size: [f32; 2],
-) -> anyhow::Result<()> {
-    #[cfg(feature = "gui")]
-    {
-        use shatter::gui::presets::{ANGLE_RANGE_DEG, PARTICLES_RANGE, SPEED_RANGE_VESC};
-        let index = shatter::gui::preset_index(preset)?;
-        let p = &shatter::gui::presets::PRESETS[index];
-        // A file scene runs as shipped: its controls would be ignored.
-        if matches!(p.kind, shatter::gui::presets::SceneKind::File { .. }) {
-            let given = [
-                ("--angle-deg", angle_deg.is_some()),
-                ("--speed-vesc", speed_vesc.is_some()),
-                ("--particles", particles.is_some()),
-            ];
-            if let Some((flag, _)) = given.iter().find(|(_, g)| *g) {
-                return Err(InputError(format!(
-                    "{flag} sets the collision presets; `{preset}` runs its scene ({}) as shipped",
-                    p.name
-                ))
-                .into());
-            }
-        }
-        let mut settings = shatter::gui::settings_for(index);
-        // The sliders' ranges (a slider pulls a value into its range), and
-        // wgpu's guaranteed texture size (beyond it, or at 0, the off-screen
-        // render panicked in wgpu's validation).
-        let slider = "the slider's range";
-        if let Some(a) = angle_deg {
-            settings.angle_deg = within("--angle-deg", &ANGLE_RANGE_DEG, a, slider)?;
-            settings.grid_form = false;
-        }
-        if let Some(v) = speed_vesc {
-            settings.speed_vesc = within("--speed-vesc", &SPEED_RANGE_VESC, v, slider)?;
-            settings.grid_form = false;
-        }
-        if let Some(n) = particles {
-            settings.particles = within("--particles", &PARTICLES_RANGE, n, slider)?;
-        }
-        let texture = "wgpu's guaranteed texture size, in points";
-        within("--width", &(1.0..=8192.0), size[0], texture)?;
-        within("--height", &(1.0..=8192.0), size[1], texture)?;
-        let options = shatter::gui::AppOptions {
-            playing: !paused,
-            lockstep: false,
-            threads: 0,
-            record_dir: None,
-            settings,
-        };
-        match screenshot {
-            Some(path) => {
-                // Checked before the render (seconds on a software adapter),
-                // not by the PNG encoder after it.
-                if !path
-                    .extension()
-                    .is_some_and(|e| e.eq_ignore_ascii_case("png"))
-                {
-                    return Err(InputError(format!(
-                        "--screenshot {}: the picture is a PNG; give a name ending in .png",
-                        path.display()
-                    ))
-                    .into());
-                }
-                check_file_target("--screenshot", &path)?;
-                shatter::gui::screenshot(&path, options, frames, size)?;
-                say!("{}", path.display())?;
-            }
-            None => shatter::gui::run_app(options)?,
-        }
-        Ok(())
-    }
-    #[cfg(not(feature = "gui"))]
-    {
-        let _ = (
-            screenshot, frames, preset, angle_deg, speed_vesc, particles, paused, size,
-        );
-        Err(InputError(
-            "this build of shatter has no workbench (build with the `gui` feature); headless: shatter run, shatter plot".into(),
-        )
-        .into())
-    }
-}
-
-/// The catalog's main columns as an aligned table (the CSV has them all).
-fn catalog_table(header: &[String], rows: &[Vec<String>]) -> String {
-    let skip = [
-        "grid_index",
-        "error",
-        "impact_t_s",
-        "impact_b_km",
-        "m1_kg",
-        "m2_kg",
-        "m3_kg",
-        "m1_water_kg",
-        "m2_water_kg",
-        "m3_water_kg",
-        "water_retained_largest_frac",
-        "shatter_version",
-        "dir",
-    ];
-    let cols: Vec<usize> = (0..header.len())
-        .filter(|&c| !skip.contains(&header[c].as_str()))
-        .collect();
-    let short = |s: &str| match s.parse::<f64>() {
-        Ok(v) if s.contains('.') || s.contains('e') => format!("{v:.4}"),
-        _ => s.to_string(),
-    };
-    let cells: Vec<Vec<String>> = rows
-        .iter()
-        .map(|r| cols.iter().map(|&c| short(&r[c])).collect())
-        .collect();
-    let width: Vec<usize> = cols
-        .iter()
-        .enumerate()
-        .map(|(k, &c)| {
-            cells
-                .iter()
-                .map(|r| r[k].len())
-                .chain([header[c].len()])
-                .max()
-                .unwrap_or(0)
-        })
-        .collect();
-    let line = |v: Vec<&str>| {
-        let mut s = v
-            .iter()
-            .zip(&width)
-            .map(|(x, w)| format!("{x:<w$}"))
-            .collect::<Vec<_>>()
-            .join("  ");
-        s.truncate(s.trim_end().len());
-        s.push('\n');
-        s
-    };
-    let mut out = line(cols.iter().map(|&c| header[c].as_str()).collect());
-    for r in &cells {
-        out.push_str(&line(r.iter().map(String::as_str).collect()));
-    }
-    out
-}
-
 /// Input errors (exit code 2) against failures during a run (exit code 1).
 fn exit_code(e: &anyhow::Error) -> u8 {
     for cause in e.chain() {
@@ -627,7 +383,7 @@ fn exit_code(e: &anyhow::Error) -> u8 {
             || cause.is::<InputError>()
             || cause.is::<shatter::plot::PlotError>()
             || cause.is::<shatter::sweep::SweepError>()
-            || gui_input_error(cause)
+            || cli::gui::gui_input_error(cause)
             || cause.is::<shatter::scenario::grid::GridError>()
         {
             return 2;
@@ -676,19 +432,6 @@ fn validation_exit_code(v: &shatter::validation::ValidationError) -> u8 {
 #[error("{0}")]
 struct InputError(String);
 
-#[cfg(feature = "gui")]
-fn gui_input_error(e: &(dyn std::error::Error + 'static)) -> bool {
-    matches!(
-        e.downcast_ref::<shatter::gui::GuiError>(),
-        Some(shatter::gui::GuiError::Preset(..))
-    )
-}
-
-#[cfg(not(feature = "gui"))]
-fn gui_input_error(_: &(dyn std::error::Error + 'static)) -> bool {
-    false
-}
-
 fn main() -> ExitCode {
     tracing_subscriber::fmt()
         .with_env_filter(
@@ -713,7 +456,7 @@ fn main() -> ExitCode {
 /// Runs the command; `matches` tells which flags were given.
 fn dispatch(cli: Cli, matches: &clap::ArgMatches) -> anyhow::Result<()> {
     let Some(command) = cli.command else {
-        return gui(
+        return cli::gui::gui(
             None,
             0,
             "free-collision",
@@ -768,67 +511,15 @@ fn dispatch(cli: Cli, matches: &clap::ArgMatches) -> anyhow::Result<()> {
             out,
             frames,
             color,
-        } => match out {
-            Some(svg) if svg.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg")) => {
-                let [dir] = dirs.as_slice() else {
-                    return Err(InputError("an SVG picture shows one run".into()).into());
-                };
-                check_file_target("--out", &svg)?;
-                plot(dir, svg, frames, color.unwrap_or(shatter::plot::ColorBy::Material))
-            }
-            _ if color.is_some() => Err(InputError(
-                "--color colours the SVG view (--out FILE.svg); the PNG figures show material and damage both".into(),
-            )
-            .into()),
-            // A picture's name for the figure folder: it made a folder `x.png`.
-            Some(p) if p.extension().is_some_and(|e| {
-                ["png", "jpg", "jpeg", "pdf", "eps", "ps", "gif", "tif", "tiff", "webp"]
-                    .contains(&e.to_string_lossy().to_lowercase().as_str())
-            }) => Err(InputError(format!(
-                "--out {}: give a folder for the PNG figures, or a file ending in .svg for one run's xy view",
-                p.display()
-            ))
-            .into()),
-            out => {
-                let runs = dirs
-                    .iter()
-                    .map(|d| shatter::figures::RunData::load(d))
-                    .collect::<Result<Vec<_>, _>>()?;
-                let out = out.unwrap_or_else(|| dirs[0].join("figures"));
-                for f in shatter::figures::all_figures(&runs, &out, &frames)? {
-                    say!("{}", f.display())?;
-                }
-                Ok(())
-            }
-        },
+        } => cli::plot::plot_command(dirs, out, frames, color),
         Command::Bench(args) => {
             let given = matches
                 .subcommand_matches("bench")
                 .map(cli::bench::given_flags);
             cli::bench::bench(args, &given.unwrap_or_default())
         }
-        Command::Sweep(args) => sweep(args),
-        Command::Catalog { dir, csv } => {
-            if let Some(p) = csv.as_ref().filter(|p| p.as_os_str() != "-") {
-                check_file_target("--csv", p)?;
-            }
-            let (header, rows) = shatter::sweep::read_catalog(&dir)?;
-            match csv {
-                Some(p) if p.as_os_str() == "-" => {
-                    emit(&shatter::sweep::catalog_csv(&header, &rows))?;
-                }
-                Some(p) => {
-                    shatter::output::write_atomic(
-                        &p,
-                        shatter::sweep::catalog_csv(&header, &rows).as_bytes(),
-                    )
-                    .with_context(|| format!("writing {}", p.display()))?;
-                    say!("{} rows to {}", rows.len(), p.display())?;
-                }
-                None => emit(&catalog_table(&header, &rows))?,
-            }
-            Ok(())
-        }
+        Command::Sweep(args) => cli::sweep::sweep(args),
+        Command::Catalog { dir, csv } => cli::sweep::catalog(dir, csv),
         Command::Gui {
             screenshot,
             frames,
@@ -839,7 +530,7 @@ fn dispatch(cli: Cli, matches: &clap::ArgMatches) -> anyhow::Result<()> {
             paused,
             width,
             height,
-        } => gui(
+        } => cli::gui::gui(
             screenshot,
             frames,
             &preset,
@@ -849,7 +540,7 @@ fn dispatch(cli: Cli, matches: &clap::ArgMatches) -> anyhow::Result<()> {
             paused,
             [width, height],
         ),
-        Command::Eos(args) => eos(args),
+        Command::Eos(args) => cli::eos::eos(args),
     }
 }
 
@@ -921,175 +612,6 @@ fn run_command(args: RunArgs) -> anyhow::Result<()> {
         report.wall_time_s,
         out.display()
     )?;
-    Ok(())
-}
-
-/// `shatter sweep`, or its plan with `--list`.
-fn sweep(args: SweepArgs) -> anyhow::Result<()> {
-    let SweepArgs {
-        grid,
-        out,
-        jobs,
-        threads,
-        mut overrides,
-        particles,
-        list,
-        retry_failed,
-        rrd,
-        quiet,
-    } = args;
-    sets_distinct(&overrides)?;
-    if let Some(n) = particles {
-        set_once(&overrides, "--particles", "setup.particles")?;
-        overrides.push(format!("setup.particles={n}"));
-    }
-    if list {
-        let g = shatter::scenario::grid::Grid::load(&grid)?;
-        let out = out.unwrap_or_else(|| PathBuf::from("sweep"));
-        let runs = shatter::sweep::plan(&g, &out);
-        shatter::sweep::check_scenarios(&g, &grid, &runs, &overrides)?;
-        for r in runs {
-            let mut c = shatter::sweep::command(&grid, &g, &r, &overrides);
-            if !rrd {
-                c.push_str(" --no-rrd");
-            }
-            say!("{c}")?;
-        }
-        return Ok(());
-    }
-    let out = out.expect("clap requires --out without --list");
-    let opts = shatter::sweep::SweepOptions {
-        jobs,
-        threads,
-        overrides,
-        retry_failed,
-        record: rrd,
-        progress: !quiet,
-    };
-    let r = shatter::sweep::run_sweep(&grid, &out, &opts)?;
-    say!(
-        "{} run{}: {} done before, {} finished, {} resumed, {} failed; catalog {}",
-        r.runs,
-        if r.runs == 1 { "" } else { "s" },
-        r.skipped,
-        r.finished,
-        r.resumed,
-        r.failed.len(),
-        shatter::sweep::Catalog::path(&out).display()
-    )?;
-    for (name, e) in &r.failed {
-        say!("  failed: {name}: {e}")?;
-    }
-    // A sweep with failed runs is not done: scripts and array jobs see it.
-    if r.failed.is_empty() {
-        Ok(())
-    } else {
-        anyhow::bail!(
-            "{} of {} runs failed (listed above); --retry-failed runs them again",
-            r.failed.len(),
-            r.runs
-        )
-    }
-}
-
-/// `shatter eos`: pressure, sound speed and Tillotson domain of one state.
-fn eos(args: EosArgs) -> anyhow::Result<()> {
-    let EosArgs {
-        material,
-        rho_kgm3: rho,
-        u_jkg: u,
-        json,
-    } = args;
-    if !(rho > 0.0 && rho.is_finite()) {
-        return Err(InputError(format!(
-            "--rho-kgm3 must be a positive finite density in kg/m^3, got {}",
-            Num(rho)
-        ))
-        .into());
-    }
-    if !(u.is_finite() && u >= 0.0) {
-        // The equations of state take u >= 0: the solver evaluates a
-        // negative u at 0, which here would print u = 0's state as this one.
-        return Err(InputError(format!(
-            "--u-jkg must be a finite specific energy of at least 0 J/kg, got {} (a run evaluates a negative u at 0 and counts it in summary.csv's n_u_negative)",
-            Num(u)
-        ))
-        .into());
-    }
-    let m = Material::lookup(&material, None)?;
-    let raw = m.eos.evaluate(rho, u);
-    let hydro = m.eos.evaluate_strengthless(rho, u);
-    // Finite inputs far outside any physical state (u = 1e308 J/kg) overflow
-    // f64 in the equation of state: JSON would print null.
-    if let Some((name, v)) = [
-        ("pressure", raw.pressure_pa),
-        ("sound speed", raw.sound_speed_mps),
-        ("hydro pressure", hydro.pressure_pa),
-    ]
-    .into_iter()
-    .find(|(_, v)| !v.is_finite())
-    {
-        return Err(InputError(format!(
-            "the {name} of {} at rho = {rho:e} kg/m^3, u = {u:e} J/kg is {v}: this state lies beyond what f64 holds",
-            m.name
-        ))
-        .into());
-    }
-    if json {
-        let v = serde_json::json!({
-            "material": m.name,
-            "rho_kgm3": rho,
-            "u_jkg": u,
-            "pressure_pa": raw.pressure_pa,
-            "sound_speed_mps": raw.sound_speed_mps,
-            "domain": raw.domain.as_str(),
-            "pressure_hydro_pa": hydro.pressure_pa,
-        });
-        say!("{}", serde_json::to_string_pretty(&v).context("JSON")?)?;
-    } else {
-        say!("material        {}", m.name)?;
-        say!("domain          {}", raw.domain.as_str())?;
-        say!("pressure_pa     {:e}", raw.pressure_pa)?;
-        say!("sound_speed_mps {}", raw.sound_speed_mps)?;
-        say!(
-            "pressure_hydro_pa {:e}   (hydro model: no tension below the cut-off density)",
-            hydro.pressure_pa
-        )?;
-    }
-    Ok(())
-}
-
-/// `shatter plot`: snapshot panels side by side, titled by their time.
-fn plot(
-    dir: &std::path::Path,
-    out: PathBuf,
-    frames: Vec<usize>,
-    color: shatter::plot::ColorBy,
-) -> anyhow::Result<()> {
-    let chosen = shatter::figures::choose_snapshots(dir, &frames)?;
-    // Times from summary.csv: row k belongs to snapshot k.
-    let times: Vec<f64> = std::fs::read_to_string(dir.join("summary.csv"))
-        .unwrap_or_default()
-        .lines()
-        .skip(1)
-        .filter_map(|l| l.split(',').next()?.parse().ok())
-        .collect();
-    let mut panels = Vec::new();
-    for (k, p) in &chosen {
-        let k = *k;
-        let title = times
-            .get(k)
-            .map_or(format!("snapshot {k}"), |t| format!("t = {t:.4e} s"));
-        panels.push(shatter::plot::snapshot_panel(p, title, color)?);
-    }
-    let name = dir.file_name().and_then(|s| s.to_str()).unwrap_or("run");
-    let svg = shatter::plot::xy_svg(
-        &panels,
-        &format!("{name}: xy projection, colour by {color:?}"),
-    );
-    shatter::output::write_atomic(&out, svg.as_bytes())
-        .with_context(|| format!("writing {}", out.display()))?;
-    say!("{}", out.display())?;
     Ok(())
 }
 

@@ -2,3 +2,7 @@
 //! library is `src/lib.rs`; nothing here is part of it).
 
 pub mod bench;
+pub mod eos;
+pub mod gui;
+pub mod plot;
+pub mod sweep;
