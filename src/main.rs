@@ -46,6 +46,19 @@ fn count(s: &str) -> Result<usize, String> {
     }
 }
 
+/// A thread count flag (`--threads`): a [`count`] of at most
+/// [`shatter::run::max_threads`]; more took minutes to start, or never did.
+fn threads(s: &str) -> Result<usize, String> {
+    let n = count(s)?;
+    let max = shatter::run::max_threads();
+    if n > max {
+        return Err(format!(
+            "at most {max} (1024, or four per core where that is more): each is an OS thread, and beyond the cores they only slow the run"
+        ));
+    }
+    Ok(n)
+}
+
 /// The scene `shatter run` uses when none is given.
 const DEFAULT_SCENE: &str = "demo";
 
@@ -70,7 +83,7 @@ enum Command {
         /// The run's output folder.
         dir: PathBuf,
         /// Worker threads (default: all cores; results do not depend on it).
-        #[arg(long, allow_negative_numbers = true, value_parser = count)]
+        #[arg(long, allow_negative_numbers = true, value_parser = threads)]
         threads: Option<usize>,
         /// Move the run's end to this simulated time [s] (extends a finished run).
         #[arg(long, allow_hyphen_values = true)]
@@ -88,7 +101,7 @@ enum Command {
         #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
         overrides: Vec<String>,
         /// Worker threads (default: all cores; results do not depend on it).
-        #[arg(long, allow_negative_numbers = true, value_parser = count)]
+        #[arg(long, allow_negative_numbers = true, value_parser = threads)]
         threads: Option<usize>,
         /// Print a JSON object.
         #[arg(long)]
@@ -191,7 +204,7 @@ struct RunArgs {
     #[arg(long = "t-end-s", value_name = "T", allow_hyphen_values = true)]
     t_end_s: Option<f64>,
     /// Worker threads (default: all cores).
-    #[arg(long, allow_negative_numbers = true, value_parser = count)]
+    #[arg(long, allow_negative_numbers = true, value_parser = threads)]
     threads: Option<usize>,
     /// Total particle count (same as --set setup.particles=N).
     #[arg(long, allow_negative_numbers = true)]

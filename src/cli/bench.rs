@@ -1,7 +1,7 @@
 //! `shatter bench`: the measurements of speed and of speed against error,
 //! and which flags each of them reads.
 
-use crate::{InputError, count, emit};
+use crate::{InputError, count, emit, threads};
 use anyhow::Context as _;
 use std::path::PathBuf;
 
@@ -27,7 +27,7 @@ pub(crate) struct BenchArgs {
     models: Vec<String>,
     /// Thread counts (throughput), or the one thread count of the other
     /// measurements (by default the largest, 2).
-    #[arg(long, allow_negative_numbers = true, value_delimiter = ',', default_values_t = [1, 2], value_parser = count)]
+    #[arg(long, allow_negative_numbers = true, value_delimiter = ',', default_values_t = [1, 2], value_parser = threads)]
     threads: Vec<usize>,
     /// Timed steps per throughput run, at least (after --warmup untimed
     /// ones; with sub-stepped gravity the window holds whole gravity

@@ -1,7 +1,7 @@
 //! `shatter sweep` and `shatter catalog`: a grid's runs and their outcome
 //! catalog.
 
-use crate::{check_file_target, count, emit, set_once, sets_distinct};
+use crate::{check_file_target, count, emit, set_once, sets_distinct, threads};
 use anyhow::Context as _;
 use std::path::PathBuf;
 
@@ -17,7 +17,7 @@ pub(crate) struct SweepArgs {
     #[arg(long, allow_negative_numbers = true, default_value_t = 1, value_parser = count)]
     jobs: usize,
     /// Worker threads in all (default: all cores).
-    #[arg(long, allow_negative_numbers = true, value_parser = count)]
+    #[arg(long, allow_negative_numbers = true, value_parser = threads)]
     threads: Option<usize>,
     /// Override a key of every run, e.g. --set time.t_end_s=3600 (repeatable).
     #[arg(long = "set", value_name = "KEY.PATH=VALUE")]

@@ -186,6 +186,17 @@ pub fn run(s: &Scenario, materials: &[Material], opts: &RunOptions) -> Result<Ru
     run_in_pool(s, materials, opts, threads, None)
 }
 
+/// The most worker threads a run starts: 1024, or four per core where that
+/// is more. Each is an OS thread started before the first step, and since
+/// results do not depend on the count, far more than the cores only slow
+/// the run (the 0.3-s `sod` scene took 47 s with 512 threads on 2 cores, and
+/// did not finish in a minute with 99,999): a count beyond this is a slip,
+/// not a choice.
+pub fn max_threads() -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    (4 * cores).max(1024)
+}
+
 fn run_in_pool(
     s: &Scenario,
     materials: &[Material],
@@ -203,6 +214,15 @@ fn run_in_pool(
             cores = cores.get(),
             "more threads than cores: the results are the same, the run only slower"
         );
+    }
+    if threads > max_threads() {
+        return Err(RunError::Threads {
+            threads,
+            message: format!(
+                "at most {} are started (1024, or four per core where that is more)",
+                max_threads()
+            ),
+        });
     }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)

@@ -427,6 +427,48 @@ fn override_and_file_errors() {
             "{args:?} {name}: {err}"
         );
     }
+    // Far more threads than any machine's cores is refused before anything
+    // starts: `--threads 99999` spent minutes starting OS threads for a
+    // 0.3-s scene.
+    let max = shatter::run::max_threads();
+    let too_many = (max + 1).to_string();
+    for (args, flag) in [
+        (
+            &["run", "sod", "--out", out, "-q"][..],
+            "--threads <THREADS>",
+        ),
+        (&["validate", "sod"], "--threads <THREADS>"),
+        (&["resume", out], "--threads <THREADS>"),
+        (&["sweep", "grid.toml", "--out", out], "--threads <THREADS>"),
+        (&["bench", "--out", out], "--threads <THREADS>"),
+    ] {
+        let err = input_error(&[args, &["--threads", &too_many]].concat());
+        assert!(
+            err.contains(&format!(
+                "invalid value '{too_many}' for '{flag}': at most {max} (1024, or four per core where that is more)"
+            )),
+            "{args:?}: {err}"
+        );
+    }
+    assert!(max >= 1024);
+    // The library holds runs to the same bound, before it writes anything.
+    let (scn, materials) = crate::common::scenario("scenarios/validation/sod.toml", &[]);
+    let opts = shatter::run::RunOptions {
+        out_dir: Path::new(out).join("lib"),
+        threads: Some(max + 1),
+        ..shatter::run::RunOptions::default()
+    };
+    let e = shatter::run::run(&scn, &materials, &opts).unwrap_err();
+    assert!(
+        matches!(e, shatter::run::RunError::Threads { threads, .. } if threads == max + 1),
+        "{e}"
+    );
+    assert!(
+        e.to_string()
+            .contains(&format!("at most {max} are started")),
+        "{e}"
+    );
+    assert!(!opts.out_dir.exists());
     // More threads than cores is allowed (the results are the same) but
     // slower, and the run says so in a plain-text log line.
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
