@@ -58,6 +58,13 @@ fn apply_override(doc: &mut toml_edit::DocumentMut, arg: &str) -> Result<(), Sce
     if key.is_empty() || key.split('.').any(|p| p.is_empty()) {
         return Err(err("the key path is empty or has an empty part"));
     }
+    // `time.t_end_s=` was taken as the empty string, and refused later as a
+    // string where a number belongs.
+    if raw.trim().is_empty() {
+        return Err(err(
+            "no value after `=`: give one (an empty string is written \"\")",
+        ));
+    }
     let value: toml_edit::Value = raw
         .trim()
         .parse()

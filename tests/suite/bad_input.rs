@@ -260,6 +260,16 @@ fn override_and_file_errors() {
     );
     let err = input_error(&["run", "sod", "--out", out, "-q", "--set", "setup.left=3"]);
     assert!(err.contains("is a table"), "{err}");
+    for (set, says) in [
+        ("a..b=1", "the key path is empty or has an empty part"),
+        ("=1", "the key path is empty or has an empty part"),
+        // It was read as the empty string and refused as a string.
+        ("time.t_end_s=", "no value after `=`"),
+        ("run.name= ", "no value after `=`"),
+    ] {
+        let err = input_error(&["run", "sod", "--out", out, "-q", "--set", set]);
+        assert!(err.contains(&format!("--set {set}: {says}")), "{err}");
+    }
     // Two --sets of one key: the last won without a word.
     for cmd in [&["run", "demo", "--out", out][..], &["validate", "sod"][..]] {
         let err = input_error(
