@@ -414,50 +414,40 @@ fn override_and_file_errors() {
     }
     // A count of 0 is refused by every command, in one wording (validate
     // and resume ran --threads 0 on all cores, as rayon reads 0; --jobs 0
-    // said "0 is not in 1..18446744073709551615").
-    for (args, flag) in [
-        (
-            &["run", "sod", "--out", out, "-q"][..],
-            "--threads <THREADS>",
-        ),
-        (&["validate", "sod"], "--threads <THREADS>"),
-        (&["resume", out], "--threads <THREADS>"),
-        (&["sweep", "grid.toml", "--out", out], "--threads <THREADS>"),
-        (&["bench", "tree", "--out", out], "--threads <THREADS>"),
-        (&["sweep", "grid.toml", "--out", out], "--jobs <JOBS>"),
-        (&["run", "sod", "--out", out], "--rrd-every <N>"),
-        (&["bench", "--out", out], "--particles <PARTICLES>"),
-    ] {
-        let name = flag.split(' ').next().unwrap();
-        let err = input_error(&[args, &[name, "0"]].concat());
-        assert!(
-            err.contains(&format!(
-                "invalid value '0' for '{flag}': must be at least 1"
-            )),
-            "{args:?} {name}: {err}"
-        );
-    }
-    // Far more threads than any machine's cores is refused before anything
-    // starts: `--threads 99999` spent minutes starting OS threads for a
-    // 0.3-s scene.
+    // said "0 is not in 1..18446744073709551615"); so is a thread count far
+    // beyond any machine's cores (`--threads 99999` spent minutes starting
+    // OS threads for a 0.3-s scene).
     let max = shatter::run::max_threads();
     let too_many = (max + 1).to_string();
-    for (args, flag) in [
-        (
-            &["run", "sod", "--out", out, "-q"][..],
-            "--threads <THREADS>",
-        ),
-        (&["validate", "sod"], "--threads <THREADS>"),
-        (&["resume", out], "--threads <THREADS>"),
-        (&["sweep", "grid.toml", "--out", out], "--threads <THREADS>"),
-        (&["bench", "--out", out], "--threads <THREADS>"),
-    ] {
-        let err = input_error(&[args, &["--threads", &too_many]].concat());
+    let at_most = format!("at most {max} (1024, or four per core where that is more)");
+    let at_least = "must be at least 1".to_string();
+    let threaded: [&[&str]; 5] = [
+        &["run", "sod", "--out", out, "-q"],
+        &["validate", "sod"],
+        &["resume", out],
+        &["sweep", "grid.toml", "--out", out],
+        &["bench", "tree", "--out", out],
+    ];
+    let mut cases: Vec<(&[&str], &str, &str, &String)> = Vec::new();
+    for args in threaded {
+        cases.push((args, "--threads <THREADS>", "0", &at_least));
+        cases.push((args, "--threads <THREADS>", &too_many, &at_most));
+    }
+    let sweep = ["sweep", "grid.toml", "--out", out];
+    let run = ["run", "sod", "--out", out];
+    let bench = ["bench", "--out", out];
+    cases.extend([
+        (&sweep[..], "--jobs <JOBS>", "0", &at_least),
+        (&run, "--rrd-every <N>", "0", &at_least),
+        (&bench, "--particles <PARTICLES>", "0", &at_least),
+        (&bench, "--threads <THREADS>", &too_many, &at_most),
+    ]);
+    for (args, flag, value, says) in cases {
+        let name = flag.split(' ').next().unwrap();
+        let err = input_error(&[args, &[name, value]].concat());
         assert!(
-            err.contains(&format!(
-                "invalid value '{too_many}' for '{flag}': at most {max} (1024, or four per core where that is more)"
-            )),
-            "{args:?}: {err}"
+            err.contains(&format!("invalid value '{value}' for '{flag}': {says}")),
+            "{args:?} {name}: {err}"
         );
     }
     assert!(max >= 1024);
