@@ -53,7 +53,8 @@ fn threads(s: &str) -> Result<usize, String> {
     let max = shatter::run::max_threads();
     if n > max {
         return Err(format!(
-            "at most {max} (1024, or four per core where that is more): each is an OS thread, and beyond the cores they only slow the run"
+            "at most {max} ({}): each is an OS thread, and beyond the cores they only slow the run",
+            shatter::run::MAX_THREADS_RULE
         ));
     }
     Ok(n)
@@ -332,8 +333,9 @@ fn read_scenario(
             let (s, m) = parse_scenario(text, &origin, overrides, None)?;
             Ok((s, m, origin))
         }
-        // A bare word that names neither: say what the embedded scenes are.
-        None if !path.exists() && path.components().count() == 1 && path.extension().is_none() => {
+        // A bare word that names neither, or nothing at all (`''`): say what
+        // the embedded scenes are.
+        None if !path.exists() && path.components().count() <= 1 && path.extension().is_none() => {
             let names: Vec<&str> = shatter::EMBEDDED_SCENARIOS
                 .iter()
                 .map(|(n, _)| *n)

@@ -186,6 +186,9 @@ pub fn run(s: &Scenario, materials: &[Material], opts: &RunOptions) -> Result<Ru
     run_in_pool(s, materials, opts, threads, None)
 }
 
+/// [`max_threads`] in words, for the messages that refuse a count above it.
+pub const MAX_THREADS_RULE: &str = "1024, or four per core where that is more";
+
 /// The most worker threads a run starts: 1024, or four per core where that
 /// is more. Each is an OS thread started before the first step, and since
 /// results do not depend on the count, far more than the cores only slow
@@ -218,10 +221,7 @@ fn run_in_pool(
     if threads > max_threads() {
         return Err(RunError::Threads {
             threads,
-            message: format!(
-                "at most {} are started (1024, or four per core where that is more)",
-                max_threads()
-            ),
+            message: format!("at most {} are started ({MAX_THREADS_RULE})", max_threads()),
         });
     }
     let pool = rayon::ThreadPoolBuilder::new()

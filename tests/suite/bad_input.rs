@@ -920,13 +920,14 @@ fn a_missing_file_s_cause_is_said_once() {
         );
     }
     // A bare word that is neither a file nor an embedded scene lists the
-    // embedded ones (it said only "No such file or directory").
-    for cmd in ["run", "validate"] {
-        let out = shatter(&[cmd, "rings", "--out", empty][..if cmd == "run" { 4 } else { 2 }]);
+    // embedded ones (it said only "No such file or directory"); so does an
+    // empty name (it said "cannot read scenario : No such file").
+    for (cmd, name) in [("run", "rings"), ("validate", "rings"), ("run", "")] {
+        let out = shatter(&[cmd, name, "--out", empty][..if cmd == "run" { 4 } else { 2 }]);
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{cmd}: {err}");
         assert!(
-            err.contains("no scenario file `rings` and no embedded scene of that name; embedded scenes: demo, maindl2015, live, sod, sedov"),
+            err.contains(&format!("no scenario file `{name}` and no embedded scene of that name; embedded scenes: demo, maindl2015, live, sod, sedov")),
             "{cmd}: {err}"
         );
     }
