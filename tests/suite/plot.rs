@@ -48,57 +48,43 @@ fn plot_draws_the_chosen_snapshots() {
         // 500 particles per panel, one dot each.
         assert_eq!(text.matches("h0").count(), 1000);
     }
-    // A folder that holds no run is an input error naming what is missing.
-    let err = shatter(&["plot", dir.path().to_str().unwrap()]);
-    assert_eq!(err.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&err.stderr).contains("summary.csv"));
-    // Damage of a hydro run: said why there is none.
+    // A hydro run, whose damage the cases below ask for.
     let hydro = dir.path().join("rod-hydro");
     run_rod(&hydro, &["--set", "run.model=\"hydro\""]);
-    let err = shatter(&[
-        "plot",
-        hydro.to_str().unwrap(),
-        "--color",
-        "damage",
-        "--out",
-        svg.to_str().unwrap(),
-    ]);
-    assert_eq!(err.status.code(), Some(2));
-    assert!(
-        String::from_utf8_lossy(&err.stderr)
-            .contains("a hydro run has no damage; --color damage is for solid runs"),
-        "{}",
-        String::from_utf8_lossy(&err.stderr)
-    );
-    let svg_of_nothing = dir.path().join("nothing.svg");
-    let err = shatter(&[
-        "plot",
-        dir.path().to_str().unwrap(),
-        "--out",
-        svg_of_nothing.to_str().unwrap(),
-    ]);
-    assert_eq!(err.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&err.stderr).contains("no snapshots"));
-    let err = shatter(&[
-        "plot",
-        run.to_str().unwrap(),
-        "--frames",
-        "99",
-        "--out",
-        svg.to_str().unwrap(),
-    ]);
-    assert_eq!(err.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&err.stderr).contains("no snapshot 000099.csv"));
     // --color without the SVG view was ignored; a picture's name for the
     // figure folder made a folder of that name; an SVG into a missing
     // folder failed to write (exit 1) after drawing; a refused figure
     // folder was left behind, empty.
     let run = run.to_str().unwrap();
+    let (empty, svg) = (dir.path().to_str().unwrap(), svg.to_str().unwrap());
     let png = dir.path().join("rod.png");
     let lost = dir.path().join("nowhere").join("rod.svg");
     let figs = dir.path().join("figs");
     let summary = dir.path().join("rod").join("summary.csv");
+    let svg_of_nothing = dir.path().join("nothing.svg");
     for (args, says) in [
+        // A folder that holds no run is an input error naming what is missing.
+        (vec!["plot", empty], "summary.csv"),
+        (
+            vec![
+                "plot",
+                hydro.to_str().unwrap(),
+                "--color",
+                "damage",
+                "--out",
+                svg,
+            ],
+            // Damage of a hydro run: said why there is none.
+            "a hydro run has no damage; --color damage is for solid runs",
+        ),
+        (
+            vec!["plot", empty, "--out", svg_of_nothing.to_str().unwrap()],
+            "no snapshots",
+        ),
+        (
+            vec!["plot", run, "--frames", "99", "--out", svg],
+            "no snapshot 000099.csv",
+        ),
         (
             vec!["plot", run, "--out", lost.to_str().unwrap()],
             "no folder",
