@@ -184,6 +184,7 @@ pub struct PairBatch<const D: usize> {
     beta: [f64; BATCH],
     balsara: [f64; BATCH],
     w_grad: [f64; BATCH],
+    vr: [f64; BATCH],
 }
 
 impl<const D: usize> Default for PairBatch<D> {
@@ -208,6 +209,7 @@ impl<const D: usize> Default for PairBatch<D> {
             beta: z,
             balsara: z,
             w_grad: z,
+            vr: z,
         }
     }
 }
@@ -264,16 +266,27 @@ impl<const D: usize> PairBatch<D> {
                 vr += self.dv[a][k] * self.dx[a][k];
             }
             self.vgrad[k] = vgrad;
+            self.vr[k] = vr;
+        }
+        // Every pair's `mu` and `Pi` first, receding ones too, and only then
+        // the mask: written as one loop, the compiler branches around the two
+        // divisions, which mispredicts on the half of the pairs that recede
+        // and keeps the divisions scalar. Apart, both loops vectorise; the
+        // values kept are the same bits.
+        for k in 0..n {
             let c_mean = 0.5 * (si.c + self.c[k]);
             let rho_mean = 0.5 * (si.rho + self.rho[k]);
             let alpha = 0.5 * (si.alpha + self.alpha[k]);
             let beta = 0.5 * (si.beta + self.beta[k]);
-            let mu = hs * vr / (self.r2[k] + eps_h2);
-            let pi = (-alpha * c_mean * mu + beta * mu * mu) / rho_mean;
+            let mu = hs * self.vr[k] / (self.r2[k] + eps_h2);
+            self.mu[k] = mu;
+            self.pi[k] = (-alpha * c_mean * mu + beta * mu * mu) / rho_mean;
+        }
+        for k in 0..n {
             // `!(vr >= 0)` as the scalar form, so a NaN stays a NaN.
-            let approaching = !(vr >= 0.0);
-            self.mu[k] = if approaching { mu } else { 0.0 };
-            self.pi[k] = if approaching { pi } else { 0.0 };
+            let approaching = !(self.vr[k] >= 0.0);
+            self.mu[k] = if approaching { self.mu[k] } else { 0.0 };
+            self.pi[k] = if approaching { self.pi[k] } else { 0.0 };
         }
         if ctx.balsara {
             for k in 0..n {
