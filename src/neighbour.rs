@@ -164,19 +164,34 @@ impl<const D: usize> CellGrid<D> {
                 self.adjacent(k, adj);
                 let mine = &self.order[self.cell_start[k]..self.cell_start[k + 1]];
                 let mut counts = Vec::with_capacity(mine.len());
+                let reach: usize = adj
+                    .iter()
+                    .map(|&c| self.cell_start[c + 1] - self.cell_start[c])
+                    .sum();
                 let mut flat = Vec::new();
+                let mut d2 = [0.0f64; FILTER_CHUNK];
                 for &i in mine {
+                    // As the Verlet filter: distances first, then a
+                    // branch-free compaction into room for every candidate.
                     let before = flat.len();
+                    flat.resize(before + reach, 0);
+                    let mut len = before;
                     let xi = positions[i as usize];
                     for &c in adj.iter() {
-                        for &j in &self.order[self.cell_start[c]..self.cell_start[c + 1]] {
-                            if j != i && (positions[j as usize] - xi).norm_squared() < r2 {
-                                flat.push(j);
+                        let cell = &self.order[self.cell_start[c]..self.cell_start[c + 1]];
+                        for js in cell.chunks(FILTER_CHUNK) {
+                            for (d2, &j) in d2.iter_mut().zip(js) {
+                                *d2 = (positions[j as usize] - xi).norm_squared();
+                            }
+                            for (&d2, &j) in d2.iter().zip(js) {
+                                flat[len] = j;
+                                len += usize::from(j != i && d2 < r2);
                             }
                         }
                     }
+                    flat.truncate(len);
                     flat[before..].sort_unstable();
-                    counts.push(flat.len() - before);
+                    counts.push(len - before);
                 }
                 (counts, flat)
             })
@@ -344,15 +359,25 @@ impl<const D: usize> VerletLists<D> {
                 // Sized for every candidate, then written without a branch
                 // per test (a kept index advances the end, a dropped one is
                 // overwritten): about half the candidates go, so a branch
-                // would be mispredicted half the time.
+                // would be mispredicted half the time. The distances go
+                // first into a buffer of their own: with the test inside the
+                // compaction, each store's address waits on a gathered
+                // position, and the loop ran 2.7 times slower
+                // (docs/speed-vs-error.md).
                 let mut kept = vec![0u32; c.offsets[range.end] - c.offsets[range.start]];
+                let mut d2 = [0.0f64; FILTER_CHUNK];
                 let mut len = 0;
                 for i in range {
                     let before = len;
                     let xi = positions[i];
-                    for &j in c.of(i) {
-                        kept[len] = j;
-                        len += usize::from((positions[j as usize] - xi).norm_squared() < r2);
+                    for js in c.of(i).chunks(FILTER_CHUNK) {
+                        for (d2, &j) in d2.iter_mut().zip(js) {
+                            *d2 = (positions[j as usize] - xi).norm_squared();
+                        }
+                        for (&d2, &j) in d2.iter().zip(js) {
+                            kept[len] = j;
+                            len += usize::from(d2 < r2);
+                        }
                     }
                     counts.push(len - before);
                 }
@@ -385,6 +410,9 @@ impl<const D: usize> VerletLists<D> {
 
 /// Particles per parallel block of the Verlet filter.
 const FILTER_BLOCK: usize = 512;
+
+/// Candidates whose distances the Verlet filter takes before compacting them.
+const FILTER_CHUNK: usize = 64;
 
 /// Brute-force reference: all pairs closer than `radius_m`, `O(N^2)`.
 pub fn brute_force_neighbours<const D: usize>(
