@@ -467,3 +467,101 @@ fn pair_loop<const D: usize, const CORRECTED: bool>(
             *vsig = si.c + 1.2 * (si.alpha * si.c + si.beta * mu_max);
         });
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::{Kernel, KernelEval};
+
+    /// Bits of `x`, every NaN taken as one value.
+    fn bits(x: f64) -> u64 {
+        if x.is_nan() { u64::MAX } else { x.to_bits() }
+    }
+
+    /// The batch's `mu` and `Pi` are those of the scalar
+    /// `monaghan_viscosity` to the bit, for approaching and receding pairs,
+    /// a pair at rest, one at `vr = 0` and one with a NaN velocity, with and
+    /// without the Balsara factor.
+    #[test]
+    fn batch_viscosity_has_the_scalar_form_s_bits() {
+        let h_m = 70e3;
+        let site = |k: usize, vel: Vector<3>| {
+            let t = k as f64;
+            Site::<3> {
+                pos: Vector::<3>::new(
+                    20e3 * (0.7 * t).sin(),
+                    25e3 * (1.3 * t).cos(),
+                    15e3 * (0.4 * t + 1.0).sin(),
+                ),
+                vel,
+                mass: 1e17 * (1.0 + 0.1 * t),
+                rho: 2700.0 + 13.0 * t,
+                vol: 1.0,
+                p_rho2: 0.0,
+                c: 3000.0 + 40.0 * t,
+                alpha: 1.0 + 0.01 * t,
+                beta: 2.0 - 0.01 * t,
+                balsara: 0.3 + 0.01 * t,
+            }
+        };
+        let mut sites = vec![site(0, Vector::<3>::new(10.0, -20.0, 5.0))];
+        for k in 1..BATCH + 7 {
+            let t = k as f64;
+            let vel = match k {
+                1 => sites[0].vel,
+                2 => Vector::<3>::new(f64::NAN, 0.0, 0.0),
+                _ => Vector::<3>::new(300.0 * (2.1 * t).sin(), 200.0 * (0.9 * t).cos(), 50.0),
+            };
+            sites.push(site(k, vel));
+        }
+        // `vr = 0` exactly: the relative velocity along z, the separation in
+        // the x-y plane.
+        let last = sites.len();
+        let mut perpendicular = site(last, sites[0].vel + Vector::<3>::new(0.0, 0.0, 80.0));
+        perpendicular.pos = sites[0].pos + Vector::<3>::new(9e3, -4e3, 0.0);
+        sites.push(perpendicular);
+        let js: Vec<u32> = (1..sites.len() as u32).collect();
+        for balsara in [false, true] {
+            let ctx = SphContext::<3> {
+                kernel: KernelEval::new(Kernel::CubicSpline, h_m),
+                h_m,
+                materials: &[],
+                balsara,
+            };
+            let (mut receding, mut approaching) = (0, 0);
+            let mut b = PairBatch::<3>::default();
+            let si = &sites[0];
+            for chunk in js.chunks(BATCH) {
+                b.fill(&ctx, si, &sites, chunk);
+                for (k, &j) in chunk.iter().enumerate() {
+                    let sj = &sites[j as usize];
+                    let (dx, dv) = (si.pos - sj.pos, si.vel - sj.vel);
+                    let vr = dv.dot(&dx);
+                    let (mut pi, mu) = monaghan_viscosity(
+                        vr,
+                        dx.norm_squared(),
+                        ctx.h_smooth_m(),
+                        0.5 * (si.c + sj.c),
+                        0.5 * (si.rho + sj.rho),
+                        0.5 * (si.alpha + sj.alpha),
+                        0.5 * (si.beta + sj.beta),
+                    );
+                    if balsara {
+                        pi *= 0.5 * (si.balsara + sj.balsara);
+                    }
+                    assert_eq!(bits(b.mu[k]), bits(mu), "mu of pair {j}");
+                    assert_eq!(bits(b.pi[k]), bits(pi), "Pi of pair {j}");
+                    if vr >= 0.0 {
+                        receding += 1;
+                    } else if vr < 0.0 {
+                        approaching += 1;
+                    }
+                }
+            }
+            assert!(
+                receding >= 5 && approaching >= 5,
+                "{receding} / {approaching}"
+            );
+        }
+    }
+}
