@@ -169,25 +169,14 @@ impl<const D: usize> CellGrid<D> {
                     .map(|&c| self.cell_start[c + 1] - self.cell_start[c])
                     .sum();
                 let mut flat = Vec::new();
-                let mut d2 = [0.0f64; FILTER_CHUNK];
                 for &i in mine {
-                    // As the Verlet filter: distances first, then a
-                    // branch-free compaction into room for every candidate.
+                    // Room for every candidate, then compacted.
                     let before = flat.len();
                     flat.resize(before + reach, 0);
                     let mut len = before;
-                    let xi = positions[i as usize];
                     for &c in adj.iter() {
                         let cell = &self.order[self.cell_start[c]..self.cell_start[c + 1]];
-                        for js in cell.chunks(FILTER_CHUNK) {
-                            for (d2, &j) in d2.iter_mut().zip(js) {
-                                *d2 = (positions[j as usize] - xi).norm_squared();
-                            }
-                            for (&d2, &j) in d2.iter().zip(js) {
-                                flat[len] = j;
-                                len += usize::from(j != i && d2 < r2);
-                            }
-                        }
+                        len = keep_within(positions, i, cell, r2, &mut flat, len);
                     }
                     flat.truncate(len);
                     flat[before..].sort_unstable();
@@ -356,29 +345,12 @@ impl<const D: usize> VerletLists<D> {
             .map(|b| {
                 let range = b * FILTER_BLOCK..((b + 1) * FILTER_BLOCK).min(n);
                 let mut counts = Vec::with_capacity(range.len());
-                // Sized for every candidate, then written without a branch
-                // per test (a kept index advances the end, a dropped one is
-                // overwritten): about half the candidates go, so a branch
-                // would be mispredicted half the time. The distances go
-                // first into a buffer of their own: with the test inside the
-                // compaction, each store's address waits on a gathered
-                // position, and the loop ran 2.7 times slower
-                // (docs/speed-vs-error.md).
+                // Sized for every candidate, then compacted.
                 let mut kept = vec![0u32; c.offsets[range.end] - c.offsets[range.start]];
-                let mut d2 = [0.0f64; FILTER_CHUNK];
                 let mut len = 0;
                 for i in range {
                     let before = len;
-                    let xi = positions[i];
-                    for js in c.of(i).chunks(FILTER_CHUNK) {
-                        for (d2, &j) in d2.iter_mut().zip(js) {
-                            *d2 = (positions[j as usize] - xi).norm_squared();
-                        }
-                        for (&d2, &j) in d2.iter().zip(js) {
-                            kept[len] = j;
-                            len += usize::from(d2 < r2);
-                        }
-                    }
+                    len = keep_within(positions, i as u32, c.of(i), r2, &mut kept, len);
                     counts.push(len - before);
                 }
                 kept.truncate(len);
@@ -411,8 +383,42 @@ impl<const D: usize> VerletLists<D> {
 /// Particles per parallel block of the Verlet filter.
 const FILTER_BLOCK: usize = 512;
 
-/// Candidates whose distances the Verlet filter takes before compacting them.
+/// Candidates whose distances [`keep_within`] takes before compacting them.
 const FILTER_CHUNK: usize = 64;
+
+/// Writes the candidates `js` closer than `sqrt(r2)` to particle `i`, `i`
+/// itself left out, to `out` from `len` on, and returns the new end; `out`
+/// must have room for all of `js`. The grid search and the Verlet filter
+/// both use it.
+///
+/// Written without a branch per test (a kept index advances the end, a
+/// dropped one is overwritten): about half the candidates go, so a branch
+/// would be mispredicted half the time. The distances go first into a
+/// buffer of their own: with the test inside the compaction, each store's
+/// address waits on a gathered position, and the Verlet filter ran 2.7
+/// times slower (docs/speed-vs-error.md).
+#[inline]
+fn keep_within<const D: usize>(
+    positions: &[Vector<D>],
+    i: u32,
+    js: &[u32],
+    r2: f64,
+    out: &mut [u32],
+    mut len: usize,
+) -> usize {
+    let xi = positions[i as usize];
+    let mut d2 = [0.0f64; FILTER_CHUNK];
+    for js in js.chunks(FILTER_CHUNK) {
+        for (d2, &j) in d2.iter_mut().zip(js) {
+            *d2 = (positions[j as usize] - xi).norm_squared();
+        }
+        for (&d2, &j) in d2.iter().zip(js) {
+            out[len] = j;
+            len += usize::from(j != i && d2 < r2);
+        }
+    }
+    len
+}
 
 /// Brute-force reference: all pairs closer than `radius_m`, `O(N^2)`.
 pub fn brute_force_neighbours<const D: usize>(
