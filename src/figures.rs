@@ -317,8 +317,8 @@ pub fn snapshot_files(dir: &Path) -> Result<Vec<(usize, PathBuf)>, PlotError> {
     Ok(files)
 }
 
-/// The snapshots to draw: `frames` by index, or by default the first, the
-/// thirds and the last.
+/// The snapshots to draw: `frames` by index, each at most once, or by
+/// default the first, the thirds and the last.
 pub fn choose_snapshots(dir: &Path, frames: &[usize]) -> Result<Vec<(usize, PathBuf)>, PlotError> {
     let snaps = dir.join("snapshots");
     let err = |message: String| PlotError::Format {
@@ -334,6 +334,16 @@ pub fn choose_snapshots(dir: &Path, frames: &[usize]) -> Result<Vec<(usize, Path
         let mut k = vec![0, n / 3, 2 * n / 3, n];
         k.dedup();
         return Ok(k.into_iter().map(|k| files[k].clone()).collect());
+    }
+    // A frame named twice would draw the same panel twice.
+    if let Some(f) = frames
+        .iter()
+        .enumerate()
+        .find_map(|(k, f)| frames[..k].contains(f).then_some(f))
+    {
+        return Err(err(format!(
+            "--frames names snapshot {f} twice; give each index once"
+        )));
     }
     frames
         .iter()

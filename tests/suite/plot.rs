@@ -86,6 +86,10 @@ fn plot_draws_the_chosen_snapshots() {
             "no snapshot 000099.csv",
         ),
         (
+            vec!["plot", run, "--frames", "3,0,3", "--out", svg],
+            "--frames names snapshot 3 twice",
+        ),
+        (
             vec!["plot", run, "--out", lost.to_str().unwrap()],
             "no folder",
         ),
