@@ -111,7 +111,8 @@ fn neighbour_search(bencher: divan::Bencher) {
 }
 
 /// The Verlet lists between rebuilds: filtering the candidates of radius
-/// 1.2 h to h, against the fresh grid search above.
+/// 1.2 h to h into a reused list, as a step does, against the fresh grid
+/// search above.
 #[divan::bench]
 fn neighbour_search_verlet(bencher: divan::Bencher) {
     let (s, m) = scene();
@@ -119,10 +120,10 @@ fn neighbour_search_verlet(bencher: divan::Bencher) {
     let pos = sim.state.pos.clone();
     let h = sim.h_m;
     let mut lists = VerletLists::<3>::new(0.2);
-    lists.neighbours(&pos, h);
+    let mut nl = lists.neighbours(&pos, h);
     bencher
         .counter(ItemsCount::new(pos.len()))
-        .bench_local(|| lists.neighbours(&pos, h));
+        .bench_local(|| lists.neighbours_into(&pos, h, &mut nl));
 }
 
 #[divan::bench]

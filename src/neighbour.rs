@@ -246,6 +246,9 @@ pub struct VerletLists<const D: usize> {
     /// within [`CELL_PAIR_REACH`] cells, with their boxes' squared gap;
     /// made when the cell-wise test is first needed after a build.
     cell_pairs: Vec<(u32, u32, f64)>,
+    /// The filter's output before it is laid end to end: one slot per
+    /// candidate, kept between calls.
+    kept: Vec<u32>,
     rebuilds: u64,
 }
 
@@ -325,6 +328,21 @@ impl<const D: usize> VerletLists<D> {
 
     /// All pairs closer than `radius_m`, each list in ascending index order.
     pub fn neighbours(&mut self, positions: &[Vector<D>], radius_m: f64) -> NeighbourList {
+        let mut out = NeighbourList::default();
+        self.neighbours_into(positions, radius_m, &mut out);
+        out
+    }
+
+    /// [`VerletLists::neighbours`] into `out`, reusing its buffers and the
+    /// filter's own: a step then allocates and zeroes nothing, which took a
+    /// 20k-particle approach to 0.95 of its wall time
+    /// (docs/speed-vs-error.md, "The approach, fifth pass").
+    pub fn neighbours_into(
+        &mut self,
+        positions: &[Vector<D>],
+        radius_m: f64,
+        out: &mut NeighbourList,
+    ) {
         if !self.valid_for(positions, radius_m) {
             let outer = radius_m * (1.0 + self.skin);
             let grid = CellGrid::build(positions, outer);
@@ -334,49 +352,56 @@ impl<const D: usize> VerletLists<D> {
             self.reference = positions.to_vec();
             self.radius_m = radius_m;
             self.rebuilds += 1;
+            // Room for every candidate; the filter overwrites what it keeps.
+            self.kept.resize(self.candidates.pairs(), 0);
         }
         let r2 = radius_m * radius_m;
         let c = &self.candidates;
-        // One distance test per candidate: blocks of particles filter into
-        // their own buffers in parallel, which are then laid end to end.
         let n = positions.len();
-        let blocks: Vec<(Vec<usize>, Vec<u32>)> = (0..n.div_ceil(FILTER_BLOCK))
-            .into_par_iter()
-            .map(|b| {
-                let range = b * FILTER_BLOCK..((b + 1) * FILTER_BLOCK).min(n);
-                let mut counts = Vec::with_capacity(range.len());
-                // Sized for every candidate, then compacted.
-                let mut kept = vec![0u32; c.offsets[range.end] - c.offsets[range.start]];
+        out.offsets.resize(n + 1, 0);
+        out.offsets[0] = 0;
+        // One distance test per candidate: blocks of particles filter into
+        // their own parts of `kept` (each block's candidates' span), writing
+        // each list's length, in parallel.
+        let mut spans = Vec::with_capacity(n.div_ceil(FILTER_BLOCK));
+        let (mut kept, mut counts) = (self.kept.as_mut_slice(), &mut out.offsets[1..]);
+        for b in 0..n.div_ceil(FILTER_BLOCK) {
+            let range = b * FILTER_BLOCK..((b + 1) * FILTER_BLOCK).min(n);
+            let span = c.offsets[range.end] - c.offsets[range.start];
+            let (k, k_rest) = kept.split_at_mut(span);
+            let (m, m_rest) = counts.split_at_mut(range.len());
+            spans.push((range, k, m));
+            (kept, counts) = (k_rest, m_rest);
+        }
+        let kept_lengths: Vec<usize> = spans
+            .par_iter_mut()
+            .map(|(range, kept, counts)| {
                 let mut len = 0;
-                for i in range {
+                for (i, count) in range.clone().zip(counts.iter_mut()) {
                     let before = len;
-                    len = keep_within(positions, i as u32, c.of(i), r2, &mut kept, len);
-                    counts.push(len - before);
+                    len = keep_within(positions, i as u32, c.of(i), r2, kept, len);
+                    *count = len - before;
                 }
-                kept.truncate(len);
-                (counts, kept)
+                len
             })
             .collect();
-        let mut offsets = Vec::with_capacity(n + 1);
-        offsets.push(0);
-        for (counts, _) in &blocks {
-            for k in counts {
-                offsets.push(offsets.last().copied().unwrap_or(0) + k);
-            }
+        drop(spans);
+        for i in 0..n {
+            out.offsets[i + 1] += out.offsets[i];
         }
-        let mut indices = vec![0u32; offsets[n]];
-        let mut rest = indices.as_mut_slice();
-        let mut dests = Vec::with_capacity(blocks.len());
-        for (_, kept) in &blocks {
-            let (head, tail) = rest.split_at_mut(kept.len());
-            dests.push(head);
+        // The blocks' kept lists end to end; `resize` zeroes only growth.
+        out.indices.resize(out.offsets[n], 0);
+        let mut rest = out.indices.as_mut_slice();
+        let mut dests = Vec::with_capacity(kept_lengths.len());
+        for (b, &len) in kept_lengths.iter().enumerate() {
+            let (head, tail) = rest.split_at_mut(len);
+            let from = c.offsets[b * FILTER_BLOCK];
+            dests.push((head, &self.kept[from..from + len]));
             rest = tail;
         }
         dests
             .into_par_iter()
-            .zip(blocks.par_iter())
-            .for_each(|(d, (_, kept))| d.copy_from_slice(kept));
-        NeighbourList { offsets, indices }
+            .for_each(|(d, kept)| d.copy_from_slice(kept));
     }
 }
 

@@ -231,7 +231,8 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         s: &Particles<D, M::Fields>,
         out: &mut Rates<D, <M::Fields as Fields>::Rates>,
     ) {
-        self.neighbours = self.search.neighbours(&s.pos, self.h_m);
+        self.search
+            .neighbours_into(&s.pos, self.h_m, &mut self.neighbours);
         let ctx = self.ctx();
         self.model.rates(&ctx, s, &self.neighbours, out);
         if !self.gravity_split()
@@ -288,7 +289,8 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
             particle: p.next_particle as usize,
         };
         self.rk_dt_s = p.rk_dt_s;
-        self.neighbours = self.search.neighbours(&self.state.pos, self.h_m);
+        self.search
+            .neighbours_into(&self.state.pos, self.h_m, &mut self.neighbours);
         // Checkpoints are taken between gravity intervals and store the
         // last two evaluations (the last was taken before its interval's
         // position correction, so cannot be recomputed), so the run

@@ -113,7 +113,9 @@ fn assert_exact(
 
 /// Verlet lists are the exact fixed-radius lists, in ascending index order,
 /// whether or not the candidates were rebuilt since the last call; moving
-/// particles by less than half the skin reuses the candidates.
+/// particles by less than half the skin reuses the candidates. The lists
+/// are written into one reused `NeighbourList`, as a simulation does, while
+/// they grow and shrink.
 #[test]
 fn verlet_lists_stay_exact_while_particles_move() {
     use shatter::neighbour::VerletLists;
@@ -130,8 +132,11 @@ fn verlet_lists_stay_exact_while_particles_move() {
         .collect();
     let mut verlet = VerletLists::<3>::new(0.2);
     let mut fresh = VerletLists::<3>::new(0.0);
+    let mut nl = shatter::neighbour::NeighbourList::default();
+    let mut sizes = Vec::new();
     for step in 0..30 {
-        let nl = verlet.neighbours(&pos, h);
+        verlet.neighbours_into(&pos, h, &mut nl);
+        sizes.push(nl.pairs());
         assert_exact(&nl, &pos, h, step);
         assert_eq!(fresh.neighbours(&pos, h).indices, nl.indices, "step {step}");
         // Up to 0.0025 per step: half the skin (0.01) after 4 steps.
@@ -145,6 +150,11 @@ fn verlet_lists_stay_exact_while_particles_move() {
         verlet.rebuilds()
     );
     assert_eq!(fresh.rebuilds(), 30);
+    // The reused list both grew and shrank between calls.
+    assert!(
+        sizes.windows(2).any(|w| w[1] > w[0]) && sizes.windows(2).any(|w| w[1] < w[0]),
+        "{sizes:?}"
+    );
 }
 
 /// A blob of `n` random particles in a cube of edge `edge` at `centre`.
