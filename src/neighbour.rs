@@ -334,8 +334,9 @@ impl<const D: usize> VerletLists<D> {
     }
 
     /// [`VerletLists::neighbours`] into `out`, reusing its buffers and the
-    /// filter's own: a step then allocates and zeroes nothing, which took a
-    /// 20k-particle approach to 0.95 of its wall time
+    /// filter's own: between rebuilds a call allocates only a few entries
+    /// per block of particles and zeroes only where the lists grew. That
+    /// took a 20k-particle approach to 0.95 of its wall time
     /// (docs/speed-vs-error.md, "The approach, fifth pass").
     pub fn neighbours_into(
         &mut self,
