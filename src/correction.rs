@@ -4,6 +4,7 @@
 //! (Maindl et al. 2015, Sect. 3); the hydro model can apply it to the
 //! pressure force (`sph.pressure_gradient = "corrected"`).
 
+use crate::hydro::BATCH;
 use crate::math::{Tensor, Vector};
 use crate::model::SphContext;
 use crate::neighbour::NeighbourList;
@@ -46,13 +47,149 @@ pub fn correction_matrices<const D: usize, F: Fields>(
         .map(|i| {
             let mut m = Tensor::<D>::zeros();
             let xi = pv[i].0;
-            for &j in nl.of(i) {
-                let (xj, vol_j) = pv[j as usize];
-                let dx = xi - xj;
-                let grad = dx * ctx.kernel.dw_dr_over_r(dx.norm());
-                m -= (dx * vol_j) * grad.transpose();
+            // The kernel factors of up to `BATCH` neighbours at a time, with
+            // the kernel's branches as selects (so the square roots and
+            // divisions vectorise), then summed in list order with the
+            // scalar form's operations: the same bits as pair by pair.
+            let (mut dx, mut r, mut w) = ([[0.0; BATCH]; D], [0.0; BATCH], [0.0; BATCH]);
+            let mut vol = [0.0; BATCH];
+            for js in nl.of(i).chunks(BATCH) {
+                let n = js.len();
+                for (k, &j) in js.iter().enumerate() {
+                    let (xj, vol_j) = pv[j as usize];
+                    for a in 0..D {
+                        dx[a][k] = xi[a] - xj[a];
+                    }
+                    vol[k] = vol_j;
+                }
+                // |dx| as nalgebra's norm: ((x x + y y) + z z).sqrt().
+                for k in 0..n {
+                    let mut r2 = dx[0][k] * dx[0][k];
+                    for a in 1..D {
+                        r2 += dx[a][k] * dx[a][k];
+                    }
+                    r[k] = r2.sqrt();
+                }
+                ctx.kernel.dw_dr_over_r_batch(&r[..n], &mut w[..n]);
+                for k in 0..n {
+                    let d = Vector::<D>::from_fn(|a, _| dx[a][k]);
+                    let grad = d * w[k];
+                    m -= (d * vol[k]) * grad.transpose();
+                }
             }
             correction_matrix(&m).unwrap_or_else(Tensor::<D>::identity)
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::{Kernel, KernelEval};
+    use crate::neighbour::brute_force_neighbours;
+    use crate::particles::NewParticle;
+
+    /// A jittered 7^3 lattice of unit spacing with densities that vary, so
+    /// volumes differ pair by pair, and its exact lists at `h` = 2.6
+    /// spacings: about 70 neighbours inside, so lists span several batches,
+    /// and far fewer at the surface and corners.
+    fn block(h_m: f64) -> (Particles<3>, NeighbourList) {
+        let mut s = Particles::<3>::empty();
+        let jitter = |k: usize, salt: usize| {
+            // A fixed hash in [-0.2, 0.2): reproducible, no generator needed.
+            let x = (k.wrapping_mul(2_654_435_761).wrapping_add(salt * 40_503)) % 10_007;
+            0.4 * (x as f64 / 10_007.0) - 0.2
+        };
+        for k in 0..7 * 7 * 7 {
+            let (a, b, c) = (k % 7, (k / 7) % 7, k / 49);
+            s.push(NewParticle {
+                pos: Vector::<3>::new(
+                    a as f64 + jitter(k, 1),
+                    b as f64 + jitter(k, 2),
+                    c as f64 + jitter(k, 3),
+                ),
+                vel: Vector::<3>::zeros(),
+                mass: 1.0 + 0.5 * jitter(k, 4),
+                rho: 1.0 + 0.3 * jitter(k, 5),
+                u: 0.0,
+                material: 0,
+                body: 0,
+                frozen: false,
+            });
+        }
+        let lists = brute_force_neighbours(&s.pos, h_m);
+        let mut nl = NeighbourList {
+            offsets: vec![0],
+            indices: Vec::new(),
+        };
+        for l in &lists {
+            nl.indices.extend_from_slice(l);
+            nl.offsets.push(nl.indices.len());
+        }
+        (s, nl)
+    }
+
+    fn context(kernel: Kernel, h_m: f64) -> SphContext<'static, 3> {
+        SphContext {
+            kernel: KernelEval::new(kernel, h_m),
+            h_m,
+            materials: &[],
+            balsara: false,
+        }
+    }
+
+    /// The batched pass gives each matrix the bits of the pair-by-pair sum
+    /// (the form before batching), for both kernels.
+    #[test]
+    fn batched_matrices_have_the_pair_by_pair_bits() {
+        let h_m = 2.6;
+        let (s, nl) = block(h_m);
+        assert!((0..s.len()).any(|i| nl.of(i).len() > 2 * BATCH));
+        for kernel in [Kernel::CubicSpline, Kernel::WendlandC2] {
+            let ctx = context(kernel, h_m);
+            let batched = correction_matrices(&ctx, &s, &nl);
+            for (i, c) in batched.iter().enumerate() {
+                let mut m = Tensor::<3>::zeros();
+                for &j in nl.of(i) {
+                    let j = j as usize;
+                    let dx = s.pos[i] - s.pos[j];
+                    let grad = dx * ctx.kernel.dw_dr_over_r(dx.norm());
+                    m -= (dx * (s.mass[j] / s.rho[j])) * grad.transpose();
+                }
+                let reference = correction_matrix(&m).unwrap_or_else(Tensor::<3>::identity);
+                for (x, y) in c.iter().zip(reference.iter()) {
+                    assert_eq!(x.to_bits(), y.to_bits(), "{kernel:?}, particle {i}");
+                }
+            }
+        }
+    }
+
+    /// What the correction is for (Bonet & Lok 1999): the corrected gradient
+    /// `C^T sum_j V_j (f_j - f_i) grad_i W_ij` of a linear field is its exact
+    /// gradient, at the surface and the corners as inside.
+    #[test]
+    fn corrected_gradient_of_a_linear_field_is_exact() {
+        let h_m = 2.6;
+        let (s, nl) = block(h_m);
+        let ctx = context(Kernel::CubicSpline, h_m);
+        let c = correction_matrices(&ctx, &s, &nl);
+        let g = Vector::<3>::new(0.7, -1.9, 0.4);
+        let f = |x: &Vector<3>| g.dot(x) + 3.0;
+        let (mut worst_corrected, mut worst_plain) = (0.0f64, 0.0f64);
+        for i in 0..s.len() {
+            let mut plain = Vector::<3>::zeros();
+            for &j in nl.of(i) {
+                let j = j as usize;
+                let dx = s.pos[i] - s.pos[j];
+                let grad = dx * ctx.kernel.dw_dr_over_r(dx.norm());
+                plain += grad * ((s.mass[j] / s.rho[j]) * (f(&s.pos[j]) - f(&s.pos[i])));
+            }
+            let corrected = c[i].transpose() * plain;
+            worst_corrected = worst_corrected.max((corrected - g).norm() / g.norm());
+            worst_plain = worst_plain.max((plain - g).norm() / g.norm());
+        }
+        assert!(worst_corrected < 1e-12, "corrected: {worst_corrected:e}");
+        // The test has teeth: uncorrected, the surface is far off.
+        assert!(worst_plain > 0.1, "uncorrected: {worst_plain:e}");
+    }
 }
