@@ -64,7 +64,8 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 use tensor::{
-    artificial_stress, deviator_components, hooke_jaumann_rate, max_principal, von_mises_factor,
+    artificial_stress, deviator_components, hooke_jaumann_rate, max_principal, max_principal_bound,
+    von_mises_factor,
 };
 
 /// What a solid run includes (`[solid]` in a scenario; all on by default,
@@ -387,6 +388,17 @@ impl<const D: usize> Local<D> {
         }
         max_principal(&sigma)
     }
+
+    /// An upper bound of [`Self::sigma_1`] without the eigenvalue problem
+    /// ([`max_principal_bound`]): where it already shows that no flaw that
+    /// matters activates, the exact value would change nothing.
+    fn sigma_1_bound(&self) -> f64 {
+        let mut sigma = self.s_eff;
+        for a in 0..D {
+            sigma[(a, a)] -= self.p_pa;
+        }
+        max_principal_bound(&sigma)
+    }
 }
 
 /// What the pair loop gives each particle.
@@ -592,7 +604,16 @@ impl<const D: usize> Model<D> for Solid {
                     let grows_in_tension = in_tension && f.damage_root[i] < 1.0;
                     if count > 0 && (active < count || grows_in_tension) {
                         let d = f.damage(i);
-                        let sigma_1 = li.sigma_1();
+                        // The flaw whose activation would change the
+                        // outcome: the next one, or in tension (where the
+                        // count itself sets the growth) the first. Where
+                        // the bound on sigma_1 stays below it, the exact
+                        // sigma_1 (an eigenvalue problem) would too.
+                        let k = if in_tension { 0 } else { active as usize };
+                        let bound = li.sigma_1_bound();
+                        let decided = bound <= 0.0
+                            || (d < 1.0 && bound / ((1.0 - d) * mc.young_pa) < f.flaws.of(i)[k]);
+                        let sigma_1 = if decided { 0.0 } else { li.sigma_1() };
                         if sigma_1 > 0.0 {
                             let strain = if d < 1.0 {
                                 sigma_1 / ((1.0 - d) * mc.young_pa)

@@ -115,6 +115,30 @@ pub fn max_principal<const D: usize>(t: &Tensor<D>) -> f64 {
     }
 }
 
+/// An upper bound of [`max_principal`] that costs a few multiplications
+/// where the exact value is an eigenvalue problem (3D): with `m = tr(t) / 3`
+/// and `q = |t - m I|^2` (Frobenius), every principal value is at most
+/// `m + sqrt(2 q / 3)`, because the deviator's principal values sum to zero
+/// and their squares to `q` (equality for an axisymmetric tensor). It is
+/// raised by 1e-10 of the tensor's scale so that it bounds the eigen
+/// solver's rounded value too. In fewer dimensions, the exact value.
+#[inline]
+pub fn max_principal_bound<const D: usize>(t: &Tensor<D>) -> f64 {
+    if D < 3 {
+        return max_principal(t);
+    }
+    let m = t.trace() / 3.0;
+    let mut q = 0.0;
+    for a in 0..D {
+        for b in 0..D {
+            let x = if a == b { t[(a, b)] - m } else { t[(a, b)] };
+            q += x * x;
+        }
+    }
+    let r = (2.0 * q / 3.0).sqrt();
+    m + r + 1e-10 * (m.abs() + q.sqrt())
+}
+
 /// Artificial stress of Monaghan (2000) and Gray, Monaghan & Swift (2001):
 /// in the principal frame of `sigma`, `R'_aa = -epsilon sigma'_aa / rho^2`
 /// where `sigma'_aa > 0` (tension) and 0 otherwise, rotated back.
@@ -141,4 +165,61 @@ pub fn artificial_stress<const D: usize>(sigma: &Tensor<D>, rho: f64, epsilon: f
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Vector;
+
+    /// A symmetric 3D tensor from six numbers.
+    fn sym(xx: f64, yy: f64, zz: f64, xy: f64, xz: f64, yz: f64) -> Tensor<3> {
+        Tensor::<3>::new(xx, xy, xz, xy, yy, yz, xz, yz, zz)
+    }
+
+    /// The bound lies above the eigen solver's largest value for stresses of
+    /// every kind (compression, tension, shear, axisymmetric where it is
+    /// tight, a rotated uniaxial tension, scales from a pascal to 100 GPa),
+    /// and meets it where the tensor is axisymmetric about its largest
+    /// principal axis.
+    #[test]
+    fn principal_bound_is_above_the_exact_value_and_tight_when_axisymmetric() {
+        let mut cases = vec![
+            sym(0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+            sym(-1e9, -1e9, -1e9, 0.0, 0.0, 0.0),
+            sym(2e6, -1e6, -1e6, 0.0, 0.0, 0.0),
+            sym(-2e6, 1e6, 1e6, 0.0, 0.0, 0.0),
+            sym(0.0, 0.0, 0.0, 3e7, 0.0, 0.0),
+            sym(1.0, 1.0, 1.0, 1.0, 1.0, 1.0),
+        ];
+        // Uniaxial tension along a tilted axis n: t = s n n^T (axisymmetric).
+        let n = Vector::<3>::new(0.3, -0.5, 0.81).normalize();
+        cases.push((n * n.transpose()) * 4.2e8);
+        // A fixed pseudo-random sweep over six orders of magnitude.
+        let mut x = 0.271_828_4_f64 * 1.1;
+        let mut next = || {
+            x = (x * 997.0 + 0.123).fract();
+            2.0 * x - 1.0
+        };
+        for k in 0..2000 {
+            let scale = 10f64.powi(k % 12);
+            let (a, b, c, d, e, f) = (next(), next(), next(), next(), next(), next());
+            cases.push(sym(a, b, c, d, e, f) * scale);
+        }
+        for (k, t) in cases.iter().enumerate() {
+            let exact = max_principal(t);
+            let bound = max_principal_bound(t);
+            assert!(
+                bound >= exact,
+                "case {k}: bound {bound:e} below exact {exact:e}"
+            );
+        }
+        for (t, exact) in [(&cases[2], 2e6), (&cases[6], 4.2e8)] {
+            let bound = max_principal_bound(t);
+            assert!(
+                (bound - exact).abs() <= 1e-9 * exact,
+                "{bound:e} against {exact:e}"
+            );
+        }
+    }
 }
