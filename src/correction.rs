@@ -4,7 +4,7 @@
 //! (Maindl et al. 2015, Sect. 3); the hydro model can apply it to the
 //! pressure force (`sph.pressure_gradient = "corrected"`).
 
-use crate::hydro::BATCH;
+use crate::kernel::BATCH;
 use crate::math::{Tensor, Vector};
 use crate::model::SphContext;
 use crate::neighbour::NeighbourList;

@@ -42,6 +42,7 @@
 
 use crate::correction::correction_matrices;
 use crate::eos::EosState;
+use crate::kernel::BATCH;
 use crate::math::{Tensor, Vector};
 use crate::model::{Model, SphContext};
 use crate::neighbour::NeighbourList;
@@ -146,9 +147,6 @@ pub fn sites<const D: usize, F: crate::particles::Fields>(
         })
         .collect()
 }
-
-/// Neighbours per batch of the pair loops.
-pub const BATCH: usize = 32;
 
 /// The pair terms of up to [`BATCH`] neighbours `j` of one particle `i`, in
 /// structure-of-arrays form: separation `x_i - x_j`, its square and length,

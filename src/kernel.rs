@@ -92,6 +92,10 @@ impl Kernel {
     }
 }
 
+/// Neighbours per batch of the pair loops (`hydro::PairBatch`) and of the
+/// correction pass: the slices [`KernelEval::dw_dr_over_r_batch`] is given.
+pub const BATCH: usize = 32;
+
 /// Precomputed kernel for a fixed `h` and dimension: the hot loops call this
 /// so the normalisation and powers of `h` are evaluated once per step.
 #[derive(Clone, Copy, Debug)]

@@ -53,7 +53,8 @@ pub mod flaws;
 pub mod tensor;
 
 use crate::correction::correction_matrices;
-use crate::hydro::{BATCH, PairBatch, balsara_factors, sites};
+use crate::hydro::{PairBatch, balsara_factors, sites};
+use crate::kernel::BATCH;
 use crate::material::{ArtificialStress, Material};
 use crate::math::{Tensor, Vector};
 use crate::model::{Model, SphContext};
