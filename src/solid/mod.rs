@@ -377,28 +377,14 @@ struct Local<const D: usize> {
 }
 
 impl<const D: usize> Local<D> {
-    /// Largest principal value of `sigma = -p I + s_eff` [Pa]. Evaluated
-    /// only where a flaw can still activate or (crack growth in tension) a
-    /// crack can still grow: a 3D eigenvalue problem per particle is a
-    /// tenth of a solid step, and late in a collision most particles have
-    /// every flaw active and are fully damaged.
-    fn sigma_1(&self) -> f64 {
+    /// The stress `sigma = -p I + s_eff` [Pa], whose largest principal
+    /// value decides which flaws activate.
+    fn sigma(&self) -> Tensor<D> {
         let mut sigma = self.s_eff;
         for a in 0..D {
             sigma[(a, a)] -= self.p_pa;
         }
-        max_principal(&sigma)
-    }
-
-    /// An upper bound of [`Self::sigma_1`] without the eigenvalue problem
-    /// ([`max_principal_bound`]): where it already shows that no flaw that
-    /// matters activates, the exact value would change nothing.
-    fn sigma_1_bound(&self) -> f64 {
-        let mut sigma = self.s_eff;
-        for a in 0..D {
-            sigma[(a, a)] -= self.p_pa;
-        }
-        max_principal_bound(&sigma)
+        sigma
     }
 }
 
@@ -605,16 +591,20 @@ impl<const D: usize> Model<D> for Solid {
                     let grows_in_tension = in_tension && f.damage_root[i] < 1.0;
                     if count > 0 && (active < count || grows_in_tension) {
                         let d = f.damage(i);
-                        // The flaw whose activation would change the
-                        // outcome: the next one, or in tension (where the
-                        // count itself sets the growth) the first. Where
-                        // the bound on sigma_1 stays below it, the exact
-                        // sigma_1 (an eigenvalue problem) would too.
+                        // The largest principal stress is a 3D eigenvalue
+                        // problem, a tenth of a solid step if taken for
+                        // every particle. A cheap bound decides most: where
+                        // it is not positive, or its strain is below the
+                        // flaw whose activation would change the outcome
+                        // (the next one; in tension, where the count itself
+                        // sets the growth, the first), the exact value
+                        // would activate nothing that matters either.
+                        let sigma = li.sigma();
                         let k = if in_tension { 0 } else { active as usize };
-                        let bound = li.sigma_1_bound();
+                        let bound = max_principal_bound(&sigma);
                         let decided = bound <= 0.0
                             || (d < 1.0 && bound / ((1.0 - d) * mc.young_pa) < f.flaws.of(i)[k]);
-                        let sigma_1 = if decided { 0.0 } else { li.sigma_1() };
+                        let sigma_1 = if decided { 0.0 } else { max_principal(&sigma) };
                         if sigma_1 > 0.0 {
                             let strain = if d < 1.0 {
                                 sigma_1 / ((1.0 - d) * mc.young_pa)

@@ -119,7 +119,8 @@ pub fn max_principal<const D: usize>(t: &Tensor<D>) -> f64 {
 /// where the exact value is an eigenvalue problem (3D): with `m = tr(t) / 3`
 /// and `q = |t - m I|^2` (Frobenius), every principal value is at most
 /// `m + sqrt(2 q / 3)`, because the deviator's principal values sum to zero
-/// and their squares to `q` (equality for an axisymmetric tensor). It is
+/// and their squares to `q` (equality where the tensor is axisymmetric
+/// about its largest principal axis, as a uniaxial tension). It is
 /// raised by 1e-10 of the tensor's scale so that it bounds the eigen
 /// solver's rounded value too. In fewer dimensions, the exact value.
 #[inline]
