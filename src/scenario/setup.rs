@@ -79,6 +79,29 @@ pub struct SphereCore {
     pub rho_kgm3: Option<f64>,
 }
 
+impl Setup {
+    /// What starts some evolved particle cold (u = 0), said as the key and
+    /// value that do it; `None` where every one starts with u > 0. The
+    /// builders below set u from exactly these inputs (the suite's
+    /// `bad_input::cold_start_says_what_the_builders_do` holds them together).
+    pub fn cold_start(&self) -> Option<String> {
+        match self {
+            Setup::ShockTube(t) => [("left", &t.left), ("right", &t.right)]
+                .into_iter()
+                .find(|(_, st)| st.p_pa == 0.0)
+                .map(|(side, _)| format!("setup.{side}.p_pa = 0")),
+            Setup::Sedov(b) => (b.ambient_u_jkg == 0.0).then(|| "setup.ambient_u_jkg = 0".into()),
+            Setup::Spheres(sp) => sp
+                .bodies
+                .iter()
+                .position(|b| b.u_jkg == 0.0)
+                .map(|k| format!("setup.bodies.{k}.u_jkg = 0")),
+            Setup::Block(b) => (b.u_jkg == 0.0).then(|| "setup.u_jkg = 0".into()),
+            Setup::Collision(_) => Some("a collision's bodies start at u = 0".into()),
+        }
+    }
+}
+
 impl Spheres {
     /// Lattice spacing in `dim` dimensions \[m\].
     pub fn spacing_m(&self, dim: usize) -> f64 {
@@ -375,6 +398,20 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
         ));
     }
     positive("time_step.rk_rtol", ts.rk_rtol)?;
+    if s.time.integrator == crate::integrate::Integrator::Rk2
+        && ts.u_floor_jkg == 0.0
+        && let Some(cold) = s.setup.cold_start()
+    {
+        // RK2 holds each particle's energy to rk_rtol (|u| + u_floor): with
+        // no floor, zero for a cold particle, whose first heating then
+        // allows no step (the run stopped at t = 0, blaming the control).
+        return Err((
+            "time_step.u_floor_jkg".into(),
+            format!(
+                "must be positive with integrator = \"rk2\" when particles start cold (here: {cold}): for them the error control's energy scale rk_rtol (|u| + u_floor_jkg) is zero, and the first heating allows no step; give a floor far below the specific energies the run reaches (1e4 J/kg runs the paper's scenes), or use integrator = \"leapfrog\""
+            ),
+        ));
+    }
     non_negative("time_step.dt_min_s", ts.dt_min_s)?;
     if !(ts.dt_max_s > 0.0) {
         return Err((

@@ -686,6 +686,127 @@ fn demo_300(out: &Path, extra: &[&str]) -> std::process::Output {
     shatter(&args)
 }
 
+/// RK2 on a scene that starts cold (u = 0, as the paper's bodies) with no
+/// energy floor held every particle's energy to an error of zero: the run
+/// stopped at t = 0 with a collapsed step, blamed on the error control. It
+/// is refused before anything is written, naming the key and the way out;
+/// with a floor the same scene runs.
+#[test]
+fn rk2_on_a_cold_start_needs_an_energy_floor() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let rk2 = [
+        "--set",
+        "time.integrator=rk2",
+        "--set",
+        "gravity.substeps=1",
+    ];
+    let err = input_error(
+        &[
+            [
+                "run",
+                "demo",
+                "--out",
+                out.to_str().unwrap(),
+                "-q",
+                "--no-rrd",
+            ]
+            .as_slice(),
+            &["--particles", "300", "--t-end-s", "60"],
+            &rk2,
+        ]
+        .concat(),
+    );
+    says(
+        &err,
+        &[
+            "(with --set):",
+            ": key `time_step.u_floor_jkg`",
+            "must be positive with integrator = \"rk2\" when particles start cold",
+            "a collision's bodies start at u = 0",
+            "integrator = \"leapfrog\"",
+        ],
+    );
+    assert!(!out.exists(), "nothing is written for a refused scene");
+    let o = demo_300(
+        &out,
+        &[
+            rk2.as_slice(),
+            &["--set", "time_step.u_floor_jkg=1e4", "--t-end-s", "60"],
+        ]
+        .concat(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// `Setup::cold_start`, which the check above reads, agrees with the
+/// particles the builders make: a scene has a cold evolved particle exactly
+/// when it says so, over every shipped scene and the variants that make one
+/// cold or warm.
+#[test]
+fn cold_start_says_what_the_builders_do() {
+    fn has_cold<const D: usize>(
+        s: &shatter::scenario::Scenario,
+        m: &[shatter::material::Material],
+    ) -> bool {
+        let h_m = shatter::run::smoothing_length_m(s, m);
+        let p = shatter::scenario::setup::build::<D>(s, m, h_m).expect("builds");
+        (0..p.len()).any(|i| !p.frozen[i] && p.u[i] == 0.0)
+    }
+    let cases: &[(&str, &[&str], bool)] = &[
+        ("scenarios/validation/sod.toml", &[], false),
+        (
+            "scenarios/validation/sod.toml",
+            &["setup.right.p_pa=0"],
+            true,
+        ),
+        (
+            "scenarios/validation/sedov.toml",
+            &["setup.particles_per_side=8"],
+            false,
+        ),
+        (
+            "scenarios/validation/sedov.toml",
+            &["setup.particles_per_side=8", "setup.ambient_u_jkg=0"],
+            true,
+        ),
+        ("scenarios/validation/rings.toml", &[], true),
+        (
+            "scenarios/validation/rings.toml",
+            &["setup.bodies.0.u_jkg=1", "setup.bodies.1.u_jkg=1"],
+            false,
+        ),
+        ("scenarios/validation/tension_rod.toml", &[], true),
+        (
+            "scenarios/validation/tension_rod.toml",
+            &["setup.u_jkg=1"],
+            false,
+        ),
+        ("scenarios/validation/elastic_wave.toml", &[], true),
+        ("scenarios/validation/two_body_fall.toml", &[], true),
+        ("scenarios/hard/compressed_ball.toml", &[], true),
+        (
+            "scenarios/maindl2015/base.toml",
+            &["setup.particles=500"],
+            true,
+        ),
+    ];
+    for (path, sets, cold) in cases {
+        let (s, m) = scenario(path, sets);
+        let built = match s.run.dimension {
+            1 => has_cold::<1>(&s, &m),
+            2 => has_cold::<2>(&s, &m),
+            _ => has_cold::<3>(&s, &m),
+        };
+        assert_eq!(built, *cold, "{path} {sets:?}: the built particles");
+        assert_eq!(
+            s.setup.cold_start().is_some(),
+            *cold,
+            "{path} {sets:?}: cold_start"
+        );
+    }
+}
+
 /// In a scene with self-gravity the collapse is seen too: when a gravity
 /// interval shortened a step by a hair (its end in equal steps), which is
 /// nearly always, the check was skipped, and this run (whose Courant limit
