@@ -190,15 +190,27 @@ impl<const D: usize> SolidFields<D> {
             .map_or(0.0, |r| (r * r * r).min(1.0))
     }
 
-    /// Largest `D^(1/3)` particle `i` may have: `(n_act / n_flaws)^(1/3)`.
+    /// Largest `D^(1/3)` particle `i` may have.
     #[inline]
     fn damage_root_cap(&self, i: usize) -> f64 {
-        let total = self.flaws.count(i);
-        if total == 0 {
-            0.0
-        } else {
-            (f64::from(self.active_flaws[i]) / f64::from(total)).cbrt()
-        }
+        damage_root_cap(&self.flaws, self.active_flaws[i], i)
+    }
+}
+
+/// Largest `D^(1/3)` particle `i` with `active` of its flaws active may
+/// have: `(n_act / n_flaws)^(1/3)`. With every flaw active (most particles
+/// once a collision has broken them) it is 1 without the cube root, a
+/// library call taken twice per particle and step, whose value there is
+/// exactly 1 (`tests::the_cap_with_every_flaw_active_is_the_cube_root_s_value`).
+#[inline]
+fn damage_root_cap(flaws: &Flaws, active: u32, i: usize) -> f64 {
+    let total = flaws.count(i);
+    if total == 0 {
+        0.0
+    } else if active == total {
+        1.0
+    } else {
+        (f64::from(active) / f64::from(total)).cbrt()
     }
 }
 
@@ -616,7 +628,7 @@ impl<const D: usize> Model<D> for Solid {
                         }
                     }
                     if count > 0 {
-                        let cap = (f64::from(active) / f64::from(count)).cbrt();
+                        let cap = damage_root_cap(&f.flaws, active, i);
                         let growing = if in_tension { now } else { active };
                         if growing > 0 && f.damage_root[i] < cap {
                             ddamage_root = f64::from(growing) * mc.crack_speed_mps / ctx.h_m;
@@ -706,5 +718,47 @@ impl<const D: usize> Model<D> for Solid {
                 }
             })
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The shortcut of [`damage_root_cap`] keeps the bits of the cube root
+    /// it skips, for every count of active flaws up to 3000 per particle
+    /// (the 20k scenes hold up to a few hundred).
+    #[test]
+    fn the_cap_with_every_flaw_active_is_the_cube_root_s_value() {
+        let totals: Vec<u32> = (1..=3000).collect();
+        let mut offsets = vec![0u32];
+        for t in &totals {
+            offsets.push(offsets.last().unwrap() + t);
+        }
+        let flaws = Flaws {
+            eps: vec![1e-4; *offsets.last().unwrap() as usize],
+            offsets,
+        };
+        for (i, &total) in totals.iter().enumerate() {
+            for active in [0, 1, total / 2, total - 1, total] {
+                let cube_root = (f64::from(active) / f64::from(total)).cbrt();
+                assert_eq!(
+                    damage_root_cap(&flaws, active, i).to_bits(),
+                    cube_root.to_bits(),
+                    "{active} of {total}"
+                );
+            }
+        }
+        assert_eq!(
+            damage_root_cap(
+                &Flaws {
+                    offsets: vec![0, 0],
+                    eps: vec![]
+                },
+                0,
+                0
+            ),
+            0.0
+        );
     }
 }
