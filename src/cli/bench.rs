@@ -32,10 +32,10 @@ pub(crate) struct BenchArgs {
     /// Timed steps per throughput run, at least (after --warmup untimed
     /// ones; with sub-stepped gravity the window holds whole gravity
     /// intervals).
-    #[arg(long, allow_negative_numbers = true, default_value_t = 20, value_parser = count)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 20, value_parser = bench_steps)]
     steps: usize,
     /// Untimed steps before the timed ones (throughput).
-    #[arg(long, allow_negative_numbers = true, default_value_t = 3)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 3, value_parser = warmup_steps)]
     warmup: u64,
     /// Accuracy: the seconds-long sweep (small problems, few settings).
     #[arg(long)]
@@ -54,6 +54,36 @@ pub(crate) struct BenchArgs {
     /// Tree: the opening angles.
     #[arg(long, allow_hyphen_values = true, value_delimiter = ',', default_values_t = [0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 1.0])]
     thetas: Vec<f64>,
+}
+
+/// The most steps `--steps` and `--warmup` take: a whole 2000-minute run
+/// of the paper's scene is about 100,000 steps, and a throughput window
+/// ten times that long measures nothing a shorter one does not (a typo of
+/// a few zeros would otherwise run for days).
+const MAX_BENCH_STEPS: u64 = 1_000_000;
+
+/// `--steps`: a [`count`] of at most [`MAX_BENCH_STEPS`].
+fn bench_steps(s: &str) -> Result<usize, String> {
+    let n = count(s)?;
+    if n as u64 > MAX_BENCH_STEPS {
+        return Err(steps_over_max());
+    }
+    Ok(n)
+}
+
+/// `--warmup`: 0 to [`MAX_BENCH_STEPS`].
+fn warmup_steps(s: &str) -> Result<u64, String> {
+    s.parse::<u64>()
+        .ok()
+        .filter(|&n| n <= MAX_BENCH_STEPS)
+        .ok_or_else(|| format!("must be a whole number, {}", steps_over_max()))
+}
+
+/// The bound and why, as the errors say it.
+fn steps_over_max() -> String {
+    format!(
+        "at most {MAX_BENCH_STEPS} (a whole 2000-minute run of the paper's scene is about 100,000 steps)"
+    )
 }
 
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]

@@ -65,6 +65,21 @@ fn throughput_table_covers_every_case() {
         String::from_utf8_lossy(&o.stderr)
             .contains("invalid value '0' for '--steps <STEPS>': must be at least 1")
     );
+    // Step counts beyond any run: a typo of a few zeros ran for days.
+    for (flag, n) in [
+        ("--steps", "1000001"),
+        ("--warmup", "1000001"),
+        ("--warmup", "-1"),
+    ] {
+        let o = shatter(&["bench", flag, n, "--particles", "400", "--out", out]);
+        assert_eq!(o.status.code(), Some(2), "{flag} {n} is bad input");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains(&format!("invalid value '{n}' for '{flag} <")),
+            "{err}"
+        );
+        assert!(err.contains("at most 1000000"), "{err}");
+    }
     // A flag this bench does not read: it ran, and ignored it.
     let o = shatter(&[
         "bench",
