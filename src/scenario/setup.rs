@@ -398,20 +398,6 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
         ));
     }
     positive("time_step.rk_rtol", ts.rk_rtol)?;
-    if s.time.integrator == crate::integrate::Integrator::Rk2
-        && ts.u_floor_jkg == 0.0
-        && let Some(cold) = s.setup.cold_start()
-    {
-        // RK2 holds each particle's energy to rk_rtol (|u| + u_floor): with
-        // no floor, zero for a cold particle, whose first heating then
-        // allows no step (the run stopped at t = 0, blaming the control).
-        return Err((
-            "time_step.u_floor_jkg".into(),
-            format!(
-                "must be positive with integrator = \"rk2\" when particles start cold (here: {cold}): for them the error control's energy scale rk_rtol (|u| + u_floor_jkg) is zero, and the first heating allows no step; give a floor far below the specific energies the run reaches (1e4 J/kg runs the paper's scenes), or use integrator = \"leapfrog\""
-            ),
-        ));
-    }
     non_negative("time_step.dt_min_s", ts.dt_min_s)?;
     if !(ts.dt_max_s > 0.0) {
         return Err((
@@ -696,6 +682,22 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
                 return Err((key.into(), "the aim tolerances need aim = \"shoot\"".into()));
             }
         }
+    }
+    // Last, so that what makes RK2 impossible at all (gravity sub-stepping)
+    // or the set-up itself invalid is said first.
+    if s.time.integrator == crate::integrate::Integrator::Rk2
+        && s.time_step.u_floor_jkg == 0.0
+        && let Some(cold) = s.setup.cold_start()
+    {
+        // RK2 holds each particle's energy to rk_rtol (|u| + u_floor): with
+        // no floor, zero for a cold particle, whose first heating then
+        // allows no step (the run stopped at t = 0, blaming the control).
+        return Err((
+            "time_step.u_floor_jkg".into(),
+            format!(
+                "must be positive with integrator = \"rk2\" when particles start cold (here: {cold}): for them the error control's energy scale rk_rtol (|u| + u_floor_jkg) is zero, and the first heating allows no step; give a floor far below the specific energies the run reaches (1e4 J/kg runs the paper's scenes), or use integrator = \"leapfrog\""
+            ),
+        ));
     }
     Ok(())
 }
