@@ -726,8 +726,9 @@ mod tests {
     use super::*;
 
     /// The shortcut of [`damage_root_cap`] keeps the bits of the cube root
-    /// it skips, for every count of active flaws up to 3000 per particle
-    /// (the 20k scenes hold up to a few hundred).
+    /// it skips: every flaw count up to 3000 per particle (a part of N
+    /// particles holds about ln N per particle, 9 at the paper's 20k), with
+    /// none, one, half, all but one and all of them active.
     #[test]
     fn the_cap_with_every_flaw_active_is_the_cube_root_s_value() {
         let totals: Vec<u32> = (1..=3000).collect();
