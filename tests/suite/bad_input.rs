@@ -670,6 +670,11 @@ fn collapsing_step_names_particle_and_limiter() {
 
 /// The default scene at 300 particles on one thread into `out`, with `extra`.
 fn demo_300(out: &Path, extra: &[&str]) -> std::process::Output {
+    shatter(&demo_300_args(out, extra))
+}
+
+/// The arguments of [`demo_300`].
+fn demo_300_args<'a>(out: &'a Path, extra: &[&'a str]) -> Vec<&'a str> {
     let mut args = vec![
         "run",
         "demo",
@@ -683,7 +688,7 @@ fn demo_300(out: &Path, extra: &[&str]) -> std::process::Output {
         "1",
     ];
     args.extend_from_slice(extra);
-    shatter(&args)
+    args
 }
 
 /// RK2 on a scene that starts cold (u = 0, as the paper's bodies) with no
@@ -700,23 +705,10 @@ fn rk2_on_a_cold_start_needs_an_energy_floor() {
         "time.integrator=rk2",
         "--set",
         "gravity.substeps=1",
+        "--t-end-s",
+        "60",
     ];
-    let err = input_error(
-        &[
-            [
-                "run",
-                "demo",
-                "--out",
-                out.to_str().unwrap(),
-                "-q",
-                "--no-rrd",
-            ]
-            .as_slice(),
-            &["--particles", "300", "--t-end-s", "60"],
-            &rk2,
-        ]
-        .concat(),
-    );
+    let err = input_error(&demo_300_args(&out, &rk2));
     says(
         &err,
         &[
@@ -730,11 +722,7 @@ fn rk2_on_a_cold_start_needs_an_energy_floor() {
     assert!(!out.exists(), "nothing is written for a refused scene");
     let o = demo_300(
         &out,
-        &[
-            rk2.as_slice(),
-            &["--set", "time_step.u_floor_jkg=1e4", "--t-end-s", "60"],
-        ]
-        .concat(),
+        &[rk2.as_slice(), &["--set", "time_step.u_floor_jkg=1e4"]].concat(),
     );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
