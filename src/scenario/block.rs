@@ -1,6 +1,7 @@
 //! A rectangular block (bar, rod, plate, box) on a lattice of one spacing:
 //! the set-up of the elastic-wave and tension-rod tests.
 
+use super::limits::newtonian;
 use crate::material::Material;
 use crate::math::Vector;
 use crate::particles::{NewParticle, Particles};
@@ -94,6 +95,12 @@ impl Block {
         if !self.strain_rate_per_s.is_finite() {
             return Err(("setup.strain_rate_per_s".into(), "must be finite".into()));
         }
+        // The ends move fastest: v_x = rate x at x = +-size / 2.
+        newtonian(
+            "setup.strain_rate_per_s",
+            "pulls the block's ends at",
+            self.strain_rate_per_s * 0.5 * self.size_m[0],
+        )?;
         if let Some(p) = &self.pulse {
             pos("pulse.width_m", p.width_m)?;
             if !(p.amplitude_mps.is_finite() && p.center_m.is_finite()) {
@@ -102,6 +109,7 @@ impl Block {
                     "amplitude and centre must be finite".into(),
                 ));
             }
+            newtonian("setup.pulse.amplitude_mps", "gives", p.amplitude_mps)?;
         }
         let nx = self.cells(dim)[0];
         if 2 * self.grip_layers >= nx {

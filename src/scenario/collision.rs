@@ -338,6 +338,8 @@ pub fn initial_relative_state(
                 ),
             ));
         }
+        super::limits::near_enough("impact.r0_km", "starts the bodies", r0 / sum)
+            .map_err(|(key, message)| SetupError { key, message })?;
         if b0 >= r0 {
             return Err(err(
                 "b0_km",
@@ -352,7 +354,11 @@ pub fn initial_relative_state(
     let v_esc = escape_speed_mps(m_tot, sum);
     let speed = match (impact.speed_mps, impact.speed_vesc) {
         (Some(v), None) => v,
-        (None, Some(f)) => f * v_esc,
+        (None, Some(f)) => {
+            super::limits::newtonian("impact.speed_vesc", "gives", f * v_esc)
+                .map_err(|(key, message)| SetupError { key, message })?;
+            f * v_esc
+        }
         _ => {
             return Err(err(
                 "speed_mps",

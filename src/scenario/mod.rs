@@ -8,6 +8,7 @@ pub mod block;
 pub mod collision;
 pub mod grid;
 mod lattice;
+pub mod limits;
 mod load;
 pub mod setup;
 

@@ -2,6 +2,7 @@
 //! the smoothing length follows when the scenario does not give one.
 
 use super::lattice::{ball_measure, cell_centred_ball};
+use super::limits::{near_enough, newtonian};
 use super::{Scenario, SetupError};
 use crate::eos::Eos;
 use crate::material::Material;
@@ -556,6 +557,7 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
                 if !st.v_mps.is_finite() {
                     return Err((format!("setup.{side}.v_mps"), "must be finite".into()));
                 }
+                newtonian(&format!("setup.{side}.v_mps"), "gives", st.v_mps)?;
             }
             // A shock tube needs no material densities for its spacing.
             let h = s.smoothing_length_m(&|_| None);
@@ -631,6 +633,7 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
                     .v0_mps
                     .ok_or_else(|| ("impact.v0_mps".to_string(), "missing".to_string()))?;
                 non_negative("impact.v0_mps", v0)?;
+                newtonian("impact.v0_mps", "gives", v0)?;
                 non_negative("impact.b0_km", i.b0_km.unwrap_or(0.0))?;
                 if let Some(r) = i.r0_km {
                     positive("impact.r0_km", r)?;
@@ -644,7 +647,10 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
                     ));
                 }
                 match (i.speed_mps, i.speed_vesc) {
-                    (Some(v), None) => positive("impact.speed_mps", v)?,
+                    (Some(v), None) => {
+                        positive("impact.speed_mps", v)?;
+                        newtonian("impact.speed_mps", "gives", v)?;
+                    }
                     (None, Some(v)) => positive("impact.speed_vesc", v)?,
                     _ => {
                         return Err((
@@ -658,6 +664,9 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
                         "impact.start_separation".into(),
                         format!("must exceed 1 (bodies touching), got {}", Num(f)),
                     ));
+                }
+                if let Some(f) = i.start_separation {
+                    near_enough("impact.start_separation", "starts the bodies", f)?;
                 }
                 if let Some(t) = i.aim_tolerance_deg {
                     positive("impact.aim_tolerance_deg", t)?;
@@ -725,6 +734,12 @@ fn validate_spheres(sp: &Spheres, dim: usize) -> Result<(), (String, String)> {
     for (k, b) in sp.bodies.iter().enumerate() {
         let key = |f: &str| format!("setup.bodies.{k}.{f}");
         positive(&key("radius_m"), b.radius_m)?;
+    }
+    // The bodies' size: what a centre's distance from the origin is
+    // measured in (as a collision's start distance).
+    let radii_m: f64 = sp.bodies.iter().map(|b| b.radius_m).sum();
+    for (k, b) in sp.bodies.iter().enumerate() {
+        let key = |f: &str| format!("setup.bodies.{k}.{f}");
         if let Some(c) = &b.core {
             positive(&key("core.radius_m"), c.radius_m)?;
             if c.radius_m >= b.radius_m {
@@ -761,6 +776,11 @@ fn validate_spheres(sp: &Spheres, dim: usize) -> Result<(), (String, String)> {
         if !b.spin_radps.is_finite() {
             return Err((key("spin_radps"), "must be finite".into()));
         }
+        newtonian(
+            &key("spin_radps"),
+            "turns the body's equator at",
+            b.spin_radps * b.radius_m,
+        )?;
         if !b.u_jkg.is_finite() || b.u_jkg < 0.0 {
             return Err((
                 key("u_jkg"),
@@ -777,6 +797,26 @@ fn validate_spheres(sp: &Spheres, dim: usize) -> Result<(), (String, String)> {
                 "positions and velocities must be finite".into(),
             ));
         }
+        // Scaled by the largest component, so that 1e300 m/s reads as
+        // such, not as an overflow to inf.
+        let norm = |v: &[f64; 3]| {
+            let v = &v[..dim.min(3)];
+            let big = v.iter().fold(0.0, |m: f64, x| m.max(x.abs()));
+            if big == 0.0 {
+                return 0.0;
+            }
+            big * v.iter().map(|x| (x / big).powi(2)).sum::<f64>().sqrt()
+        };
+        newtonian(
+            &key("velocity_mps"),
+            "gives the body a speed of",
+            norm(&b.velocity_mps),
+        )?;
+        near_enough(
+            &key("center_m"),
+            "puts the body's centre",
+            norm(&b.center_m) / radii_m,
+        )?;
         for (l, o) in sp.bodies.iter().enumerate().take(k) {
             let d: f64 = (0..dim.min(3))
                 .map(|a| (b.center_m[a] - o.center_m[a]).powi(2))

@@ -615,20 +615,26 @@ fn blow_up_stops_with_particle_quantity_and_time_after_writing_last_good_state()
 /// A step that takes a density below zero stops the run naming the
 /// particle, the density and the step, with the last good state written:
 /// it was reported as a step collapsed to a negative length (the next
-/// density-change limit, rho / |drho/dt|, came out negative). Bodies
-/// meeting at 1e300 m/s cross in one step.
+/// density-change limit, rho / |drho/dt|, came out negative). The tension
+/// rod stretched at 1e7 /s (its grips at 2.5e6 m/s), without the density
+/// limit: the continuity equation empties it in 1e-7 s, a fifth of the
+/// 4.7e-7-s Courant step.
+/// (Bodies meeting at 1e300 m/s did it before such speeds were refused.)
 #[test]
 fn a_density_driven_below_zero_stops_the_run_by_name() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
+    let rod = repo("scenarios/validation/tension_rod.toml");
     let o = shatter(&[
         "run",
-        "demo",
+        rod.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
         "-q",
         "--set",
-        "impact.v0_mps=1e300",
+        "setup.strain_rate_per_s=1e7",
+        "--set",
+        "time_step.max_rel_change_rho=0",
     ]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
@@ -1302,4 +1308,147 @@ fn a_closed_standard_output_ends_the_command_quietly() {
         assert_eq!(out.status.code(), Some(141), "{args:?}: {err}");
         assert!(err.is_empty(), "{args:?}: {err}");
     }
+}
+
+/// A start faster than 0.1 c (the solver is Newtonian) or farther than
+/// 1000 times the bodies' size is refused at load, naming the key: such
+/// inputs (an exponent's typo) ran with exit 0 and reported infinite
+/// energies and NaN angular momenta (`impact.v0_mps = 1e300`,
+/// `setup.bodies.0.center_m = [-1e300, 0, 0]`). Inside both bounds the
+/// same scenes run.
+#[test]
+fn starts_faster_than_a_tenth_of_light_or_too_far_apart_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let out = out.to_str().unwrap();
+    let base = repo("scenarios/maindl2015/base.toml");
+    let live = repo("scenarios/maindl2015/live.toml");
+    let fall = repo("scenarios/validation/two_body_fall.toml");
+    let rod = repo("scenarios/validation/tension_rod.toml");
+    let wave = repo("scenarios/validation/elastic_wave.toml");
+    let (base, live, fall) = (
+        base.to_str().unwrap(),
+        live.to_str().unwrap(),
+        fall.to_str().unwrap(),
+    );
+    let (rod, wave) = (rod.to_str().unwrap(), wave.to_str().unwrap());
+    // The contact form in m/s (live.toml gives its speed in v_esc).
+    let text = std::fs::read_to_string(live).unwrap();
+    assert!(
+        text.contains("speed_vesc = 1.5"),
+        "fixture text not in live.toml"
+    );
+    let live_mps = dir.path().join("live_mps.toml");
+    std::fs::write(
+        &live_mps,
+        text.replacen("speed_vesc = 1.5", "speed_mps = 760.0", 1),
+    )
+    .unwrap();
+    let live_mps = live_mps.to_str().unwrap();
+    const FAST: &str = "allowed: below 0.1 c = 29979245.8 m/s (the solver is Newtonian";
+    const FAR: &str = "allowed: at most 1000 (the paper starts at 5)";
+    let cases: [(&str, &str, &str, &str); 11] = [
+        (base, "impact.v0_mps=1e300", "gives 1e300 m/s", FAST),
+        (base, "impact.v0_mps=3e7", "gives 30000000 m/s", FAST),
+        (
+            base,
+            "impact.r0_km=1e6",
+            "starts the bodies 1057.02 times",
+            FAR,
+        ),
+        (live_mps, "impact.speed_mps=1e300", "gives 1e300 m/s", FAST),
+        (live, "impact.speed_vesc=1e12", "gives 5.15858e14 m/s", FAST),
+        (
+            live,
+            "impact.start_separation=1e6",
+            "starts the bodies 1000000 times",
+            FAR,
+        ),
+        (
+            fall,
+            "setup.bodies.0.velocity_mps=[1e300, 1e300, 0.0]",
+            "gives the body a speed of 1.41421e300 m/s",
+            FAST,
+        ),
+        (
+            fall,
+            "setup.bodies.1.spin_radps=1e3",
+            "turns the body's equator at 4.37e8 m/s",
+            FAST,
+        ),
+        (
+            fall,
+            "setup.bodies.0.center_m=[-1e300, 0.0, 0.0]",
+            "puts the body's centre 1.14416e294 times",
+            FAR,
+        ),
+        (
+            rod,
+            "setup.strain_rate_per_s=1e300",
+            "pulls the block's ends at",
+            FAST,
+        ),
+        (
+            wave,
+            "setup.pulse.amplitude_mps=-1e300",
+            "gives 1e300 m/s",
+            FAST,
+        ),
+    ];
+    for (file, set, what, allowed) in cases {
+        let err = input_error(&["run", file, "--out", out, "-q", "--set", set]);
+        let key = set.split('=').next().unwrap();
+        says(&err, &[&format!("key `{key}`: {what}"), allowed]);
+        // The message names the line of the key (or of its array of bodies).
+        let line = err.split(':').nth(2).unwrap().trim();
+        assert!(line.parse::<usize>().is_ok(), "no line in {err}");
+    }
+    let err = input_error(&[
+        "run",
+        "sod",
+        "--out",
+        out,
+        "-q",
+        "--set",
+        "setup.left.v_mps=-1e300",
+    ]);
+    says(
+        &err,
+        &[
+            &format!(
+                "embedded scene `sod` (with --set):{}: key `setup.left.v_mps`: gives 1e300 m/s",
+                line_of("left = {")
+            ),
+            FAST,
+        ],
+    );
+    assert!(!Path::new(out).exists(), "nothing is written for them");
+    // Just inside both bounds, the same scenes start and run.
+    shatter_ok(&[
+        "run",
+        "sod",
+        "--out",
+        out,
+        "-q",
+        "--set",
+        "setup.left.v_mps=2.99e7",
+        "--t-end-s",
+        "1e-9",
+    ]);
+    let far = dir.path().join("far");
+    shatter_ok(&[
+        "run",
+        fall,
+        "--out",
+        far.to_str().unwrap(),
+        "-q",
+        "--no-rrd",
+        "--particles",
+        "200",
+        "--t-end-s",
+        "1",
+        // 999 times the two radii (874 km) from the origin.
+        "--set",
+        "setup.bodies.0.center_m=[-873.1e6, 0.0, 0.0]",
+    ]);
 }
