@@ -216,16 +216,19 @@ fn list_prints_one_self_contained_command_per_run() {
     );
     assert!(!out.exists(), "--list runs nothing");
     // A run's folder is named after its values as one writes them: 1e-300
-    // gave a name of 300 digits, which no file system takes.
+    // gave a name of 300 digits, which no file system takes. (Speeds of
+    // 0.1 c and more are refused, so the large value is a mass.)
     let grid = write_grid(
         root.path(),
         r#"["hydro"]"#,
-        "[[axes]]\nkey = \"impact.v0_mps\"\nvalues = [1e-300, 2.5e17]\n",
+        "[[axes]]\nkey = \"impact.v0_mps\"\nvalues = [1e-300]\n\n[[axes]]\nkey = \"setup.mass_kg\"\nvalues = [2.5e20]\n",
     );
     let o = shatter_ok(&sweep_args(&grid, &out, "--list", &[]));
     let text = String::from_utf8_lossy(&o.stdout);
-    assert!(text.contains("runs/hydro_v0_mps1e-300 "), "{text}");
-    assert!(text.contains("runs/hydro_v0_mps2.5e17 "), "{text}");
+    assert!(
+        text.contains("runs/hydro_v0_mps1e-300_mass_kg2.5e20 "),
+        "{text}"
+    );
 }
 
 /// An axis takes the values its key takes: whole numbers (a resolution
