@@ -338,8 +338,7 @@ pub fn initial_relative_state(
                 ),
             ));
         }
-        super::limits::near_enough("impact.r0_km", "starts the bodies", r0 / sum)
-            .map_err(|(key, message)| SetupError { key, message })?;
+        super::limits::near_enough("impact.r0_km", "starts the bodies", r0 / sum)?;
         if b0 >= r0 {
             return Err(err(
                 "b0_km",
@@ -355,8 +354,7 @@ pub fn initial_relative_state(
     let speed = match (impact.speed_mps, impact.speed_vesc) {
         (Some(v), None) => v,
         (None, Some(f)) => {
-            super::limits::newtonian("impact.speed_vesc", "gives", f * v_esc)
-                .map_err(|(key, message)| SetupError { key, message })?;
+            super::limits::newtonian("impact.speed_vesc", "gives", f * v_esc)?;
             f * v_esc
         }
         _ => {

@@ -30,6 +30,14 @@ pub struct SetupError {
     pub message: String,
 }
 
+/// The `(key, message)` of validation's checks, where a builder runs one
+/// (the start bounds of [`limits`]).
+impl From<(String, String)> for SetupError {
+    fn from((key, message): (String, String)) -> Self {
+        Self { key, message }
+    }
+}
+
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {

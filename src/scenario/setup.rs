@@ -738,6 +738,16 @@ fn validate_spheres(sp: &Spheres, dim: usize) -> Result<(), (String, String)> {
     // The bodies' size: what a centre's distance from the origin is
     // measured in (as a collision's start distance).
     let radii_m: f64 = sp.bodies.iter().map(|b| b.radius_m).sum();
+    // Scaled by the largest component, so that 1e300 m/s reads as such,
+    // not as an overflow to inf.
+    let norm = |v: &[f64; 3]| {
+        let v = &v[..dim.min(3)];
+        let big = v.iter().fold(0.0, |m: f64, x| m.max(x.abs()));
+        if big == 0.0 {
+            return 0.0;
+        }
+        big * v.iter().map(|x| (x / big).powi(2)).sum::<f64>().sqrt()
+    };
     for (k, b) in sp.bodies.iter().enumerate() {
         let key = |f: &str| format!("setup.bodies.{k}.{f}");
         if let Some(c) = &b.core {
@@ -797,16 +807,6 @@ fn validate_spheres(sp: &Spheres, dim: usize) -> Result<(), (String, String)> {
                 "positions and velocities must be finite".into(),
             ));
         }
-        // Scaled by the largest component, so that 1e300 m/s reads as
-        // such, not as an overflow to inf.
-        let norm = |v: &[f64; 3]| {
-            let v = &v[..dim.min(3)];
-            let big = v.iter().fold(0.0, |m: f64, x| m.max(x.abs()));
-            if big == 0.0 {
-                return 0.0;
-            }
-            big * v.iter().map(|x| (x / big).powi(2)).sum::<f64>().sqrt()
-        };
         newtonian(
             &key("velocity_mps"),
             "gives the body a speed of",

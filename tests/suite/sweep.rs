@@ -221,12 +221,16 @@ fn list_prints_one_self_contained_command_per_run() {
     let grid = write_grid(
         root.path(),
         r#"["hydro"]"#,
-        "[[axes]]\nkey = \"impact.v0_mps\"\nvalues = [1e-300]\n\n[[axes]]\nkey = \"setup.mass_kg\"\nvalues = [2.5e20]\n",
+        "[[axes]]\nkey = \"impact.v0_mps\"\nvalues = [1e-300, 2.5e7]\n\n[[axes]]\nkey = \"setup.mass_kg\"\nvalues = [2.5e20]\n",
     );
     let o = shatter_ok(&sweep_args(&grid, &out, "--list", &[]));
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(
         text.contains("runs/hydro_v0_mps1e-300_mass_kg2.5e20 "),
+        "{text}"
+    );
+    assert!(
+        text.contains("runs/hydro_v0_mps25000000_mass_kg2.5e20 "),
         "{text}"
     );
 }
