@@ -66,8 +66,13 @@ pub enum RunError {
     /// (Not a `source`: the message is the set-up error's, said once.)
     #[error("{origin}: {error}")]
     Setup { origin: String, error: SetupError },
-    #[error("run stopped (last good state written to {snapshot})")]
-    Sim { source: SimError, snapshot: PathBuf },
+    /// `snapshot`: where the last good state went; `None` for an in-memory
+    /// run ([`evolve`], `shatter validate`), which writes nothing.
+    #[error("run stopped{}", last_state(.snapshot.as_deref()))]
+    Sim {
+        source: SimError,
+        snapshot: Option<PathBuf>,
+    },
     /// A shooting aim's approach failed (before the run wrote anything).
     #[error("the shooting aim's approach {attempt} stopped")]
     Aim { attempt: usize, source: SimError },
@@ -77,6 +82,14 @@ pub enum RunError {
     Sink { source: SinkError },
     #[error("cannot start {threads} worker threads: {message}")]
     Threads { threads: usize, message: String },
+}
+
+/// The tail of [`RunError::Sim`]'s message.
+fn last_state(snapshot: Option<&Path>) -> String {
+    snapshot.map_or_else(
+        || " (an in-memory run: nothing written)".to_string(),
+        |p| format!(" (last good state written to {})", p.display()),
+    )
 }
 
 /// What a finished run reports.
@@ -430,7 +443,7 @@ pub fn evolve<const D: usize>(
     while sim.t_s < t_end {
         sim.step_toward(t_end).map_err(|source| RunError::Sim {
             source,
-            snapshot: PathBuf::new(),
+            snapshot: None,
         })?;
     }
     Ok(Evolved {

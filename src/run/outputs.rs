@@ -402,7 +402,10 @@ impl<'a> Outputs<'a> {
             Ok(snapshot)
         })();
         match written {
-            Ok(snapshot) => RunError::Sim { source, snapshot },
+            Ok(snapshot) => RunError::Sim {
+                source,
+                snapshot: Some(snapshot),
+            },
             Err(e) => e,
         }
     }

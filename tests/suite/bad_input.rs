@@ -612,6 +612,23 @@ fn blow_up_stops_with_particle_quantity_and_time_after_writing_last_good_state()
     }
 }
 
+/// `shatter validate` runs in memory: a stopped run says why and that it
+/// wrote nothing, instead of naming an empty path as its last good state.
+#[test]
+fn a_stopped_validation_says_it_wrote_nothing() {
+    let o = shatter(&["validate", "sod", "--set", "time_step.dt_min_s=0.01"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    says(
+        &err,
+        &[
+            "run stopped (an in-memory run: nothing written): time step collapsed",
+            "below dt_min_s = 1e-2 s",
+        ],
+    );
+    assert!(!err.contains("written to"), "{err}");
+}
+
 /// A step that takes a density below zero stops the run naming the
 /// particle, the density and the step, with the last good state written:
 /// it was reported as a step collapsed to a negative length (the next
