@@ -20,8 +20,10 @@
 //! in the paper's code family. The alternative `(p_i + p_j)/(rho_i rho_j)`
 //! pair (Ott & Schnetter 2003) was measured against it: no gain on the shock
 //! tube (L1 0.03204 against 0.03206 on the equal-spacing lattice) and a
-//! worse Sedov radius (-5.6 % against -0.6 % at 32^3), so it is not used
-//! (docs/validation.md).
+//! worse Sedov radius (-5.6 % against -0.6 % at 32^3), so it is not used,
+//! though it holds a contact at rest across a mass jump exactly, where this
+//! pair leaves a pressure blip on the two particles beside the jump
+//! (docs/validation.md, "A mass jump at rest").
 //!
 //! Each pair's momentum term is exactly antisymmetric in floating point, so
 //! linear momentum is conserved to round-off. Loops gather over each

@@ -16,11 +16,14 @@ pub struct ShockTubeReport {
     pub l1_density: f64,
     pub window_m: [f64; 2],
     /// Measured minus exact position of each wave \[m\]: density crossings of
-    /// the same thresholds in the SPH and the exact profile.
-    pub rarefaction_head_error_m: f64,
-    pub rarefaction_tail_error_m: f64,
-    pub contact_error_m: f64,
-    pub shock_error_m: f64,
+    /// the same thresholds in the SPH and the exact profile. `None` (JSON
+    /// `null`) where the exact solution has no such wave: the thresholds are
+    /// Sod's pattern (a left rarefaction, a contact, a right shock), and a
+    /// stationary contact has neither a rarefaction nor a shock to measure.
+    pub rarefaction_head_error_m: Option<f64>,
+    pub rarefaction_tail_error_m: Option<f64>,
+    pub contact_error_m: Option<f64>,
+    pub shock_error_m: Option<f64>,
     pub particles_in_window: usize,
 }
 
@@ -94,13 +97,15 @@ pub fn shock_tube_report<F: Fields>(
         (Some(a), Some(b)) => a - b,
         _ => f64::NAN,
     };
+    let rarefaction = exact.p_star < exact.left.p && sl != l;
+    let shock = exact.p_star > exact.right.p;
     ShockTubeReport {
         l1_density: l1,
         window_m,
-        rarefaction_head_error_m: err(l - 0.1 * (l - sl), false),
-        rarefaction_tail_error_m: err(sl + 0.1 * (l - sl), false),
-        contact_error_m: err(0.5 * (sl + sr), false),
-        shock_error_m: err(0.5 * (sr + r), true),
+        rarefaction_head_error_m: rarefaction.then(|| err(l - 0.1 * (l - sl), false)),
+        rarefaction_tail_error_m: rarefaction.then(|| err(sl + 0.1 * (l - sl), false)),
+        contact_error_m: (sl != sr).then(|| err(0.5 * (sl + sr), false)),
+        shock_error_m: shock.then(|| err(0.5 * (sr + r), true)),
         particles_in_window: inside.len(),
     }
 }

@@ -60,6 +60,7 @@ fn sod_final_snapshot_matches_exact_solution() {
         ("contact", r.contact_error_m),
         ("shock", r.shock_error_m),
     ] {
+        let e = e.unwrap_or_else(|| panic!("Sod has a {what}"));
         assert!(e.abs() <= 0.005, "{what} off by {e} m");
     }
 }
@@ -82,4 +83,58 @@ fn rk2_meets_the_same_bound() {
     let exact = riemann_for(1.4, (1.0, 0.0, 1.0), (0.125, 0.0, 0.1)).unwrap();
     let r = shock_tube_report(&e.state, &exact, 0.5, 0.2, [0.1, 0.9]);
     assert!(r.l1_density <= 0.01, "L1 {}", r.l1_density);
+}
+
+/// A contact discontinuity at rest, with the particle mass jumping by 8
+/// across it (`scenarios/validation/contact.toml`, equal spacing, `h` = 2
+/// spacings): the exact solution is the initial state, so whatever moves is
+/// the scheme's error at a mass jump, the kind the paper's target has at its
+/// basalt/ice interface (2.9:1). The two particles at the jump settle at
+/// pressures 0.64 and 1.08 (at every resolution) and send out a sound pulse
+/// as they do; the density error and the pulse shrink as the particles grow
+/// in number, and the contact stays put. Measured at t = 0.2, 500 and 1000
+/// particles: L1 1.15e-3 and 5.8e-4, the fastest particle at 0.081 and
+/// 0.055 of the dense side's sound speed, the contact 45 and 35 um off
+/// (docs/validation.md, with 250 to 4000 particles).
+#[test]
+fn a_stationary_contact_with_an_eightfold_mass_jump_stays_put_and_converges() {
+    let exact = riemann_for(1.4, (1.0, 0.0, 1.0), (0.125, 0.0, 1.0)).unwrap();
+    assert_eq!(exact.v_star, 0.0);
+    let c_dense = 1.4f64.sqrt();
+    let at = |n: usize| {
+        let (s, m) = scenario(
+            "scenarios/validation/contact.toml",
+            &[&format!("setup.particles={n}")],
+        );
+        let e = shatter::run::evolve::<1>(&s, &m).unwrap();
+        let (lo, hi) = e
+            .state
+            .mass
+            .iter()
+            .fold((f64::MAX, 0.0f64), |(lo, hi), &m| (lo.min(m), hi.max(m)));
+        assert!((hi / lo - 8.0).abs() < 1e-9, "mass ratio {}", hi / lo);
+        let r = shock_tube_report(&e.state, &exact, 0.5, e.t_s, [0.1, 0.9]);
+        let v_max = e.state.vel.iter().map(|v| v[0].abs()).fold(0.0, f64::max);
+        eprintln!("{n} particles: {r:?}, max |v| / c = {}", v_max / c_dense);
+        assert!(r.rarefaction_head_error_m.is_none() && r.shock_error_m.is_none());
+        let contact = r.contact_error_m.expect("the contact is a wave");
+        // Within a tenth of a spacing.
+        assert!(
+            contact.abs() <= 0.1 / n as f64,
+            "{n}: contact off by {contact} m"
+        );
+        (r.l1_density, v_max / c_dense)
+    };
+    let (l1_coarse, v_coarse) = at(500);
+    let (l1, v) = at(1000);
+    assert!(l1 <= 1e-3, "L1 {l1}");
+    assert!(
+        l1_coarse / l1 >= 1.8,
+        "L1 {l1_coarse} -> {l1}: not first order"
+    );
+    assert!(v <= 0.08, "max |v| / c {v}");
+    assert!(
+        v_coarse / v >= 1.3,
+        "max |v| / c {v_coarse} -> {v}: the pulse does not shrink"
+    );
 }
