@@ -317,6 +317,18 @@ fn sets_distinct(overrides: &[String]) -> Result<(), InputError> {
     Ok(())
 }
 
+/// The text [`read_scenario`] read for `scenario`, read again.
+fn scenario_text(scenario: &str) -> Option<String> {
+    let path = PathBuf::from(scenario);
+    if path.is_file() {
+        return std::fs::read_to_string(path).ok();
+    }
+    shatter::EMBEDDED_SCENARIOS
+        .iter()
+        .find(|(n, _)| *n == scenario)
+        .map(|(_, t)| t.to_string())
+}
+
 /// A scenario file, or an embedded scene by name when no such file exists.
 fn read_scenario(
     scenario: &str,
@@ -510,8 +522,24 @@ fn dispatch(cli: Cli, matches: &clap::ArgMatches) -> anyhow::Result<()> {
             threads,
             json,
         } => {
-            let (scn, materials, _) = read_scenario(&scenario, &overrides)?;
-            let report = validate(&scn, &materials, threads)?;
+            let (scn, materials, origin) = read_scenario(&scenario, &overrides)?;
+            let report = validate(&scn, &materials, threads).map_err(|e| {
+                use shatter::validation::ValidationError as V;
+                match e.downcast::<V>() {
+                    // Named as the load's checks name a key: file and line.
+                    Ok(V::Key { key, message }) => shatter::scenario::invalid_after_load(
+                        &scenario_text(&scenario).unwrap_or_default(),
+                        &origin,
+                        &overrides,
+                        key.to_string(),
+                        message,
+                    )
+                    .into(),
+                    Ok(V::Scene(m)) => V::Scene(format!("{origin}: {m}")).into(),
+                    Ok(other) => other.into(),
+                    Err(e) => e,
+                }
+            })?;
             if json {
                 say!("{}", serde_json::to_string_pretty(&report)?)?;
             } else {

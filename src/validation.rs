@@ -24,6 +24,9 @@ pub struct ShockTubeReport {
     pub rarefaction_tail_error_m: Option<f64>,
     pub contact_error_m: Option<f64>,
     pub shock_error_m: Option<f64>,
+    /// Waves of the exact solution whose threshold the SPH profile never
+    /// crosses (their error is NaN, which JSON writes as `null` too).
+    pub waves_not_found: Vec<&'static str>,
     pub particles_in_window: usize,
 }
 
@@ -99,13 +102,27 @@ pub fn shock_tube_report<F: Fields>(
     };
     let rarefaction = exact.p_star < exact.left.p && sl != l;
     let shock = exact.p_star > exact.right.p;
+    let waves = [
+        ("rarefaction head", rarefaction, l - 0.1 * (l - sl), false),
+        ("rarefaction tail", rarefaction, sl + 0.1 * (l - sl), false),
+        ("contact", sl != sr, 0.5 * (sl + sr), false),
+        ("shock", shock, 0.5 * (sr + r), true),
+    ];
+    let errors = waves.map(|(_, exists, level, from_right)| exists.then(|| err(level, from_right)));
+    let waves_not_found = waves
+        .iter()
+        .zip(&errors)
+        .filter(|(_, e)| e.is_some_and(f64::is_nan))
+        .map(|(w, _)| w.0)
+        .collect();
     ShockTubeReport {
         l1_density: l1,
         window_m,
-        rarefaction_head_error_m: rarefaction.then(|| err(l - 0.1 * (l - sl), false)),
-        rarefaction_tail_error_m: rarefaction.then(|| err(sl + 0.1 * (l - sl), false)),
-        contact_error_m: (sl != sr).then(|| err(0.5 * (sl + sr), false)),
-        shock_error_m: shock.then(|| err(0.5 * (sr + r), true)),
+        rarefaction_head_error_m: errors[0],
+        rarefaction_tail_error_m: errors[1],
+        contact_error_m: errors[2],
+        shock_error_m: errors[3],
+        waves_not_found,
         particles_in_window: inside.len(),
     }
 }
@@ -273,8 +290,62 @@ pub fn maclaurin_report<F: Fields>(
 pub enum ValidationError {
     #[error("{0}")]
     Scene(String),
+    /// A scenario key the exact solution cannot be held to (the command
+    /// names its file and line).
+    #[error("key `{key}`: {message}")]
+    Key { key: &'static str, message: String },
     #[error(transparent)]
     Run(#[from] crate::run::RunError),
+}
+
+/// The exact solution is the unbounded tube's only while its outermost
+/// waves stay clear of the walls (which move with the states beside them):
+/// the end time must come before either wave reaches its wall. A side whose
+/// pressure the solution keeps (no wave, as beside a contact at rest) sets
+/// no limit.
+fn walls_clear(
+    t: &crate::scenario::setup::ShockTube,
+    exact: &RiemannSolution,
+    t_end_s: f64,
+) -> Result<(), ValidationError> {
+    // Wave speeds: the positions after unit time from the origin.
+    let w = exact.waves(0.0, 1.0);
+    let same = |p: f64| (exact.p_star - p).abs() <= 1e-12 * p.abs();
+    let wave = |p: f64, kind: &str| {
+        if exact.p_star > p {
+            "shock".to_string()
+        } else {
+            format!("rarefaction's {kind}")
+        }
+    };
+    let sides = [
+        (
+            "left",
+            same(exact.left.p),
+            (t.x_diaphragm_m - t.x_min_m) / (t.left.v_mps - w.left_head),
+            wave(exact.left.p, "head"),
+        ),
+        (
+            "right",
+            same(exact.right.p),
+            (t.x_max_m - t.x_diaphragm_m) / (w.right_front - t.right.v_mps),
+            wave(exact.right.p, "front"),
+        ),
+    ];
+    for (side, quiet, t_reach_s, what) in sides {
+        if !quiet && t_reach_s < t_end_s {
+            return Err(ValidationError::Key {
+                key: "time.t_end_s",
+                message: format!(
+                    "{t_end_s} s is past the time the exact solution holds: the {side} {what} \
+                     reaches the {side} wall (moving with the {side} state) at t = \
+                     {t_reach_s:.6} s; allowed: an end time before that, or a longer tube \
+                     (`setup.x_min_m`, `setup.x_max_m`)"
+                ),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// Evolves a validation scene (the 1D shock tube, the 3D Sedov blast, or
@@ -308,16 +379,25 @@ pub fn validate_scene(
             .ok_or_else(|| {
                 ValidationError::Scene("the shock-tube states generate vacuum".into())
             })?;
+            walls_clear(t, &exact, s.time.t_end_s)?;
+            // A tenth of the tube in from each end, and further where a wall
+            // moving with its state has come in.
             let window = [
-                t.x_min_m + 0.1 * (t.x_max_m - t.x_min_m),
-                t.x_max_m - 0.1 * (t.x_max_m - t.x_min_m),
+                t.x_min_m + 0.1 * (t.x_max_m - t.x_min_m) + (t.left.v_mps * e.t_s).max(0.0),
+                t.x_max_m - 0.1 * (t.x_max_m - t.x_min_m) + (t.right.v_mps * e.t_s).min(0.0),
             ];
             let r = shock_tube_report(&e.state, &exact, t.x_diaphragm_m, e.t_s, window);
             let mut v = serde_json::to_value(r).expect("plain numbers");
             v["steps"] = e.steps.into();
             v["derivative_evaluations"] = e.evaluations.into();
             v["wall_time_s"] = e.wall_time_s.into();
-            v["energy_drift_rel"] = drift(&e.initial_budget, &e.final_budget).into();
+            // Walls moving with their states push on undisturbed gas, so
+            // their work per unit area is exact: (p_L v_L - p_R v_R) t. The
+            // drift is what the energy changed by beyond it.
+            let work = (t.left.p_pa * t.left.v_mps - t.right.p_pa * t.right.v_mps) * e.t_s;
+            let (e0, e1) = (e.initial_budget.e_tot_j(), e.final_budget.e_tot_j());
+            v["wall_work_j"] = work.into();
+            v["energy_drift_rel"] = ((e1 - e0 - work) / e0).into();
             v
         }
         (Setup::Sedov(b), 3) => {

@@ -308,6 +308,38 @@ pub fn parse_scenario(
     Ok((scenario, materials))
 }
 
+/// [`ScenarioError::Invalid`] for a check made after loading (`shatter
+/// validate`'s): `origin`, the key's line in `text` with the `overrides`
+/// applied, as the load's own checks name it.
+pub fn invalid_after_load(
+    text: &str,
+    origin: &str,
+    overrides: &[String],
+    key: String,
+    message: String,
+) -> ScenarioError {
+    let line = text
+        .parse::<toml_edit::DocumentMut>()
+        .ok()
+        .and_then(|mut doc| {
+            for o in overrides {
+                apply_override(&mut doc, o).ok()?;
+            }
+            locate(&doc.to_string(), &key)
+        });
+    let origin = if overrides.is_empty() {
+        origin.to_string()
+    } else {
+        format!("{origin} (with --set)")
+    };
+    ScenarioError::Invalid {
+        origin,
+        line,
+        key,
+        message,
+    }
+}
+
 /// Reads a scenario file.
 pub fn load_scenario(
     path: &Path,

@@ -12,7 +12,9 @@ pub mod limits;
 mod load;
 pub mod setup;
 
-pub use load::{PRESETS, ScenarioError, load_scenario, override_key, parse_scenario, preset};
+pub use load::{
+    PRESETS, ScenarioError, invalid_after_load, load_scenario, override_key, parse_scenario, preset,
+};
 
 use crate::eos::Eos;
 use crate::integrate::{Integrator, TimeStepParams};

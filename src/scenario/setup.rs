@@ -1103,10 +1103,12 @@ pub fn build_aimed<const D: usize>(
             for (x, st, m, frozen) in line {
                 let mut xv = Vector::<D>::zeros();
                 xv[0] = x;
+                // The walls move with the undisturbed state beside them, so
+                // they launch no wave and the exact solution of the unbounded
+                // tube holds (Toro's tests with moving states); at rest they
+                // are fixed walls.
                 let mut vv = Vector::<D>::zeros();
-                if !frozen {
-                    vv[0] = st.v_mps;
-                }
+                vv[0] = st.v_mps;
                 let u = st.p_pa / ((gamma - 1.0) * st.rho_kgm3);
                 push(xv, vv, m, st.rho_kgm3, u, frozen);
             }

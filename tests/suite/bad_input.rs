@@ -1469,3 +1469,59 @@ fn starts_faster_than_a_tenth_of_light_or_too_far_apart_are_refused() {
         "setup.bodies.0.center_m=[-873.1e6, 0.0, 0.0]",
     ]);
 }
+
+/// `shatter validate` holds a shock tube to the unbounded tube's exact
+/// solution, which stops holding when a wave reaches a wall: an end time
+/// past that is refused, naming the file, the line, the key, which wave and
+/// when, instead of reporting errors against a solution that no longer
+/// applies. (Sod's shock reaches the right wall at t = 0.285363 s.)
+#[test]
+fn a_validation_past_a_wave_reaching_a_wall_is_refused_by_key_and_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let long = dir.path().join("sod_long.toml");
+    let text = std::fs::read_to_string(repo("scenarios/validation/sod.toml")).unwrap();
+    assert!(text.contains("\nt_end_s = 0.2\n"));
+    std::fs::write(
+        &long,
+        text.replacen("\nt_end_s = 0.2\n", "\nt_end_s = 0.3\n", 1),
+    )
+    .unwrap();
+    let o = shatter(&["validate", long.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    says(
+        &err,
+        &[
+            "sod_long.toml:13: key `time.t_end_s`: 0.3 s is past the time the exact solution holds",
+            "the right shock reaches the right wall",
+            "at t = 0.285363 s",
+            "allowed: an end time before that",
+        ],
+    );
+    // Walls that move with their states: Toro's test 5 on [0, 1] loses its
+    // right state to the incoming wall at t = 0.0085 s, before its 0.012 s.
+    let toro1 = repo("scenarios/validation/toro1.toml");
+    let o = shatter(&[
+        "validate",
+        toro1.to_str().unwrap(),
+        "--set",
+        "setup.left={ rho_kgm3 = 1.0, p_pa = 1000.0, v_mps = -19.59745 }",
+        "--set",
+        "setup.right={ rho_kgm3 = 1.0, p_pa = 0.01, v_mps = -19.59745 }",
+        "--set",
+        "setup.x_diaphragm_m=0.8",
+        "--set",
+        "time.t_end_s=0.012",
+        "--set",
+        "time.output_interval_s=0.0012",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    says(
+        &err,
+        &[
+            "toro1.toml (with --set):15: key `time.t_end_s`",
+            "the right shock reaches the right wall (moving with the right state) at t = 0.0085",
+        ],
+    );
+}

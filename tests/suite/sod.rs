@@ -138,3 +138,42 @@ fn a_stationary_contact_with_an_eightfold_mass_jump_stays_put_and_converges() {
         "max |v| / c {v_coarse} -> {v}: the pulse does not shrink"
     );
 }
+
+/// Toro's test 1 (`scenarios/validation/toro1.toml`): Sod's states with the
+/// left gas flowing in at 0.75, a sonic point in the rarefaction. The walls
+/// move with their states, so the unbounded tube's exact solution holds
+/// (fixed walls sent a rarefaction into the window: L1 0.106), and their
+/// work, `(p_L v_L - p_R v_R) t` = 0.15, is the energy's only change. The
+/// same problem seen from the left gas (every velocity less 0.75) must give
+/// the same errors: SPH only sees relative velocities. Measured at 1000
+/// particles: L1 0.0053; head -1.4, tail +1.8, contact +1.1, shock -3.8 mm
+/// (docs/validation.md).
+#[test]
+fn toro_s_test_1_matches_in_the_lab_and_in_the_left_gas_s_frame() {
+    let report = |over: &[&str]| {
+        let (s, m) = scenario("scenarios/validation/toro1.toml", over);
+        shatter::validation::validate_scene(&s, &m).unwrap()
+    };
+    let lab = report(&[]);
+    let moving = report(&["setup.left.v_mps=0.0", "setup.right.v_mps=-0.75"]);
+    eprintln!("{lab}\n{moving}");
+    let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k}: {v}"));
+    assert!(f(&lab, "l1_density") <= 0.01, "{lab}");
+    assert!((f(&lab, "wall_work_j") - 0.15).abs() < 1e-12, "{lab}");
+    for k in [
+        "rarefaction_head_error_m",
+        "rarefaction_tail_error_m",
+        "contact_error_m",
+        "shock_error_m",
+    ] {
+        assert!(f(&lab, k).abs() <= 0.005, "{k}: {lab}");
+        assert!(
+            (f(&lab, k) - f(&moving, k)).abs() <= 1e-9,
+            "{k}: {lab} against {moving}"
+        );
+    }
+    assert!((f(&lab, "l1_density") - f(&moving, "l1_density")).abs() <= 1e-9);
+    for r in [&lab, &moving] {
+        assert!(f(r, "energy_drift_rel").abs() < 1e-5, "{r}");
+    }
+}
