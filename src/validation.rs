@@ -370,7 +370,6 @@ pub fn validate_scene(
     let out = match (&s.setup, s.run.dimension) {
         (Setup::ShockTube(t), 1) => {
             let gamma = gamma()?;
-            let e = crate::run::evolve::<1>(s, materials)?;
             let exact = riemann_for(
                 gamma,
                 (t.left.rho_kgm3, t.left.v_mps, t.left.p_pa),
@@ -380,6 +379,7 @@ pub fn validate_scene(
                 ValidationError::Scene("the shock-tube states generate vacuum".into())
             })?;
             walls_clear(t, &exact, s.time.t_end_s)?;
+            let e = crate::run::evolve::<1>(s, materials)?;
             // A tenth of the tube in from each end, and further where a wall
             // moving with its state has come in.
             let window = [

@@ -162,8 +162,8 @@ pub struct FluidState {
     pub v_mps: f64,
 }
 
-/// A 1D Riemann problem on equally spaced particles (particle masses follow
-/// the density), with frozen wall particles beyond both ends.
+/// A 1D Riemann problem, with kinematic wall particles beyond both ends that
+/// move with the state beside them (at rest for Sod's tube).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ShockTube {
