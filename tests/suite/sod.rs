@@ -142,7 +142,7 @@ fn a_stationary_contact_with_an_eightfold_mass_jump_stays_put_and_converges() {
 /// Toro's test 1 (`scenarios/validation/toro1.toml`): Sod's states with the
 /// left gas flowing in at 0.75, a sonic point in the rarefaction. The walls
 /// move with their states, so the unbounded tube's exact solution holds
-/// (fixed walls sent a rarefaction into the window: L1 0.106), and their
+/// (fixed walls sent a rarefaction into the window: L1 0.105), and their
 /// work, `(p_L v_L - p_R v_R) t` = 0.15, is the energy's only change. The
 /// same problem seen from the left gas (every velocity less 0.75) must give
 /// the same errors: SPH only sees relative velocities. Measured at 1000
