@@ -273,11 +273,7 @@ pub fn parse_scenario(
     } else {
         doc.to_string()
     };
-    let origin_full = if overrides.is_empty() {
-        origin.to_string()
-    } else {
-        format!("{origin} (with --set)")
-    };
+    let origin_full = with_sets(origin, overrides);
     let scenario: Scenario = toml::from_str(&effective).map_err(|e| {
         let reread = |t: &str| toml::from_str::<Scenario>(t).err();
         let placed = place(&effective, &e, &scenario_variant, &reread);
@@ -308,6 +304,15 @@ pub fn parse_scenario(
     Ok((scenario, materials))
 }
 
+/// How errors name a scenario: its origin, marked when `--set` changed it.
+fn with_sets(origin: &str, overrides: &[String]) -> String {
+    if overrides.is_empty() {
+        origin.to_string()
+    } else {
+        format!("{origin} (with --set)")
+    }
+}
+
 /// [`ScenarioError::Invalid`] for a check made after loading (`shatter
 /// validate`'s): `origin`, the key's line in `text` with the `overrides`
 /// applied, as the load's own checks name it.
@@ -327,13 +332,8 @@ pub fn invalid_after_load(
             }
             locate(&doc.to_string(), &key)
         });
-    let origin = if overrides.is_empty() {
-        origin.to_string()
-    } else {
-        format!("{origin} (with --set)")
-    };
     ScenarioError::Invalid {
-        origin,
+        origin: with_sets(origin, overrides),
         line,
         key,
         message,
