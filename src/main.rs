@@ -4,7 +4,7 @@ use anyhow::Context as _;
 use clap::{CommandFactory as _, FromArgMatches as _, Parser, Subcommand};
 use shatter::material::{Material, MaterialError};
 use shatter::run::{Recording, RunError, RunOptions, run, smoothing_length_m};
-use shatter::scenario::{ScenarioError, load_scenario, parse_scenario};
+use shatter::scenario::{ScenarioError, load_scenario_keeping_text, parse_scenario};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -317,23 +317,17 @@ fn sets_distinct(overrides: &[String]) -> Result<(), InputError> {
     Ok(())
 }
 
-/// The text [`read_scenario`] read for `scenario`, read again.
-fn scenario_text(scenario: &str) -> Option<String> {
-    let path = PathBuf::from(scenario);
-    if path.is_file() {
-        return std::fs::read_to_string(path).ok();
-    }
-    shatter::EMBEDDED_SCENARIOS
-        .iter()
-        .find(|(n, _)| *n == scenario)
-        .map(|(_, t)| t.to_string())
+/// What [`read_scenario`] read: the scenario, its materials, how errors name
+/// it, and its text (for a later check to find a key's line in).
+struct ReadScenario {
+    scenario: shatter::scenario::Scenario,
+    materials: Vec<Material>,
+    origin: String,
+    text: String,
 }
 
 /// A scenario file, or an embedded scene by name when no such file exists.
-fn read_scenario(
-    scenario: &str,
-    overrides: &[String],
-) -> anyhow::Result<(shatter::scenario::Scenario, Vec<Material>, String)> {
+fn read_scenario(scenario: &str, overrides: &[String]) -> anyhow::Result<ReadScenario> {
     sets_distinct(overrides)?;
     let path = PathBuf::from(scenario);
     match shatter::EMBEDDED_SCENARIOS
@@ -342,8 +336,13 @@ fn read_scenario(
     {
         Some((name, text)) if !path.is_file() => {
             let origin = format!("embedded scene `{name}`");
-            let (s, m) = parse_scenario(text, &origin, overrides, None)?;
-            Ok((s, m, origin))
+            let (scenario, materials) = parse_scenario(text, &origin, overrides, None)?;
+            Ok(ReadScenario {
+                scenario,
+                materials,
+                origin,
+                text: text.to_string(),
+            })
         }
         // A bare word that names neither, or nothing at all (`''`): say what
         // the embedded scenes are.
@@ -359,8 +358,13 @@ fn read_scenario(
             .into())
         }
         _ => {
-            let (s, m) = load_scenario(&path, overrides)?;
-            Ok((s, m, path.display().to_string()))
+            let (scenario, materials, text) = load_scenario_keeping_text(&path, overrides)?;
+            Ok(ReadScenario {
+                scenario,
+                materials,
+                origin: path.display().to_string(),
+                text,
+            })
         }
     }
 }
@@ -522,13 +526,18 @@ fn dispatch(cli: Cli, matches: &clap::ArgMatches) -> anyhow::Result<()> {
             threads,
             json,
         } => {
-            let (scn, materials, origin) = read_scenario(&scenario, &overrides)?;
+            let ReadScenario {
+                scenario: scn,
+                materials,
+                origin,
+                text,
+            } = read_scenario(&scenario, &overrides)?;
             let report = validate(&scn, &materials, threads).map_err(|e| {
                 use shatter::validation::ValidationError as V;
                 match e.downcast::<V>() {
                     // Named as the load's checks name a key: file and line.
                     Ok(V::Key { key, message }) => shatter::scenario::invalid_after_load(
-                        &scenario_text(&scenario).unwrap_or_default(),
+                        &text,
                         &origin,
                         &overrides,
                         key.to_string(),
@@ -614,7 +623,12 @@ fn run_command(args: RunArgs) -> anyhow::Result<()> {
         set_once(&overrides, "--particles", "setup.particles")?;
         overrides.push(format!("setup.particles={n}"));
     }
-    let (scn, materials, origin) = read_scenario(&scenario, &overrides)?;
+    let ReadScenario {
+        scenario: scn,
+        materials,
+        origin,
+        ..
+    } = read_scenario(&scenario, &overrides)?;
     let recording = record.recording(&out)?;
     // The default recording is of 3D scenes only, and only with rerun.
     if record.rrd_every.is_some() && recording == Recording::Default {

@@ -2,7 +2,7 @@
 //! shared by the tests, `shatter validate` and the documentation.
 
 use crate::analytic::maclaurin::MaclaurinSpheroid;
-use crate::analytic::riemann::{Primitive, RiemannSolution};
+use crate::analytic::riemann::{Primitive, RiemannSolution, Wave};
 use crate::analytic::sedov::SedovSolution;
 use crate::bodies::body_figure;
 use crate::math::deterministic_sum;
@@ -100,8 +100,8 @@ pub fn shock_tube_report<F: Fields>(
         (Some(a), Some(b)) => a - b,
         _ => f64::NAN,
     };
-    let rarefaction = exact.p_star < exact.left.p && sl != l;
-    let shock = exact.p_star > exact.right.p;
+    let rarefaction = exact.left_wave() == Wave::Rarefaction;
+    let shock = exact.right_wave() == Wave::Shock;
     let waves = [
         ("rarefaction head", rarefaction, l - 0.1 * (l - sl), false),
         ("rarefaction tail", rarefaction, sl + 0.1 * (l - sl), false),
@@ -310,30 +310,27 @@ fn walls_clear(
 ) -> Result<(), ValidationError> {
     // Wave speeds: the positions after unit time from the origin.
     let w = exact.waves(0.0, 1.0);
-    let same = |p: f64| (exact.p_star - p).abs() <= 1e-12 * p.abs();
-    let wave = |p: f64, kind: &str| {
-        if exact.p_star > p {
-            "shock".to_string()
-        } else {
-            format!("rarefaction's {kind}")
-        }
-    };
     let sides = [
         (
             "left",
-            same(exact.left.p),
+            exact.left_wave(),
             (t.x_diaphragm_m - t.x_min_m) / (t.left.v_mps - w.left_head),
-            wave(exact.left.p, "head"),
+            "head",
         ),
         (
             "right",
-            same(exact.right.p),
+            exact.right_wave(),
             (t.x_max_m - t.x_diaphragm_m) / (w.right_front - t.right.v_mps),
-            wave(exact.right.p, "front"),
+            "front",
         ),
     ];
-    for (side, quiet, t_reach_s, what) in sides {
-        if !quiet && t_reach_s < t_end_s {
+    for (side, wave, t_reach_s, edge) in sides {
+        let what = match wave {
+            Wave::None => continue,
+            Wave::Shock => "shock".to_string(),
+            Wave::Rarefaction => format!("rarefaction's {edge}"),
+        };
+        if t_reach_s < t_end_s {
             return Err(ValidationError::Key {
                 key: "time.t_end_s",
                 message: format!(

@@ -23,6 +23,16 @@ pub struct RiemannSolution {
     pub rho_star_right: f64,
 }
 
+/// The wave a side sends out: a shock where the star pressure is above the
+/// side's, a rarefaction where below, none where equal (to 1e-12, as beside
+/// a contact at rest).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Wave {
+    None,
+    Shock,
+    Rarefaction,
+}
+
 /// Positions of the waves at time `t` for a diaphragm at `x0`.
 #[derive(Clone, Copy, Debug)]
 pub struct WavePositions {
@@ -57,6 +67,26 @@ fn f_k(gamma: f64, p: f64, s: &Primitive) -> (f64, f64) {
 }
 
 impl RiemannSolution {
+    /// The left state's wave.
+    pub fn left_wave(&self) -> Wave {
+        self.wave_into(self.left.p)
+    }
+
+    /// The right state's wave.
+    pub fn right_wave(&self) -> Wave {
+        self.wave_into(self.right.p)
+    }
+
+    fn wave_into(&self, p: f64) -> Wave {
+        if (self.p_star - p).abs() <= 1e-12 * p.abs() {
+            Wave::None
+        } else if self.p_star > p {
+            Wave::Shock
+        } else {
+            Wave::Rarefaction
+        }
+    }
+
     /// Solves the problem; `None` if the states generate vacuum.
     pub fn solve(gamma: f64, left: Primitive, right: Primitive) -> Option<Self> {
         let (cl, cr) = (sound(gamma, &left), sound(gamma, &right));

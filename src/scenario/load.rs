@@ -345,11 +345,21 @@ pub fn load_scenario(
     path: &Path,
     overrides: &[String],
 ) -> Result<(Scenario, Vec<Material>), ScenarioError> {
+    load_scenario_keeping_text(path, overrides).map(|(s, m, _)| (s, m))
+}
+
+/// [`load_scenario`], also returning the file's text (for a check made
+/// after loading to find a key's line in: [`invalid_after_load`]).
+pub fn load_scenario_keeping_text(
+    path: &Path,
+    overrides: &[String],
+) -> Result<(Scenario, Vec<Material>, String), ScenarioError> {
     let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
         path: path.to_path_buf(),
         source,
     })?;
-    parse_scenario(&text, &path.display().to_string(), overrides, path.parent())
+    let (s, m) = parse_scenario(&text, &path.display().to_string(), overrides, path.parent())?;
+    Ok((s, m, text))
 }
 
 /// The run's material table, in the order of the scenario's `materials` keys

@@ -13,7 +13,8 @@ mod load;
 pub mod setup;
 
 pub use load::{
-    PRESETS, ScenarioError, invalid_after_load, load_scenario, override_key, parse_scenario, preset,
+    PRESETS, ScenarioError, invalid_after_load, load_scenario, load_scenario_keeping_text,
+    override_key, parse_scenario, preset,
 };
 
 use crate::eos::Eos;

@@ -1,6 +1,6 @@
 //! The exact solutions against published numbers we did not compute.
 
-use shatter::analytic::riemann::{Primitive, RiemannSolution};
+use shatter::analytic::riemann::{Primitive, RiemannSolution, Wave};
 use shatter::analytic::sedov::SedovSolution;
 
 fn solve(l: (f64, f64, f64), r: (f64, f64, f64)) -> RiemannSolution {
@@ -75,6 +75,33 @@ fn sod_wave_speeds() {
     assert!((w.left_head + 1.4f64.sqrt()).abs() < 1e-12);
     assert!((w.right_front - 1.75216).abs() < 1e-5);
     assert!((w.contact - 0.92745).abs() < 1e-5);
+}
+
+/// Which wave each side sends out, for Toro's Table 4.1 tests (tests 1 and
+/// 3: a left rarefaction and a right shock; test 2: two rarefactions; test
+/// 4: two shocks) and a contact at rest (neither side sends one).
+#[test]
+fn each_side_s_wave_is_named_by_its_star_pressure() {
+    use Wave::*;
+    for (l, r, left, right) in [
+        ((1.0, 0.75, 1.0), (0.125, 0.0, 0.1), Rarefaction, Shock),
+        ((1.0, -2.0, 0.4), (1.0, 2.0, 0.4), Rarefaction, Rarefaction),
+        ((1.0, 0.0, 1000.0), (1.0, 0.0, 0.01), Rarefaction, Shock),
+        (
+            (5.99924, 19.5975, 460.894),
+            (5.99242, -6.19633, 46.095),
+            Shock,
+            Shock,
+        ),
+        ((1.0, 0.0, 1.0), (0.125, 0.0, 1.0), None, None),
+    ] {
+        let s = solve(l, r);
+        assert_eq!(
+            (s.left_wave(), s.right_wave()),
+            (left, right),
+            "{l:?} {r:?}"
+        );
+    }
 }
 
 #[test]
