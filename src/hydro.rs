@@ -1,5 +1,6 @@
 //! The strengthless hydro model, Maindl et al. (2015), Sect. 2.2, eq. (11),
-//! with the continuity equation (1) integrated for the density and the
+//! with the continuity equation (1) integrated for the density (or, for
+//! gas tests without free surfaces, the kernel sum: [`Density`]) and the
 //! Monaghan (1992) artificial viscosity.
 //!
 //! SPH forms (Monaghan 1992, with `W_ij = W(|x_i - x_j|, h)` and
@@ -56,6 +57,56 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Hydro {
     pub pressure_gradient: PressureGradient,
+    pub density: Density,
+}
+
+/// Where the hydro model's density comes from (`sph.density`).
+///
+/// The continuity equation's volume-weighted divergence is not the time
+/// derivative of any kernel sum, so where the density changes within a
+/// kernel (a shock, a rarefaction) the density it integrates parts from the
+/// particles' own spacing by an amount set by the jump, not by `h`: +2.1 %
+/// behind the shock of Toro's test 1 and +0.8 % behind Sod's, at every
+/// resolution. The momentum equation then feels `p (rho_geo / rho)^2`, the
+/// shocked gas is softer than its equation of state, and the shock runs
+/// 0.8 % slow (docs/validation.md, "Toro's test 1"). The kernel sum has
+/// exactly the rate `sum_j m_j v_ij . grad W` that the energy equation
+/// uses, so with it the pair is the Lagrangian SPH of a fixed `h` and the
+/// shock converges. At a free surface it falls short by the missing
+/// neighbours, which a self-gravitating body with strength cannot afford,
+/// so it is offered for the hydro model only and the paper's continuity
+/// stays the default.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Density {
+    /// Eq. (1) integrated in time (the paper's).
+    #[default]
+    Continuity,
+    /// `rho_i = sum_j m_j W_ij` over every neighbour and the particle
+    /// itself, from the positions at each evaluation. Its rate is left
+    /// zero, so `time_step.max_rel_change_rho` has nothing to limit and the
+    /// Courant condition sets the step.
+    Summation,
+}
+
+/// The kernel-sum density `rho_i = m_i W(0) + sum_j m_j W_ij` of every
+/// particle that moves; frozen (wall) particles keep theirs. Each sum runs
+/// in list order, so it has the same bits for every thread count.
+pub fn summation_density<const D: usize, F: crate::particles::Fields>(
+    ctx: &SphContext<'_, D>,
+    s: &mut Particles<D, F>,
+    nl: &NeighbourList,
+) {
+    let w0 = ctx.kernel.w(0.0);
+    let (pos, mass, frozen) = (&s.pos, &s.mass, &s.frozen);
+    s.rho.par_iter_mut().enumerate().for_each(|(i, rho)| {
+        if !frozen[i] {
+            *rho = nl.of(i).iter().fold(mass[i] * w0, |acc, &j| {
+                let j = j as usize;
+                acc + mass[j] * ctx.kernel.w((pos[i] - pos[j]).norm())
+            });
+        }
+    });
 }
 
 /// How the hydro model discretises the pressure force
@@ -376,6 +427,19 @@ impl<const D: usize> Model<D> for Hydro {
 
     fn init_fields(&self, _: &Particles<D>, _: &[crate::material::Material]) {}
 
+    fn update_density(
+        &self,
+        ctx: &SphContext<'_, D>,
+        s: &mut Particles<D, ()>,
+        nl: &NeighbourList,
+    ) -> bool {
+        let sums = self.density == Density::Summation;
+        if sums {
+            summation_density(ctx, s, nl);
+        }
+        sums
+    }
+
     fn rates(
         &self,
         ctx: &SphContext<'_, D>,
@@ -397,6 +461,10 @@ impl<const D: usize> Model<D> for Hydro {
                     .collect();
                 pair_loop::<D, true>(ctx, s, nl, &site, &pc, out);
             }
+        }
+        if self.density == Density::Summation {
+            // The density is the kernel sum at each evaluation, not integrated.
+            out.drho.fill(0.0);
         }
     }
 }

@@ -42,6 +42,20 @@ pub trait Model<const D: usize>: Clone + Send + Sync {
     /// The model's fields for particles as set up (zero stress, no damage,
     /// seeded flaws for the solid model).
     fn init_fields(&self, s: &Particles<D>, materials: &[Material]) -> Self::Fields;
+    /// Sets the densities of `s` from its positions where the model takes
+    /// them from a kernel sum (the hydro model's `sph.density =
+    /// "summation"`) and says so; called before [`Self::rates`] at every
+    /// evaluation. Nothing, and `false`, where the density is integrated
+    /// (eq. 1), the default.
+    fn update_density(
+        &self,
+        _ctx: &SphContext<'_, D>,
+        _s: &mut Particles<D, Self::Fields>,
+        _nl: &NeighbourList,
+    ) -> bool {
+        false
+    }
+
     /// Fills `out` with the time derivatives of `s` (all entries overwritten).
     fn rates(
         &self,

@@ -78,10 +78,12 @@ impl Scenario {
         }
     }
 
-    /// The hydro model this scenario asks for (its pressure gradient).
+    /// The hydro model this scenario asks for (its pressure gradient and
+    /// density).
     pub fn hydro_model(&self) -> crate::hydro::Hydro {
         crate::hydro::Hydro {
             pressure_gradient: self.sph.pressure_gradient,
+            density: self.sph.density,
         }
     }
 
@@ -165,6 +167,10 @@ pub struct SphSection {
     /// `corrected` (see [`crate::hydro`]).
     #[serde(default)]
     pub pressure_gradient: crate::hydro::PressureGradient,
+    /// The hydro model's density: `continuity` (eq. 1, the paper's) or
+    /// `summation` (see [`crate::hydro::Density`]).
+    #[serde(default)]
+    pub density: crate::hydro::Density,
 }
 
 fn default_h_over_spacing() -> f64 {

@@ -428,6 +428,12 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
             "\"corrected\" is implemented for the hydro model only; the solid model takes \"standard\" (the paper's)".into(),
         ));
     }
+    if s.sph.density == crate::hydro::Density::Summation && s.run.model == super::ModelKind::Solid {
+        return Err((
+            "sph.density".into(),
+            "\"summation\" is implemented for the hydro model only; the solid model integrates eq. (1), \"continuity\" (the paper's)".into(),
+        ));
+    }
     if let Some(g) = &s.gravity {
         if !(g.theta > 0.0 && g.theta <= crate::gravity::MAX_THETA) {
             return Err((

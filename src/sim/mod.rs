@@ -165,8 +165,9 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
     /// Rates and step limit at the current state.
     fn refresh(&mut self) {
         let mut rates = self.state.zero_rates();
-        let s = self.state.clone();
-        self.evaluate(&s, &mut rates);
+        let mut s = self.state.clone();
+        self.evaluate(&mut s, &mut rates);
+        self.state = s;
         self.rates = rates;
         if self.gravity_split()
             && let Some(g) = self.gravity.as_mut()
@@ -225,15 +226,18 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         }
     }
 
-    /// Neighbour search and model right-hand sides at `s`.
+    /// Neighbour search and model right-hand sides at `s`, with the
+    /// densities of `s` set from its positions where the model sums them
+    /// (then `true`: [`Model::update_density`]).
     fn evaluate(
         &mut self,
-        s: &Particles<D, M::Fields>,
+        s: &mut Particles<D, M::Fields>,
         out: &mut Rates<D, <M::Fields as Fields>::Rates>,
-    ) {
+    ) -> bool {
         self.search
             .neighbours_into(&s.pos, self.h_m, &mut self.neighbours);
         let ctx = self.ctx();
+        let summed = self.model.update_density(&ctx, s, &self.neighbours);
         self.model.rates(&ctx, s, &self.neighbours, out);
         if !self.gravity_split()
             && let Some(g) = self.gravity.as_mut()
@@ -248,6 +252,7 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
             }
         }
         self.evaluations += 1;
+        summed
     }
 
     /// The progress scalars a checkpoint needs (the impact record is the
@@ -525,7 +530,10 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
         predicted.copy_from(&self.state);
         predicted.kick(&old_rates, 0.5 * dt);
         let mut new_rates = old_rates;
-        self.evaluate(&predicted, &mut new_rates);
+        if self.evaluate(&mut predicted, &mut new_rates) {
+            // The prediction moved no particle: its sums are the state's.
+            self.state.rho.copy_from_slice(&predicted.rho);
+        }
         if let Some(g) = self.gravity.as_ref().filter(|g| g.interval.is_some()) {
             g.add_predicted(self.t_s + dt, &self.state.frozen, &mut new_rates.acc);
         }
@@ -550,7 +558,7 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
             let dt = limit.dt_s;
             let mut euler = self.state.clone();
             euler.set_advanced(&self.state, &self.state.vel, &self.rates, dt);
-            self.evaluate(&euler, &mut k2);
+            self.evaluate(&mut euler, &mut k2);
             let mut tmp = euler.clone();
             tmp.set_advanced(&euler, &euler.vel, &k2, dt);
             let mut heun = self.state.clone();
@@ -571,8 +579,9 @@ impl<'m, const D: usize, M: Model<D>> Simulation<'m, D, M> {
                 self.state = heun;
                 self.model.project(self.materials, &mut self.state);
                 let mut rates = std::mem::replace(&mut self.rates, k2);
-                let s = self.state.clone();
-                self.evaluate(&s, &mut rates);
+                let mut s = self.state.clone();
+                self.evaluate(&mut s, &mut rates);
+                self.state = s;
                 self.rates = rates;
                 self.t_s += dt;
                 self.rk_dt_s = dt * factor;

@@ -184,6 +184,13 @@ fn scenario_errors_name_file_line_and_key() {
             ],
         ),
         (
+            "density.toml",
+            "density = \"continuity\"",
+            "density = \"measured\"",
+            0,
+            vec!["key `sph.density`", "expected `continuity` or `summation`"],
+        ),
+        (
             "model.toml",
             "model = \"hydro\"",
             "model = \"plasma\"",
@@ -207,24 +214,35 @@ fn scenario_errors_name_file_line_and_key() {
 }
 
 #[test]
-fn the_corrected_pressure_gradient_is_refused_for_the_solid_model() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("out");
-    let err = input_error(&[
-        "run",
-        "demo",
-        "--set",
-        "run.model=solid",
-        "--set",
-        "sph.pressure_gradient=corrected",
-        "--out",
-        out.to_str().unwrap(),
-        "-q",
-    ]);
-    for f in ["key `sph.pressure_gradient`", "hydro model only"] {
-        assert!(err.contains(f), "`{f}` missing in: {err}");
+fn the_hydro_model_s_own_options_are_refused_for_the_solid_model() {
+    for (set, key) in [
+        (
+            "sph.pressure_gradient=corrected",
+            "key `sph.pressure_gradient`",
+        ),
+        ("sph.density=summation", "key `sph.density`"),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("out");
+        let err = input_error(&[
+            "run",
+            "demo",
+            "--set",
+            "run.model=solid",
+            "--set",
+            set,
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+        ]);
+        for f in [key, "hydro model only"] {
+            assert!(err.contains(f), "{set}: `{f}` missing in: {err}");
+        }
+        assert!(
+            !out.exists(),
+            "{set}: nothing is written for a refused scene"
+        );
     }
-    assert!(!out.exists(), "nothing is written for a refused scene");
 }
 
 #[test]

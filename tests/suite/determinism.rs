@@ -37,23 +37,28 @@ fn sod_is_bit_identical_across_thread_counts() {
     assert!(a.1 == b.1, "summaries differ");
 }
 
+/// With the integrated density (eq. 1) and with the kernel sum.
 #[test]
 fn blast_3d_is_bit_identical_across_thread_counts() {
     let scene = repo("scenarios/validation/sedov.toml");
-    let extra = [
-        "--set",
-        "setup.particles_per_side=12",
-        "--set",
-        "setup.blast_center_m=[0.02,0.01,-0.03]",
-        "--t-end-s",
-        "0.005",
-    ];
-    let a = run(scene.to_str().unwrap(), "1", &extra);
-    let b = run(scene.to_str().unwrap(), "2", &extra);
-    assert!(a.0 == b.0, "final snapshots differ");
-    assert!(a.1 == b.1, "summaries differ");
-    let c = run(scene.to_str().unwrap(), "2", &extra);
-    assert!(b.0 == c.0, "two runs with 2 threads differ");
+    for density in ["sph.density=continuity", "sph.density=summation"] {
+        let extra = [
+            "--set",
+            "setup.particles_per_side=12",
+            "--set",
+            "setup.blast_center_m=[0.02,0.01,-0.03]",
+            "--set",
+            density,
+            "--t-end-s",
+            "0.005",
+        ];
+        let a = run(scene.to_str().unwrap(), "1", &extra);
+        let b = run(scene.to_str().unwrap(), "2", &extra);
+        assert!(a.0 == b.0, "{density}: final snapshots differ");
+        assert!(a.1 == b.1, "{density}: summaries differ");
+        let c = run(scene.to_str().unwrap(), "2", &extra);
+        assert!(b.0 == c.0, "{density}: two runs with 2 threads differ");
+    }
 }
 
 /// The solid model (stress, flaws seeded from the seed, damage) on the

@@ -150,6 +150,7 @@ fn the_corrected_pressure_force_is_exact_for_a_linear_pressure_on_a_stretched_la
         let mut out = p.zero_rates();
         Hydro {
             pressure_gradient: pg,
+            ..Hydro::default()
         }
         .rates(&ctx, &p, &nl, &mut out);
         // The exact acceleration is -grad p / rho = -g, per axis.
@@ -190,6 +191,7 @@ fn the_corrected_pressure_force_keeps_momentum_and_does_exactly_its_work() {
     let mut out = p.zero_rates();
     Hydro {
         pressure_gradient: PressureGradient::Corrected,
+        ..Hydro::default()
     }
     .rates(&ctx, &p, &nl, &mut out);
     let (mut mom, mut mom_scale) = (SVector::<f64, 3>::zeros(), 0.0);

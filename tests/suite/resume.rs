@@ -433,3 +433,27 @@ fn a_run_into_an_earlier_run_s_folder_replaces_it_whole() {
         );
     }
 }
+
+/// The kernel-sum density (`sph.density = "summation"`) is summed again
+/// from the checkpoint's positions, so an extended run ends bit for bit
+/// where one run to the later end does.
+#[test]
+fn a_summation_density_run_extends_bit_identically() {
+    let root = tempfile::tempdir().unwrap();
+    let scene = repo("scenarios/validation/toro1.toml");
+    let scene = [
+        scene.to_str().unwrap(),
+        "--set",
+        "sph.density=summation",
+        "--no-rrd",
+    ];
+    let (a, b) = one_go_and_shorter(root.path(), &scene, "0.2", "0.4");
+    shatter_ok(&["resume", b.to_str().unwrap(), "-q", "--t-end-s", "0.4"]);
+    for file in ["summary.csv", "snapshots/000020.csv"] {
+        let (x, y) = (
+            std::fs::read(a.join(file)).unwrap(),
+            std::fs::read(b.join(file)).unwrap(),
+        );
+        assert!(x == y, "{file} differs after resume");
+    }
+}

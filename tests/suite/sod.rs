@@ -177,3 +177,51 @@ fn toro_s_test_1_matches_in_the_lab_and_in_the_left_gas_s_frame() {
         assert!(f(r, "energy_drift_rel").abs() < 1e-5, "{r}");
     }
 }
+
+/// The continuity equation's density parts from the particles' own spacing
+/// behind a shock by an amount the jump sets, not `h`, so Toro 1's shock
+/// lags by the same 3.5 mm at every resolution; the kernel-sum density
+/// (`sph.density = "summation"`) has the rate the energy equation uses and
+/// converges (docs/validation.md, "Toro's test 1").
+#[test]
+fn toro_s_test_1_converges_with_the_summation_density() {
+    let report = |density: &str, n: usize| {
+        let over = [
+            format!("sph.density={density}"),
+            format!("setup.particles={n}"),
+            "setup.boundary_particles=40".to_string(),
+        ];
+        let over: Vec<&str> = over.iter().map(String::as_str).collect();
+        let (s, m) = scenario("scenarios/validation/toro1.toml", &over);
+        shatter::validation::validate_scene(&s, &m).unwrap()
+    };
+    let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k}: {v}"));
+    let [sum1, sum2] = [1000, 2000].map(|n| report("summation", n));
+    let cont2 = report("continuity", 2000);
+    eprintln!("summation {sum1}\n{sum2}\ncontinuity {cont2}");
+    for r in [&sum1, &sum2] {
+        assert!(f(r, "shock_error_m").abs() <= 1e-3, "{r}");
+        for k in [
+            "rarefaction_head_error_m",
+            "rarefaction_tail_error_m",
+            "contact_error_m",
+        ] {
+            assert!(f(r, k).abs() <= 0.0025, "{k}: {r}");
+        }
+        assert!(f(r, "energy_drift_rel").abs() < 1e-5, "{r}");
+    }
+    // First order in the spacing, and below half of continuity's L1.
+    assert!(f(&sum1, "l1_density") <= 2.5e-3, "{sum1}");
+    assert!(
+        f(&sum2, "l1_density") <= 0.6 * f(&sum1, "l1_density"),
+        "{sum1}\n{sum2}"
+    );
+    assert!(
+        f(&sum2, "l1_density") <= 0.5 * f(&cont2, "l1_density"),
+        "{sum2}\n{cont2}"
+    );
+    assert!(
+        f(&sum2, "shock_error_m").abs() <= f(&cont2, "shock_error_m").abs() / 3.0,
+        "{sum2}\n{cont2}"
+    );
+}
