@@ -225,3 +225,44 @@ fn toro_s_test_1_converges_with_the_summation_density() {
         "{sum2}\n{cont2}"
     );
 }
+
+/// Toro's test 3 (p 1000 against 0.01 at one density): a shock compressing
+/// the gas nearly sixfold. With the kernel-sum density the shock and the
+/// contact converge; with the continuity equation L1 stays at 0.13-0.16 at
+/// every resolution. The rarefaction's ends lag by a fixed 12 mm (head) and
+/// 4-8 mm (tail) at this support of 4 spacings, as the support's lattice
+/// effect predicts (docs/validation.md, "Toro's test 3"): bounded, not
+/// claimed to converge.
+#[test]
+fn toro_s_test_3_s_shock_and_contact_converge_with_the_summation_density() {
+    let report = |over: &[&str]| {
+        let (s, m) = scenario("scenarios/validation/toro3.toml", over);
+        shatter::validation::validate_scene(&s, &m).unwrap()
+    };
+    let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k}: {v}"));
+    let sum = [report(&[]), report(&["setup.particles=2000"])];
+    let cont = report(&["sph.density=continuity"]);
+    eprintln!("summation {}\n{}\ncontinuity {cont}", sum[0], sum[1]);
+    for r in &sum {
+        assert_eq!(r["waves_not_found"], serde_json::json!([]), "{r}");
+        for k in ["contact_error_m", "shock_error_m"] {
+            assert!(f(r, k).abs() <= 2e-3, "{k}: {r}");
+        }
+        for k in ["rarefaction_head_error_m", "rarefaction_tail_error_m"] {
+            assert!(f(r, k).abs() <= 0.015, "{k}: {r}");
+        }
+        assert!(f(r, "energy_drift_rel").abs() < 1e-5, "{r}");
+    }
+    assert!(f(&sum[0], "l1_density") <= 0.03, "{}", sum[0]);
+    assert!(
+        f(&sum[1], "l1_density") < f(&sum[0], "l1_density"),
+        "{}\n{}",
+        sum[0],
+        sum[1]
+    );
+    assert!(
+        f(&sum[0], "l1_density") <= 0.2 * f(&cont, "l1_density"),
+        "{}\n{cont}",
+        sum[0]
+    );
+}
