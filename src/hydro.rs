@@ -73,9 +73,9 @@ pub struct Hydro {
 /// exactly the rate `sum_j m_j v_ij . grad W` that the energy equation
 /// uses, so with it the pair is the Lagrangian SPH of a fixed `h` and the
 /// shock converges. At a free surface it falls short by the missing
-/// neighbours, which a self-gravitating body with strength cannot afford,
-/// so it is offered for the hydro model only and the paper's continuity
-/// stays the default.
+/// neighbours, which a condensed material's equation of state turns into
+/// tension, so it is offered for the hydro model with ideal gases only and
+/// the paper's continuity stays the default.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Density {

@@ -864,6 +864,21 @@ pub fn validate_with_materials(
     s: &Scenario,
     materials: &[Material],
 ) -> Result<(), (String, String)> {
+    if s.sph.density == crate::hydro::Density::Summation
+        && let Some(m) = materials
+            .iter()
+            .find(|m| !matches!(m.eos, crate::eos::Eos::IdealGas(_)))
+    {
+        // An ideal gas's pressure only falls where the sum falls short; a
+        // condensed material's equation of state turns it into tension.
+        return Err((
+            "sph.density".into(),
+            format!(
+                "\"summation\" needs every material to be an ideal gas: at a free surface the kernel sum reads about half the density, which material `{}`'s equation of state turns into a spurious tension; condensed bodies take \"continuity\" (the paper's)",
+                m.name
+            ),
+        ));
+    }
     let density = s.reference_density(materials);
     if let Setup::Collision(c) = &s.setup {
         let names = [&c.projectile_material, &c.core_material, &c.shell_material];

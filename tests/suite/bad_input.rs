@@ -245,6 +245,27 @@ fn the_hydro_model_s_own_options_are_refused_for_the_solid_model() {
     }
 }
 
+/// The kernel-sum density reads about half the density at a free surface:
+/// harmless for a gas, a spurious tension for a condensed material.
+#[test]
+fn the_kernel_sum_density_is_refused_where_a_material_is_not_a_gas() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let err = input_error(&[
+        "run",
+        "demo",
+        "--set",
+        "sph.density=summation",
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+    ]);
+    for f in ["key `sph.density`", "ideal gas", "material `basalt`"] {
+        assert!(err.contains(f), "`{f}` missing in: {err}");
+    }
+    assert!(!out.exists(), "nothing is written for a refused scene");
+}
+
 #[test]
 fn override_and_file_errors() {
     let dir = tempfile::tempdir().unwrap();
