@@ -1,7 +1,8 @@
 //! The strengthless hydro model, Maindl et al. (2015), Sect. 2.2, eq. (11),
 //! with the continuity equation (1) integrated for the density (or, for
 //! gas tests without free surfaces, the kernel sum: [`Density`]) and the
-//! Monaghan (1992) artificial viscosity.
+//! Monaghan (1992) artificial viscosity; optionally the Price (2008)
+//! artificial conductivity, which the paper does not have.
 //!
 //! SPH forms (Monaghan 1992, with `W_ij = W(|x_i - x_j|, h)` and
 //! `v_ij = v_i - v_j`):
@@ -58,6 +59,18 @@ use serde::{Deserialize, Serialize};
 pub struct Hydro {
     pub pressure_gradient: PressureGradient,
     pub density: Density,
+    /// `alpha_u` of the artificial conductivity (`sph.conductivity_alpha`;
+    /// 0, the paper's, conducts nothing): Price (2008, J. Comput. Phys.
+    /// 227, 10040),
+    /// `du_i/dt += sum_j m_j alpha_u v_sig (u_i - u_j) / rho_ij dW/dr`
+    /// with `v_sig = sqrt(|p_i - p_j| / rho_ij)` and the pair's mean density.
+    /// Without it the energy of a point blast stays in the few particles
+    /// that received it, the hot centre keeps mass the exact solution has
+    /// swept out, and the shell of the Sedov blast lags the similarity
+    /// solution by 8.5-8.9 % from 32^3 to 48^3 (docs/validation.md). The
+    /// signal speed follows pressure jumps, so it also conducts across a
+    /// hydrostatic pressure gradient; scenes with self-gravity refuse it.
+    pub conductivity_alpha: f64,
 }
 
 /// Where the hydro model's density comes from (`sph.density`).
@@ -450,8 +463,14 @@ impl<const D: usize> Model<D> for Hydro {
         eos_pass(ctx, s, &mut out.p, &mut out.cs);
         let balsara = ctx.balsara.then(|| balsara_factors(ctx, s, nl, &out.cs));
         let site = sites(ctx, s, &out.p, &out.cs, balsara.as_deref());
+        let conducts = self.conductivity_alpha > 0.0;
         match self.pressure_gradient {
-            PressureGradient::Standard => pair_loop::<D, false>(ctx, s, nl, &site, &[], out),
+            PressureGradient::Standard if conducts => {
+                pair_loop::<D, false, true>(ctx, s, nl, &site, &[], self.conductivity_alpha, out)
+            }
+            PressureGradient::Standard => {
+                pair_loop::<D, false, false>(ctx, s, nl, &site, &[], 0.0, out)
+            }
             PressureGradient::Corrected => {
                 // `p_i C_i^T`, formed once per particle.
                 let pc: Vec<Tensor<D>> = correction_matrices(ctx, s, nl)
@@ -459,7 +478,19 @@ impl<const D: usize> Model<D> for Hydro {
                     .zip(out.p.par_iter())
                     .map(|(c, &p)| c.transpose() * p)
                     .collect();
-                pair_loop::<D, true>(ctx, s, nl, &site, &pc, out);
+                if conducts {
+                    pair_loop::<D, true, true>(
+                        ctx,
+                        s,
+                        nl,
+                        &site,
+                        &pc,
+                        self.conductivity_alpha,
+                        out,
+                    );
+                } else {
+                    pair_loop::<D, true, false>(ctx, s, nl, &site, &pc, 0.0, out);
+                }
             }
         }
         if self.density == Density::Summation {
@@ -470,14 +501,18 @@ impl<const D: usize> Model<D> for Hydro {
 }
 
 /// The hydro model's pair sums, with the standard pressure pair or, for
-/// `CORRECTED`, the corrected one from `pc[i] = p_i C_i^T` (chosen once per
-/// scene, so neither pays for the other).
-fn pair_loop<const D: usize, const CORRECTED: bool>(
+/// `CORRECTED`, the corrected one from `pc[i] = p_i C_i^T`, and for
+/// `CONDUCTS` the artificial conductivity of coefficient `alpha_u`
+/// ([`Hydro::conductivity_alpha`]); each chosen once per scene, so no
+/// scene pays for what it does not use.
+#[allow(clippy::too_many_arguments)]
+fn pair_loop<const D: usize, const CORRECTED: bool, const CONDUCTS: bool>(
     ctx: &SphContext<'_, D>,
     s: &Particles<D, ()>,
     nl: &NeighbourList,
     site: &[Site<D>],
     pc: &[Tensor<D>],
+    alpha_u: f64,
     out: &mut Rates<D, ()>,
 ) {
     (
@@ -492,6 +527,8 @@ fn pair_loop<const D: usize, const CORRECTED: bool>(
             let si = &site[i];
             let mut a = Vector::<D>::zeros();
             let (mut dr, mut de_p, mut de_av, mut mu_max) = (0.0, 0.0, 0.0, 0.0f64);
+            let mut de_c = 0.0;
+            let p_i = si.p_rho2 * si.rho * si.rho;
             let mut a_p = Vector::<D>::zeros();
             for js in nl.of(i).chunks(BATCH) {
                 b.fill(ctx, si, site, js);
@@ -516,6 +553,16 @@ fn pair_loop<const D: usize, const CORRECTED: bool>(
                         de_p += mj * vgrad;
                     }
                     de_av += mj * pi_ij * vgrad;
+                    if CONDUCTS {
+                        // Price (2008); `w_grad r = dW/dr <= 0`, so
+                        // heat flows from the hotter particle; each pair's
+                        // term is antisymmetric, so energy is conserved.
+                        let rho_ij = 0.5 * (si.rho + b.rho[k]);
+                        let p_j = b.p_rho2[k] * b.rho[k] * b.rho[k];
+                        let v_sig = ((p_i - p_j).abs() / rho_ij).sqrt();
+                        let du_ij = s.u[i] - s.u[js[k] as usize];
+                        de_c += mj * v_sig * du_ij / rho_ij * (b.w_grad[k] * b.r[k]);
+                    }
                 }
             }
             if s.frozen[i] {
@@ -530,6 +577,9 @@ fn pair_loop<const D: usize, const CORRECTED: bool>(
                 *acc = a;
                 *drho = si.rho * dr;
                 *du = si.p_rho2 * de_p + 0.5 * de_av;
+            }
+            if CONDUCTS && !s.frozen[i] {
+                *du += alpha_u * de_c;
             }
             // Monaghan (1992) signal speed for the Courant condition.
             *vsig = si.c + 1.2 * (si.alpha * si.c + si.beta * mu_max);

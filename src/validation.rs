@@ -159,29 +159,45 @@ pub struct SedovReport {
     /// Outermost radius where the binned density is halfway between the
     /// ambient and the peak value: where a kernel-smoothed step puts its front.
     pub shock_radius_measured_m: f64,
+    /// `(measured - exact) / exact` of the half-rise radius.
     pub relative_error: f64,
+    /// The shock radius whose similarity profile, smoothed by the kernel as
+    /// SPH smooths it (`smoothed_sedov_density`), fits the particles'
+    /// densities within 1.5 exact radii best in least squares: the shell as
+    /// a whole, where the half-rise reads one point of a front that the
+    /// viscosity and conduction widen.
+    pub shock_radius_fit_m: f64,
+    /// `(fit - exact) / exact`.
+    pub fit_relative_error: f64,
+    /// RMS of `rho - rho_fit` over the fitted particles, over `rho1`.
+    pub fit_rms_rel: f64,
     pub peak_density_kgm3: f64,
 }
 
-/// Measures the blast's shock radius as the radius of the largest mean
-/// density in bins of width `bin_m` around the origin.
-pub fn sedov_report<const D: usize, F: Fields>(
-    s: &Particles<D, F>,
+/// Measures the blast's shock radius around its centre from the radially
+/// binned density (bins of half a lattice spacing: the peak and the outer
+/// half-rise between ambient and peak) and by fitting the kernel-smoothed
+/// similarity profile of a kernel of support `h_m` to every particle.
+pub fn sedov_report<F: Fields>(
+    s: &Particles<3, F>,
     solution: &SedovSolution,
-    energy_j: f64,
-    rho1: f64,
+    blast: &crate::scenario::setup::Sedov,
     t_s: f64,
-    bin_m: f64,
+    kernel: crate::kernel::Kernel,
+    h_m: f64,
 ) -> SedovReport {
-    let r_exact = solution.shock_radius_m(energy_j, rho1, t_s);
+    let rho1 = blast.rho_kgm3;
+    let r_exact = solution.shock_radius_m(blast.energy_j, rho1, t_s);
+    let centre = crate::math::Vector::<3>::from(blast.blast_center_m);
+    let radii: Vec<f64> = s.pos.iter().map(|x| (x - centre).norm()).collect();
+    let bin_m = 0.5 * blast.box_size_m / blast.particles_per_side as f64;
     let nbins = ((2.0 * r_exact) / bin_m).ceil() as usize + 1;
     let mut sum = vec![0.0; nbins];
     let mut count = vec![0usize; nbins];
-    for i in 0..s.len() {
-        let r = s.pos[i].norm();
+    for (&r, &rho) in radii.iter().zip(&s.rho) {
         let k = (r / bin_m) as usize;
         if k < nbins {
-            sum[k] += s.rho[i];
+            sum[k] += rho;
             count[k] += 1;
         }
     }
@@ -209,14 +225,142 @@ pub fn sedov_report<const D: usize, F: Fields>(
             break;
         }
     }
+    let profile = SmoothedSedov {
+        solution,
+        q: KernelMoment::new(kernel, h_m),
+        h_m,
+        rho1,
+    };
+    let (r_fit, rms) = fit_sedov_radius(&radii, &s.rho, &profile, r_exact);
     SedovReport {
         t_s,
         shock_radius_exact_m: r_exact,
         shock_radius_peak_m: r_peak,
         shock_radius_measured_m: r_meas,
         relative_error: (r_meas - r_exact) / r_exact,
+        shock_radius_fit_m: r_fit,
+        fit_relative_error: (r_fit - r_exact) / r_exact,
+        fit_rms_rel: rms / rho1,
         peak_density_kgm3: peak,
     }
+}
+
+/// `Q(s) = int_0^s W(t) t dt` of the 3D kernel of support `h`, tabulated
+/// (Simpson on each of 2000 cells) and read linearly.
+struct KernelMoment {
+    ds: f64,
+    q: Vec<f64>,
+}
+
+impl KernelMoment {
+    const CELLS: usize = 2000;
+
+    fn new(kernel: crate::kernel::Kernel, h: f64) -> Self {
+        let ds = h / Self::CELLS as f64;
+        let f = |s: f64| kernel.w(s, h, 3) * s;
+        let mut q = vec![0.0; Self::CELLS + 1];
+        for k in 0..Self::CELLS {
+            let (a, b) = (k as f64 * ds, (k + 1) as f64 * ds);
+            q[k + 1] = q[k] + ds / 6.0 * (f(a) + 4.0 * f(0.5 * (a + b)) + f(b));
+        }
+        Self { ds, q }
+    }
+
+    fn at(&self, s: f64) -> f64 {
+        let x = s / self.ds;
+        if x >= Self::CELLS as f64 {
+            return self.q[Self::CELLS];
+        }
+        let k = x as usize;
+        self.q[k] + (x - k as f64) * (self.q[k + 1] - self.q[k])
+    }
+}
+
+/// The similarity solution's density seen through a 3D kernel.
+struct SmoothedSedov<'a> {
+    solution: &'a SedovSolution,
+    q: KernelMoment,
+    h_m: f64,
+    rho1: f64,
+}
+
+/// The density of a blast of shock radius `r_shock_m`, convolved with the
+/// kernel and read at radius `r`. Averaged over spheres,
+/// `rho1 + int (rho(r') - rho1) 2 pi (r' / r) [Q(r + r') - Q(|r - r'|)] dr'`
+/// over `r' < R` within `h` of `r` ([`KernelMoment`]; Simpson, 256
+/// intervals): what SPH's kernel sum reads of the exact profile.
+fn smoothed_sedov_density(p: &SmoothedSedov<'_>, r_shock_m: f64, r: f64) -> f64 {
+    let h = p.h_m;
+    let r = r.max(1e-6 * h);
+    let (a, b) = ((r - h).max(0.0), (r + h).min(r_shock_m));
+    if b <= a {
+        return p.rho1;
+    }
+    let n = 256;
+    let dr = (b - a) / n as f64;
+    let f = |rp: f64| {
+        (p.solution.density_ratio(rp / r_shock_m) - 1.0)
+            * rp
+            * (p.q.at(r + rp) - p.q.at((r - rp).abs()))
+    };
+    let mut acc = f(a) + f(b);
+    for k in 1..n {
+        acc += if k % 2 == 1 { 4.0 } else { 2.0 } * f(a + k as f64 * dr);
+    }
+    p.rho1 * (1.0 + 2.0 * std::f64::consts::PI / r * acc * dr / 3.0)
+}
+
+/// The shock radius whose smoothed similarity profile fits the densities
+/// of the particles within `1.5 r_exact` best (golden section on the sum of
+/// squares, within 20 % of `r_exact`; the profile tabulated every `h / 16`
+/// and read linearly for each trial), and the fit's RMS residual [kg/m^3].
+fn fit_sedov_radius(
+    radii: &[f64],
+    rho: &[f64],
+    profile: &SmoothedSedov<'_>,
+    r_exact: f64,
+) -> (f64, f64) {
+    let r_max = 1.5 * r_exact;
+    let fitted: Vec<(f64, f64)> = radii
+        .iter()
+        .zip(rho)
+        .filter(|&(&r, _)| r < r_max)
+        .map(|(&r, &d)| (r, d))
+        .collect();
+    let dr = profile.h_m / 16.0;
+    let n = (r_max / dr).ceil() as usize + 1;
+    let squares = |r_shock: f64| {
+        let table: Vec<f64> = (0..=n)
+            .map(|k| smoothed_sedov_density(profile, r_shock, k as f64 * dr))
+            .collect();
+        let model = |r: f64| {
+            let x = r / dr;
+            let k = (x as usize).min(n - 1);
+            table[k] + (x - k as f64) * (table[k + 1] - table[k])
+        };
+        fitted
+            .iter()
+            .map(|&(r, d)| (d - model(r)).powi(2))
+            .sum::<f64>()
+    };
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut lo, mut hi) = (0.8 * r_exact, 1.2 * r_exact);
+    let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+    let (mut f1, mut f2) = (squares(x1), squares(x2));
+    while hi - lo > 1e-6 * r_exact {
+        if f1 <= f2 {
+            (hi, x2, f2) = (x2, x1, f1);
+            x1 = hi - g * (hi - lo);
+            f1 = squares(x1);
+        } else {
+            (lo, x1, f1) = (x1, x2, f2);
+            x2 = lo + g * (hi - lo);
+            f2 = squares(x2);
+        }
+    }
+    let r_fit = 0.5 * (lo + hi);
+    let rms = (squares(r_fit) / fitted.len().max(1) as f64).sqrt();
+    (r_fit, rms)
 }
 
 /// A spinning body's figure against the Maclaurin spheroid of its own
@@ -401,8 +545,8 @@ pub fn validate_scene(
             let gamma = gamma()?;
             let e = crate::run::evolve::<3>(s, materials)?;
             let sol = SedovSolution::new(gamma, 20000);
-            let dx = b.box_size_m / b.particles_per_side as f64;
-            let r = sedov_report(&e.state, &sol, b.energy_j, b.rho_kgm3, e.t_s, 0.5 * dx);
+            let h_m = crate::run::smoothing_length_m(s, materials);
+            let r = sedov_report(&e.state, &sol, b, e.t_s, s.sph.kernel, h_m);
             let mut v = serde_json::to_value(r).expect("plain numbers");
             v["xi0"] = sol.xi0.into();
             v["steps"] = e.steps.into();
@@ -495,5 +639,49 @@ mod tests {
         assert!((r.mean_density_kgm3 / rho - 1.0).abs() < 1e-12);
         assert!(maclaurin_report(&build(0.0), 0, g, 0.0).is_none());
         assert!(maclaurin_report(&build(omega), 1, g, 0.0).is_none());
+    }
+
+    /// Smoothing moves mass but keeps it: the excess over the ambient of
+    /// the smoothed profile integrates to that of the exact one (zero, the
+    /// shell holding what it swept up, to the profile's own accuracy); and
+    /// the smoothed peak lies below the exact `(g+1)/(g-1)` jump, within
+    /// one support inside the front.
+    #[test]
+    fn the_smoothed_similarity_profile_keeps_the_mass_and_lowers_the_peak() {
+        let sol = SedovSolution::new(5.0 / 3.0, 20000);
+        for kernel in [
+            crate::kernel::Kernel::CubicSpline,
+            crate::kernel::Kernel::WendlandC2,
+        ] {
+            let (h, r_shock) = (0.075, 0.2833);
+            let p = SmoothedSedov {
+                solution: &sol,
+                q: KernelMoment::new(kernel, h),
+                h_m: h,
+                rho1: 1.0,
+            };
+            // The front on a cell edge, so the exact jump costs the sum nothing.
+            let dr = r_shock / 15000.0;
+            let n = ((r_shock + 2.0 * h) / dr).ceil() as usize;
+            let (mut excess, mut exact, mut absolute, mut peak) = (0.0, 0.0, 0.0, (0.0, 0.0));
+            for k in 0..n {
+                let r = (k as f64 + 0.5) * dr;
+                let d = smoothed_sedov_density(&p, r_shock, r);
+                excess += (d - 1.0) * r * r * dr;
+                exact += (sol.density_ratio(r / r_shock) - 1.0) * r * r * dr;
+                absolute += (d - 1.0).abs() * r * r * dr;
+                if d > peak.1 {
+                    peak = (r, d);
+                }
+            }
+            eprintln!("{kernel:?}: smoothed {excess:e}, exact {exact:e}, of {absolute:e}");
+            assert!(
+                (excess - exact).abs() < 1e-5 * absolute,
+                "{excess} against {exact} of {absolute}"
+            );
+            assert_eq!(smoothed_sedov_density(&p, r_shock, r_shock + 1.01 * h), 1.0);
+            assert!(peak.1 > 1.0 && peak.1 < 4.0, "{peak:?}");
+            assert!(peak.0 < r_shock && peak.0 > r_shock - h, "{peak:?}");
+        }
     }
 }

@@ -95,20 +95,26 @@ impl SedovSolution {
 
     /// Density [kg/m^3] at radius `r` and time `t`, linear in the profile.
     pub fn density(&self, e_j: f64, rho1: f64, t_s: f64, r: f64) -> f64 {
-        let xi = r / self.shock_radius_m(e_j, rho1, t_s);
-        if xi >= 1.0 {
-            return rho1;
+        rho1 * self.density_ratio(r / self.shock_radius_m(e_j, rho1, t_s))
+    }
+
+    /// `psi(xi) = rho / rho1` at `xi = r / R`, linear in the profile; 1
+    /// ahead of the shock, the post-shock jump at it (the limit from
+    /// inside, which an integral ending at the front needs).
+    pub fn density_ratio(&self, xi: f64) -> f64 {
+        if xi > 1.0 {
+            return 1.0;
         }
         // Profile runs from xi = 1 downwards.
         let k = self.profile.partition_point(|p| p[0] > xi);
         if k == 0 {
-            return rho1 * self.profile[0][1];
+            return self.profile[0][1];
         }
         if k >= self.profile.len() {
-            return rho1 * self.profile[self.profile.len() - 1][1];
+            return self.profile[self.profile.len() - 1][1];
         }
         let (a, b) = (self.profile[k - 1], self.profile[k]);
         let w = (xi - b[0]) / (a[0] - b[0]);
-        rho1 * (b[1] + w * (a[1] - b[1]))
+        b[1] + w * (a[1] - b[1])
     }
 }

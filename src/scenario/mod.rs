@@ -84,6 +84,7 @@ impl Scenario {
         crate::hydro::Hydro {
             pressure_gradient: self.sph.pressure_gradient,
             density: self.sph.density,
+            conductivity_alpha: self.sph.conductivity_alpha,
         }
     }
 
@@ -171,6 +172,10 @@ pub struct SphSection {
     /// `summation` (see [`crate::hydro::Density`]).
     #[serde(default)]
     pub density: crate::hydro::Density,
+    /// The hydro model's artificial conductivity `alpha_u` (Price 2008): 0,
+    /// the paper's, for none (see [`crate::hydro::Hydro::conductivity_alpha`]).
+    #[serde(default)]
+    pub conductivity_alpha: f64,
 }
 
 fn default_h_over_spacing() -> f64 {

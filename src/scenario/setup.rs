@@ -315,6 +315,10 @@ impl Setup {
     }
 }
 
+/// The largest `sph.conductivity_alpha` accepted: Price (2008) uses 1; far
+/// above, the conduction outruns the Courant step that bounds it.
+pub const MAX_CONDUCTIVITY_ALPHA: f64 = 2.0;
+
 fn positive(key: &str, v: f64) -> Result<(), (String, String)> {
     if v > 0.0 && v.is_finite() {
         Ok(())
@@ -432,6 +436,28 @@ pub fn validate(s: &Scenario) -> Result<(), (String, String)> {
         return Err((
             "sph.density".into(),
             "\"summation\" is implemented for the hydro model only; the solid model integrates eq. (1), \"continuity\" (the paper's)".into(),
+        ));
+    }
+    let alpha_u = s.sph.conductivity_alpha;
+    if !(alpha_u.is_finite() && (0.0..=MAX_CONDUCTIVITY_ALPHA).contains(&alpha_u)) {
+        return Err((
+            "sph.conductivity_alpha".into(),
+            format!(
+                "must lie in [0, {MAX_CONDUCTIVITY_ALPHA}] (0: none, the paper's; about 1: Price 2008), got {}",
+                Num(alpha_u)
+            ),
+        ));
+    }
+    if alpha_u > 0.0 && s.run.model == super::ModelKind::Solid {
+        return Err((
+            "sph.conductivity_alpha".into(),
+            "artificial conductivity is implemented for the hydro model only; the solid model takes 0 (the paper's)".into(),
+        ));
+    }
+    if alpha_u > 0.0 && s.gravity.is_some() {
+        return Err((
+            "sph.conductivity_alpha".into(),
+            "artificial conductivity with a pressure-jump signal speed conducts heat down a hydrostatic pressure gradient, so a self-gravitating scene takes 0 (the paper's)".into(),
         ));
     }
     if let Some(g) = &s.gravity {

@@ -191,6 +191,17 @@ fn scenario_errors_name_file_line_and_key() {
             vec!["key `sph.density`", "expected `continuity` or `summation`"],
         ),
         (
+            "conductivity.toml",
+            "density = \"continuity\"",
+            "density = \"continuity\"\nconductivity_alpha = 5.0",
+            1,
+            vec![
+                "key `sph.conductivity_alpha`",
+                "must lie in [0, 2]",
+                "got 5",
+            ],
+        ),
+        (
             "model.toml",
             "model = \"hydro\"",
             "model = \"plasma\"",
@@ -221,6 +232,7 @@ fn the_hydro_model_s_own_options_are_refused_for_the_solid_model() {
             "key `sph.pressure_gradient`",
         ),
         ("sph.density=summation", "key `sph.density`"),
+        ("sph.conductivity_alpha=1", "key `sph.conductivity_alpha`"),
     ] {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("out");
@@ -236,6 +248,54 @@ fn the_hydro_model_s_own_options_are_refused_for_the_solid_model() {
             "-q",
         ]);
         for f in [key, "hydro model only"] {
+            assert!(err.contains(f), "{set}: `{f}` missing in: {err}");
+        }
+        assert!(
+            !out.exists(),
+            "{set}: nothing is written for a refused scene"
+        );
+    }
+}
+
+/// The conductivity's signal speed follows pressure jumps, so it would
+/// conduct down a self-gravitating body's pressure gradient; and its
+/// coefficient has a range.
+#[test]
+fn artificial_conductivity_is_refused_with_self_gravity_or_out_of_range() {
+    for (scene, set, fragments) in [
+        (
+            "demo",
+            "sph.conductivity_alpha=1",
+            vec!["key `sph.conductivity_alpha`", "self-gravitating"],
+        ),
+        (
+            "scenarios/validation/sedov.toml",
+            "sph.conductivity_alpha=-0.5",
+            vec!["key `sph.conductivity_alpha`", "must lie in [0, 2]", "-0.5"],
+        ),
+        (
+            "scenarios/validation/sedov.toml",
+            "sph.conductivity_alpha=nan",
+            vec!["key `sph.conductivity_alpha`", "must lie in [0, 2]"],
+        ),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("out");
+        let path = if scene == "demo" {
+            scene.to_string()
+        } else {
+            repo(scene).to_str().unwrap().to_string()
+        };
+        let err = input_error(&[
+            "run",
+            &path,
+            "--set",
+            set,
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+        ]);
+        for f in fragments {
             assert!(err.contains(f), "{set}: `{f}` missing in: {err}");
         }
         assert!(

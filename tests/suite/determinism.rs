@@ -37,11 +37,16 @@ fn sod_is_bit_identical_across_thread_counts() {
     assert!(a.1 == b.1, "summaries differ");
 }
 
-/// With the integrated density (eq. 1) and with the kernel sum.
+/// With the integrated density (eq. 1), with the kernel sum, and with the
+/// artificial conductivity.
 #[test]
 fn blast_3d_is_bit_identical_across_thread_counts() {
     let scene = repo("scenarios/validation/sedov.toml");
-    for density in ["sph.density=continuity", "sph.density=summation"] {
+    for [density, conduction] in [
+        ["sph.density=continuity", "sph.conductivity_alpha=0"],
+        ["sph.density=summation", "sph.conductivity_alpha=0"],
+        ["sph.density=continuity", "sph.conductivity_alpha=1"],
+    ] {
         let extra = [
             "--set",
             "setup.particles_per_side=12",
@@ -49,15 +54,18 @@ fn blast_3d_is_bit_identical_across_thread_counts() {
             "setup.blast_center_m=[0.02,0.01,-0.03]",
             "--set",
             density,
+            "--set",
+            conduction,
             "--t-end-s",
             "0.005",
         ];
+        let scheme = format!("{density}, {conduction}");
         let a = run(scene.to_str().unwrap(), "1", &extra);
         let b = run(scene.to_str().unwrap(), "2", &extra);
-        assert!(a.0 == b.0, "{density}: final snapshots differ");
-        assert!(a.1 == b.1, "{density}: summaries differ");
+        assert!(a.0 == b.0, "{scheme}: final snapshots differ");
+        assert!(a.1 == b.1, "{scheme}: summaries differ");
         let c = run(scene.to_str().unwrap(), "2", &extra);
-        assert!(b.0 == c.0, "{density}: two runs with 2 threads differ");
+        assert!(b.0 == c.0, "{scheme}: two runs with 2 threads differ");
     }
 }
 

@@ -211,3 +211,53 @@ fn the_corrected_pressure_force_keeps_momentum_and_does_exactly_its_work() {
     assert!(mom.norm() < 1e-13 * mom_scale);
     assert!(power.abs() < 1e-13 * power_scale);
 }
+
+/// The artificial conductivity (Price 2008) on a gas at rest with a step in
+/// its specific energy: heat flows from the hot half to the cold, only
+/// across the step, and every pair's exchange cancels, so the rates'
+/// energy sums to zero; without it nothing moves. (At rest, the pressure
+/// and viscous terms do no work.)
+#[test]
+fn the_conductivity_moves_heat_down_the_gradient_and_keeps_the_energy() {
+    use shatter::hydro::Hydro;
+    use shatter::model::Model;
+    let mats = [gas()];
+    let (n, dx) = (20, 0.1);
+    let h = 2.4 * dx;
+    let ctx = context::<2>(&mats, h, false);
+    let mut p = lattice_2d(n, dx, |_, _| [0.0, 0.0]);
+    for i in 0..p.len() {
+        if p.pos[i][0] < 0.0 {
+            p.u[i] = 4.0;
+        }
+    }
+    let nl = CellGrid::build(&p.pos, h).neighbours(&p.pos, h);
+    let rates = |alpha: f64| {
+        let mut out = p.zero_rates();
+        Hydro {
+            conductivity_alpha: alpha,
+            ..Hydro::default()
+        }
+        .rates(&ctx, &p, &nl, &mut out);
+        out.du
+    };
+    assert!(rates(0.0).iter().all(|&du| du == 0.0));
+    let du = rates(1.0);
+    let (mut total, mut scale) = (0.0, 0.0);
+    for i in 0..p.len() {
+        let x = p.pos[i][0];
+        // Within one support of the step, the hot side cools and the cold
+        // side warms; beyond it, nothing changes.
+        if x < 0.0 && x > -h {
+            assert!(du[i] < 0.0, "hot particle at x = {x}: {}", du[i]);
+        } else if x >= 0.0 && x < h - dx {
+            assert!(du[i] > 0.0, "cold particle at x = {x}: {}", du[i]);
+        } else if x < -h - 1e-12 || x > h + 1e-12 {
+            assert_eq!(du[i], 0.0, "particle at x = {x}");
+        }
+        total += p.mass[i] * du[i];
+        scale += (p.mass[i] * du[i]).abs();
+    }
+    assert!(scale > 0.0);
+    assert!(total.abs() < 1e-14 * scale, "{total:e} of {scale:e}");
+}

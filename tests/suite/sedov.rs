@@ -11,7 +11,11 @@ fn shock_radius_matches_similarity_solution() {
     let e = shatter::run::evolve::<3>(&s, &m).unwrap();
     let sol = SedovSolution::new(5.0 / 3.0, 20000);
     let dx = 1.0 / 32.0;
-    let r = sedov_report(&e.state, &sol, 1.0, 1.0, e.t_s, 0.5 * dx);
+    let shatter::scenario::setup::Setup::Sedov(blast) = &s.setup else {
+        panic!("the Sedov scene has a Sedov set-up")
+    };
+    let h = shatter::run::smoothing_length_m(&s, &m);
+    let r = sedov_report(&e.state, &sol, blast, e.t_s, s.sph.kernel, h);
     eprintln!("{r:?}");
     // docs/validation.md: |error| <= 3 % for every resolution from 28^3 to
     // 40^3 (+3.3 %, -0.6 %, -2.9 %); coarser lattices overshoot (+5 % at 24^3).
@@ -21,7 +25,7 @@ fn shock_radius_matches_similarity_solution() {
         r.relative_error
     );
     // The density peak lags the front, by less than one kernel support.
-    let h = 2.4 * dx;
+    assert!((h - 2.4 * dx).abs() < 1e-12 * h);
     assert!(
         r.shock_radius_peak_m < r.shock_radius_exact_m
             && r.shock_radius_exact_m - r.shock_radius_peak_m < h
@@ -29,4 +33,67 @@ fn shock_radius_matches_similarity_solution() {
     let drift =
         (e.final_budget.e_tot_j() - e.initial_budget.e_tot_j()) / e.initial_budget.e_tot_j();
     assert!(drift.abs() < 1e-3, "energy drift {drift}");
+}
+
+/// With the artificial conductivity (Price 2008) the blast's energy leaves
+/// the particles that received it, and the shell as a whole (the fit of the
+/// kernel-smoothed similarity profile) sits on the exact one and converges:
+/// +2.7 % at 24^3, +2.0 % at 32^3, +0.9 % at 48^3, where the paper's scheme
+/// lags by 5.1, 8.5 and 8.9 % (docs/validation.md).
+#[test]
+fn conduction_puts_the_blast_s_shell_on_the_similarity_solution() {
+    let fit = |n: usize| {
+        let side = format!("setup.particles_per_side={n}");
+        let (s, m) = scenario(
+            "scenarios/validation/sedov.toml",
+            &["sph.conductivity_alpha=1.0", &side],
+        );
+        let e = shatter::run::evolve::<3>(&s, &m).unwrap();
+        let shatter::scenario::setup::Setup::Sedov(blast) = &s.setup else {
+            panic!("the Sedov scene has a Sedov set-up")
+        };
+        let h = shatter::run::smoothing_length_m(&s, &m);
+        let sol = SedovSolution::new(5.0 / 3.0, 20000);
+        let r = sedov_report(&e.state, &sol, blast, e.t_s, s.sph.kernel, h);
+        eprintln!("{n}^3: {r:?}");
+        let drift =
+            (e.final_budget.e_tot_j() - e.initial_budget.e_tot_j()) / e.initial_budget.e_tot_j();
+        assert!(drift.abs() < 1e-3, "{n}^3: energy drift {drift}");
+        r.fit_relative_error
+    };
+    let (coarse, fine) = (fit(24), fit(32));
+    assert!(fine.abs() <= 0.03, "32^3: the shell {fine:+.4} off");
+    assert!(
+        fine.abs() < coarse.abs(),
+        "no convergence: {coarse:+.4} at 24^3, {fine:+.4} at 32^3"
+    );
+}
+
+/// The radius is measured around `setup.blast_center_m`: moving the blast
+/// by one lattice spacing moves the particles' arrangement about it by
+/// nothing, so the measured front stays where it was (16^3, the front well
+/// inside the box either way).
+#[test]
+fn the_shock_radius_is_measured_around_the_blast_s_centre() {
+    let measure = |centre: &str| {
+        let (s, m) = scenario(
+            "scenarios/validation/sedov.toml",
+            &["setup.particles_per_side=16", centre],
+        );
+        let e = shatter::run::evolve::<3>(&s, &m).unwrap();
+        let shatter::scenario::setup::Setup::Sedov(blast) = &s.setup else {
+            panic!("the Sedov scene has a Sedov set-up")
+        };
+        let h = shatter::run::smoothing_length_m(&s, &m);
+        let sol = SedovSolution::new(5.0 / 3.0, 20000);
+        sedov_report(&e.state, &sol, blast, e.t_s, s.sph.kernel, h)
+    };
+    let centred = measure("setup.blast_center_m=[0.0, 0.0, 0.0]");
+    let moved = measure("setup.blast_center_m=[0.0625, 0.0, 0.0]");
+    let shift = (moved.shock_radius_measured_m - centred.shock_radius_measured_m).abs();
+    assert!(
+        shift < 1e-6 * centred.shock_radius_measured_m,
+        "{centred:?} against {moved:?}"
+    );
+    assert_eq!(moved.shock_radius_peak_m, centred.shock_radius_peak_m);
 }
