@@ -162,7 +162,7 @@ pub struct SedovReport {
     /// `(measured - exact) / exact` of the half-rise radius.
     pub relative_error: f64,
     /// The shock radius whose similarity profile, smoothed by the kernel as
-    /// SPH smooths it (`smoothed_sedov_density`), fits the particles'
+    /// SPH smooths it (`SmoothedSedov::density`), fits the particles'
     /// densities within 1.5 exact radii best in least squares: the shell as
     /// a whole, where the half-rise reads one point of a front that the
     /// viscosity and conduction widen.
@@ -284,30 +284,32 @@ struct SmoothedSedov<'a> {
     rho1: f64,
 }
 
-/// The density of a blast of shock radius `r_shock_m`, convolved with the
-/// kernel and read at radius `r`. Averaged over spheres,
-/// `rho1 + int (rho(r') - rho1) 2 pi (r' / r) [Q(r + r') - Q(|r - r'|)] dr'`
-/// over `r' < R` within `h` of `r` ([`KernelMoment`]; Simpson, 256
-/// intervals): what SPH's kernel sum reads of the exact profile.
-fn smoothed_sedov_density(p: &SmoothedSedov<'_>, r_shock_m: f64, r: f64) -> f64 {
-    let h = p.h_m;
-    let r = r.max(1e-6 * h);
-    let (a, b) = ((r - h).max(0.0), (r + h).min(r_shock_m));
-    if b <= a {
-        return p.rho1;
+impl SmoothedSedov<'_> {
+    /// The density of a blast of shock radius `r_shock_m`, convolved with
+    /// the kernel and read at radius `r`. Averaged over spheres,
+    /// `rho1 + int (rho(r') - rho1) 2 pi (r' / r) [Q(r + r') - Q(|r - r'|)] dr'`
+    /// over `r' < R` within `h` of `r` ([`KernelMoment`]; Simpson, 256
+    /// intervals): what SPH's kernel sum reads of the exact profile.
+    fn density(&self, r_shock_m: f64, r: f64) -> f64 {
+        let h = self.h_m;
+        let r = r.max(1e-6 * h);
+        let (a, b) = ((r - h).max(0.0), (r + h).min(r_shock_m));
+        if b <= a {
+            return self.rho1;
+        }
+        let n = 256;
+        let dr = (b - a) / n as f64;
+        let f = |rp: f64| {
+            (self.solution.density_ratio(rp / r_shock_m) - 1.0)
+                * rp
+                * (self.q.at(r + rp) - self.q.at((r - rp).abs()))
+        };
+        let mut acc = f(a) + f(b);
+        for k in 1..n {
+            acc += if k % 2 == 1 { 4.0 } else { 2.0 } * f(a + k as f64 * dr);
+        }
+        self.rho1 * (1.0 + 2.0 * std::f64::consts::PI / r * acc * dr / 3.0)
     }
-    let n = 256;
-    let dr = (b - a) / n as f64;
-    let f = |rp: f64| {
-        (p.solution.density_ratio(rp / r_shock_m) - 1.0)
-            * rp
-            * (p.q.at(r + rp) - p.q.at((r - rp).abs()))
-    };
-    let mut acc = f(a) + f(b);
-    for k in 1..n {
-        acc += if k % 2 == 1 { 4.0 } else { 2.0 } * f(a + k as f64 * dr);
-    }
-    p.rho1 * (1.0 + 2.0 * std::f64::consts::PI / r * acc * dr / 3.0)
 }
 
 /// The shock radius whose smoothed similarity profile fits the densities
@@ -331,7 +333,7 @@ fn fit_sedov_radius(
     let n = (r_max / dr).ceil() as usize + 1;
     let squares = |r_shock: f64| {
         let table: Vec<f64> = (0..=n)
-            .map(|k| smoothed_sedov_density(profile, r_shock, k as f64 * dr))
+            .map(|k| profile.density(r_shock, k as f64 * dr))
             .collect();
         let model = |r: f64| {
             let x = r / dr;
@@ -666,7 +668,7 @@ mod tests {
             let (mut excess, mut exact, mut absolute, mut peak) = (0.0, 0.0, 0.0, (0.0, 0.0));
             for k in 0..n {
                 let r = (k as f64 + 0.5) * dr;
-                let d = smoothed_sedov_density(&p, r_shock, r);
+                let d = p.density(r_shock, r);
                 excess += (d - 1.0) * r * r * dr;
                 exact += (sol.density_ratio(r / r_shock) - 1.0) * r * r * dr;
                 absolute += (d - 1.0).abs() * r * r * dr;
@@ -679,7 +681,7 @@ mod tests {
                 (excess - exact).abs() < 1e-5 * absolute,
                 "{excess} against {exact} of {absolute}"
             );
-            assert_eq!(smoothed_sedov_density(&p, r_shock, r_shock + 1.01 * h), 1.0);
+            assert_eq!(p.density(r_shock, r_shock + 1.01 * h), 1.0);
             assert!(peak.1 > 1.0 && peak.1 < 4.0, "{peak:?}");
             assert!(peak.0 < r_shock && peak.0 > r_shock - h, "{peak:?}");
         }

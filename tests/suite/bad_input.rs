@@ -224,6 +224,26 @@ fn scenario_errors_name_file_line_and_key() {
     }
 }
 
+/// Runs `scene` with the overrides `sets`, asserting exit code 2, every
+/// fragment in the message, and nothing written.
+fn refused_overrides(scene: &str, sets: &[&str], fragments: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let mut args = vec!["run", scene];
+    for set in sets {
+        args.extend(["--set", set]);
+    }
+    args.extend(["--out", out.to_str().unwrap(), "-q"]);
+    let err = input_error(&args);
+    for f in fragments {
+        assert!(err.contains(f), "{sets:?}: `{f}` missing in: {err}");
+    }
+    assert!(
+        !out.exists(),
+        "{sets:?}: nothing is written for a refused scene"
+    );
+}
+
 #[test]
 fn the_hydro_model_s_own_options_are_refused_for_the_solid_model() {
     for (set, key) in [
@@ -234,25 +254,10 @@ fn the_hydro_model_s_own_options_are_refused_for_the_solid_model() {
         ("sph.density=summation", "key `sph.density`"),
         ("sph.conductivity_alpha=1", "key `sph.conductivity_alpha`"),
     ] {
-        let dir = tempfile::tempdir().unwrap();
-        let out = dir.path().join("out");
-        let err = input_error(&[
-            "run",
+        refused_overrides(
             "demo",
-            "--set",
-            "run.model=solid",
-            "--set",
-            set,
-            "--out",
-            out.to_str().unwrap(),
-            "-q",
-        ]);
-        for f in [key, "hydro model only"] {
-            assert!(err.contains(f), "{set}: `{f}` missing in: {err}");
-        }
-        assert!(
-            !out.exists(),
-            "{set}: nothing is written for a refused scene"
+            &["run.model=solid", set],
+            &[key, "hydro model only"],
         );
     }
 }
@@ -262,68 +267,35 @@ fn the_hydro_model_s_own_options_are_refused_for_the_solid_model() {
 /// coefficient has a range.
 #[test]
 fn artificial_conductivity_is_refused_with_self_gravity_or_out_of_range() {
-    for (scene, set, fragments) in [
-        (
-            "demo",
-            "sph.conductivity_alpha=1",
-            vec!["key `sph.conductivity_alpha`", "self-gravitating"],
-        ),
-        (
-            "scenarios/validation/sedov.toml",
-            "sph.conductivity_alpha=-0.5",
-            vec!["key `sph.conductivity_alpha`", "must lie in [0, 2]", "-0.5"],
-        ),
-        (
-            "scenarios/validation/sedov.toml",
-            "sph.conductivity_alpha=nan",
-            vec!["key `sph.conductivity_alpha`", "must lie in [0, 2]"],
-        ),
-    ] {
-        let dir = tempfile::tempdir().unwrap();
-        let out = dir.path().join("out");
-        let path = if scene == "demo" {
-            scene.to_string()
-        } else {
-            repo(scene).to_str().unwrap().to_string()
-        };
-        let err = input_error(&[
-            "run",
-            &path,
-            "--set",
-            set,
-            "--out",
-            out.to_str().unwrap(),
-            "-q",
-        ]);
-        for f in fragments {
-            assert!(err.contains(f), "{set}: `{f}` missing in: {err}");
-        }
-        assert!(
-            !out.exists(),
-            "{set}: nothing is written for a refused scene"
-        );
-    }
+    let sedov = repo("scenarios/validation/sedov.toml");
+    let sedov = sedov.to_str().unwrap();
+    let key = "key `sph.conductivity_alpha`";
+    refused_overrides(
+        "demo",
+        &["sph.conductivity_alpha=1"],
+        &[key, "self-gravitating"],
+    );
+    refused_overrides(
+        sedov,
+        &["sph.conductivity_alpha=-0.5"],
+        &[key, "must lie in [0, 2]", "-0.5"],
+    );
+    refused_overrides(
+        sedov,
+        &["sph.conductivity_alpha=nan"],
+        &[key, "must lie in [0, 2]"],
+    );
 }
 
 /// The kernel-sum density reads about half the density at a free surface:
 /// harmless for a gas, a spurious tension for a condensed material.
 #[test]
 fn the_kernel_sum_density_is_refused_where_a_material_is_not_a_gas() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("out");
-    let err = input_error(&[
-        "run",
+    refused_overrides(
         "demo",
-        "--set",
-        "sph.density=summation",
-        "--out",
-        out.to_str().unwrap(),
-        "-q",
-    ]);
-    for f in ["key `sph.density`", "ideal gas", "material `basalt`"] {
-        assert!(err.contains(f), "`{f}` missing in: {err}");
-    }
-    assert!(!out.exists(), "nothing is written for a refused scene");
+        &["sph.density=summation"],
+        &["key `sph.density`", "ideal gas", "material `basalt`"],
+    );
 }
 
 #[test]
