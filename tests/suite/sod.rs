@@ -150,14 +150,11 @@ fn a_stationary_contact_with_an_eightfold_mass_jump_stays_put_and_converges() {
 /// (docs/validation.md).
 #[test]
 fn toro_s_test_1_matches_in_the_lab_and_in_the_left_gas_s_frame() {
-    let report = |over: &[&str]| {
-        let (s, m) = scenario("scenarios/validation/toro1.toml", over);
-        shatter::validation::validate_scene(&s, &m).unwrap()
-    };
+    let report = |over: &[&str]| validated("scenarios/validation/toro1.toml", over);
     let lab = report(&[]);
     let moving = report(&["setup.left.v_mps=0.0", "setup.right.v_mps=-0.75"]);
     eprintln!("{lab}\n{moving}");
-    let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k}: {v}"));
+    let f = field;
     assert!(f(&lab, "l1_density") <= 0.01, "{lab}");
     assert!((f(&lab, "wall_work_j") - 0.15).abs() < 1e-12, "{lab}");
     for k in [
@@ -192,10 +189,9 @@ fn toro_s_test_1_converges_with_the_summation_density() {
             "setup.boundary_particles=40".to_string(),
         ];
         let over: Vec<&str> = over.iter().map(String::as_str).collect();
-        let (s, m) = scenario("scenarios/validation/toro1.toml", &over);
-        shatter::validation::validate_scene(&s, &m).unwrap()
+        validated("scenarios/validation/toro1.toml", &over)
     };
-    let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k}: {v}"));
+    let f = field;
     let [sum1, sum2] = [1000, 2000].map(|n| report("summation", n));
     let cont2 = report("continuity", 2000);
     eprintln!("summation {sum1}\n{sum2}\ncontinuity {cont2}");
@@ -235,11 +231,8 @@ fn toro_s_test_1_converges_with_the_summation_density() {
 /// claimed to converge.
 #[test]
 fn toro_s_test_3_s_shock_and_contact_converge_with_the_summation_density() {
-    let report = |over: &[&str]| {
-        let (s, m) = scenario("scenarios/validation/toro3.toml", over);
-        shatter::validation::validate_scene(&s, &m).unwrap()
-    };
-    let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k}: {v}"));
+    let report = |over: &[&str]| validated("scenarios/validation/toro3.toml", over);
+    let f = field;
     let sum = [report(&[]), report(&["setup.particles=2000"])];
     let cont = report(&["sph.density=continuity"]);
     eprintln!("summation {}\n{}\ncontinuity {cont}", sum[0], sum[1]);
@@ -265,4 +258,15 @@ fn toro_s_test_3_s_shock_and_contact_converge_with_the_summation_density() {
         "{}\n{cont}",
         sum[0]
     );
+}
+
+/// `shatter validate`'s report of `path` with the overrides `over`.
+fn validated(path: &str, over: &[&str]) -> serde_json::Value {
+    let (s, m) = scenario(path, over);
+    shatter::validation::validate_scene(&s, &m).unwrap()
+}
+
+/// The number under `k` in a report.
+fn field(v: &serde_json::Value, k: &str) -> f64 {
+    v[k].as_f64().unwrap_or_else(|| panic!("{k}: {v}"))
 }
