@@ -22,6 +22,12 @@ pub struct ShockTubeReport {
     /// stationary contact has neither a rarefaction nor a shock to measure.
     pub rarefaction_head_error_m: Option<f64>,
     pub rarefaction_tail_error_m: Option<f64>,
+    /// The fan between them: of the crossings at 10, 20, ..., 90 % of the
+    /// rarefaction's density drop, the error largest in size (signed) \[m\].
+    /// The head and tail levels are two of these nine; the middle ones show
+    /// where the fan's states travel at the wrong speed, which the ends'
+    /// levels alone can miss (docs/validation.md, "Toro's test 3").
+    pub rarefaction_fan_error_m: Option<f64>,
     pub contact_error_m: Option<f64>,
     pub shock_error_m: Option<f64>,
     /// Waves of the exact solution whose threshold the SPH profile never
@@ -109,17 +115,34 @@ pub fn shock_tube_report<F: Fields>(
         ("shock", shock, 0.5 * (sr + r), true),
     ];
     let errors = waves.map(|(_, exists, level, from_right)| exists.then(|| err(level, from_right)));
+    // NaN (a level not crossed) wins the fold, so a broken fan is not hidden.
+    let fan = rarefaction.then(|| {
+        (1..=9)
+            .map(|k| err(l - 0.1 * k as f64 * (l - sl), false))
+            .fold(0.0f64, |worst, e| {
+                if e.is_nan() || worst.is_nan() {
+                    f64::NAN
+                } else if e.abs() > worst.abs() {
+                    e
+                } else {
+                    worst
+                }
+            })
+    });
     let waves_not_found = waves
         .iter()
-        .zip(&errors)
+        .map(|w| w.0)
+        .zip(errors)
+        .chain(std::iter::once(("rarefaction fan", fan)))
         .filter(|(_, e)| e.is_some_and(f64::is_nan))
-        .map(|(w, _)| w.0)
+        .map(|(w, _)| w)
         .collect();
     ShockTubeReport {
         l1_density: l1,
         window_m,
         rarefaction_head_error_m: errors[0],
         rarefaction_tail_error_m: errors[1],
+        rarefaction_fan_error_m: fan,
         contact_error_m: errors[2],
         shock_error_m: errors[3],
         waves_not_found,
@@ -594,6 +617,86 @@ mod tests {
     use super::*;
     use crate::math::Vector;
     use crate::particles::NewParticle;
+
+    /// A 1D state whose density at `x` is `rho(x)`, on 4000 points of [0, 1].
+    fn tube(rho: impl Fn(f64) -> f64) -> Particles<1> {
+        let n = 4000;
+        let pos: Vec<f64> = (0..n).map(|k| (k as f64 + 0.5) / n as f64).collect();
+        Particles {
+            id: (0..n as u32).collect(),
+            pos: pos.iter().map(|&x| Vector::<1>::new(x)).collect(),
+            vel: vec![Vector::<1>::zeros(); n],
+            mass: vec![0.0; n],
+            rho: pos.iter().map(|&x| rho(x)).collect(),
+            u: vec![0.0; n],
+            material: vec![0; n],
+            body: vec![0; n],
+            frozen: vec![false; n],
+            fields: (),
+        }
+    }
+
+    /// Toro's test 3 at t = 0.012 s, diaphragm at 0.5 m.
+    fn toro3() -> (RiemannSolution, f64, f64) {
+        (
+            riemann_for(1.4, (1.0, 0.0, 1000.0), (1.0, 0.0, 0.01)).unwrap(),
+            0.5,
+            0.012,
+        )
+    }
+
+    /// The exact profile a little later is the same self-similar profile
+    /// stretched about the diaphragm, so every level is off by `eps` times
+    /// its distance from it: the fan's worst is its head level, the
+    /// farthest out, and the contact and shock are `eps u* t` and `eps S t`.
+    #[test]
+    fn the_fan_error_of_a_stretched_profile_is_its_head_s() {
+        let (exact, x0, t) = toro3();
+        let eps = 0.01;
+        let s = tube(|x| exact.sample((x - x0) / (t * (1.0 + eps))).rho);
+        let r = shock_tube_report(&s, &exact, x0, t, [0.02, 0.98]);
+        assert!(r.waves_not_found.is_empty(), "{r:?}");
+        let w = exact.waves(x0, t);
+        let (head, fan) = (
+            r.rarefaction_head_error_m.unwrap(),
+            r.rarefaction_fan_error_m.unwrap(),
+        );
+        // The head level lies a tenth of the drop into the fan.
+        let cl = (1.4f64 * 1000.0).sqrt();
+        let c = cl * (1.0 - 0.1 * (1.0 - exact.rho_star_left)).powf(0.2);
+        let xi_head_level = 5.0 * (cl - c) - c;
+        assert!((head - eps * xi_head_level * t).abs() < 2e-5, "{r:?}");
+        assert_eq!(fan, head);
+        // The jumps are found between two samples: half a spacing.
+        let contact = r.contact_error_m.unwrap();
+        assert!((contact - eps * (w.contact - x0)).abs() < 1.3e-4, "{r:?}");
+        let shock = r.shock_error_m.unwrap();
+        assert!((shock - eps * (w.right_front - x0)).abs() < 1.3e-4, "{r:?}");
+    }
+
+    /// States displaced inside the fan only, by up to 10 mm in its middle
+    /// and not at the head and tail levels: the ends read nothing and the
+    /// fan error reads the displacement.
+    #[test]
+    fn the_fan_error_sees_what_the_ends_miss() {
+        let (exact, x0, t) = toro3();
+        let w = exact.waves(x0, t);
+        let (a, b) = (w.left_head, w.left_tail);
+        let shift = |x: f64| {
+            let f = ((x - a) / (b - a)).clamp(0.0, 1.0);
+            // Zero outside the middle half of the fan, 10 mm at its centre.
+            let g = ((f - 0.25) / 0.5).clamp(0.0, 1.0);
+            0.01 * (std::f64::consts::PI * g).sin().powi(2)
+        };
+        let s = tube(|x| exact.sample((x - shift(x) - x0) / t).rho);
+        let r = shock_tube_report(&s, &exact, x0, t, [0.02, 0.98]);
+        assert!(r.waves_not_found.is_empty(), "{r:?}");
+        for e in [r.rarefaction_head_error_m, r.rarefaction_tail_error_m] {
+            assert!(e.unwrap().abs() < 1e-5, "{r:?}");
+        }
+        let fan = r.rarefaction_fan_error_m.unwrap();
+        assert!(fan > 0.007 && fan <= 0.01 + 1e-5, "{r:?}");
+    }
 
     /// A lattice cut as the e = 0.6 spheroid of its own mass, spinning at
     /// the spheroid's Omega, measures as its own spheroid (to the lattice's
