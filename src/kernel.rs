@@ -67,6 +67,23 @@ impl Kernel {
         }
     }
 
+    /// Second derivative `d2f/dq2` of the shape for `0 <= q < 1` (zero
+    /// beyond): only the lattice analysis needs it
+    /// (`crate::analytic::lattice`), not the solver.
+    fn shape_d2(self, q: f64, dim: usize) -> f64 {
+        if q >= 1.0 {
+            return 0.0;
+        }
+        let t = 1.0 - q;
+        match self {
+            Kernel::CubicSpline if q < 0.5 => 36.0 * q - 12.0,
+            Kernel::CubicSpline => 12.0 * t,
+            // d/dq of -12 q (1-q)^2 and of -20 q (1-q)^3.
+            Kernel::WendlandC2 if dim == 1 => -12.0 * t * (1.0 - 3.0 * q),
+            Kernel::WendlandC2 => -20.0 * t * t * (1.0 - 4.0 * q),
+        }
+    }
+
     /// Kernel value `W(r, h)` in `dim` dimensions [m^-dim].
     #[inline]
     pub fn w(self, r: f64, h: f64, dim: usize) -> f64 {
@@ -79,6 +96,11 @@ impl Kernel {
     pub fn dw_dr(self, r: f64, h: f64, dim: usize) -> f64 {
         let (_, df) = self.shape(r / h, dim);
         self.sigma(dim) / h.powi(dim as i32 + 1) * df
+    }
+
+    /// Second radial derivative `d2W/dr2` [m^-(dim+2)].
+    pub fn d2w_dr2(self, r: f64, h: f64, dim: usize) -> f64 {
+        self.sigma(dim) / h.powi(dim as i32 + 2) * self.shape_d2(r / h, dim)
     }
 
     /// Gradient of `W(|x_i - x_j|, h)` with respect to `x_i`, given
@@ -199,6 +221,23 @@ mod tests {
             check::<1>(kernel, h, &r);
             check::<2>(kernel, h, &r);
             check::<3>(kernel, h, &r);
+        }
+    }
+
+    /// `d2W/dr2` is the derivative of `dW/dr` (central differences, away
+    /// from the cubic spline's joint at q = 1/2 where it jumps).
+    #[test]
+    fn second_derivative_is_the_derivative_of_the_first() {
+        let (h, e) = (2.0, 1e-6);
+        for k in [Kernel::CubicSpline, Kernel::WendlandC2] {
+            for d in 1..=3 {
+                for q in [0.05, 0.2, 0.4, 0.6, 0.8, 0.95, 1.2] {
+                    let r = q * h;
+                    let fd = (k.dw_dr(r + e, h, d) - k.dw_dr(r - e, h, d)) / (2.0 * e);
+                    let exact = k.d2w_dr2(r, h, d);
+                    assert!((fd - exact).abs() < 1e-7, "{k:?} {d}D q {q}: {fd} {exact}");
+                }
+            }
         }
     }
 
