@@ -57,6 +57,7 @@ fn sod_final_snapshot_matches_exact_solution() {
     for (what, e) in [
         ("rarefaction head", r.rarefaction_head_error_m),
         ("rarefaction tail", r.rarefaction_tail_error_m),
+        ("rarefaction fan", r.rarefaction_fan_error_m),
         ("contact", r.contact_error_m),
         ("shock", r.shock_error_m),
     ] {
@@ -83,6 +84,15 @@ fn rk2_meets_the_same_bound() {
     let exact = riemann_for(1.4, (1.0, 0.0, 1.0), (0.125, 0.0, 0.1)).unwrap();
     let r = shock_tube_report(&e.state, &exact, 0.5, 0.2, [0.1, 0.9]);
     assert!(r.l1_density <= 0.01, "L1 {}", r.l1_density);
+    for e in [
+        r.rarefaction_head_error_m,
+        r.rarefaction_tail_error_m,
+        r.rarefaction_fan_error_m,
+        r.contact_error_m,
+        r.shock_error_m,
+    ] {
+        assert!(e.is_some_and(|e| e.abs() <= 0.005), "{r:?}");
+    }
 }
 
 /// A contact discontinuity at rest, with the particle mass jumping by 8
@@ -223,41 +233,174 @@ fn toro_s_test_1_converges_with_the_summation_density() {
 }
 
 /// Toro's test 3 (p 1000 against 0.01 at one density): a shock compressing
-/// the gas nearly sixfold. With the kernel-sum density the shock and the
-/// contact converge; with the continuity equation L1 stays at 0.13-0.16 at
-/// every resolution. The rarefaction's ends lag by a fixed 12 mm (head) and
-/// 4-8 mm (tail) at this support of 4 spacings, as the support's lattice
-/// effect predicts (docs/validation.md, "Toro's test 3"): bounded, not
-/// claimed to converge.
+/// the gas nearly sixfold and a rarefaction expanding it 1.75 times under a
+/// fixed support. The shipped scene takes the kernel-sum density (with the
+/// continuity equation L1 stays at 0.13-0.16 at every resolution) and the
+/// corrected pressure gradient: with the standard one the fan's states
+/// travel at speeds set by how many of their spacings the support covers,
+/// 60-64 mm off at every resolution. Measured at 1000 and 2000 particles:
+/// L1 0.0143 and 0.0074; shock 0.20 and 0.09 mm, contact 0.24 and 0.12,
+/// fan 4.9 and 3.6 mm; standard gradient fan 62 and 63 mm
+/// (docs/validation.md, "Toro's test 3").
 #[test]
-fn toro_s_test_3_s_shock_and_contact_converge_with_the_summation_density() {
+fn toro_s_test_3_converges_with_the_corrected_gradient_and_the_kernel_sum() {
     let report = |over: &[&str]| validated("scenarios/validation/toro3.toml", over);
     let f = field;
-    let sum = [report(&[]), report(&["setup.particles=2000"])];
-    let cont = report(&["sph.density=continuity"]);
-    eprintln!("summation {}\n{}\ncontinuity {cont}", sum[0], sum[1]);
-    for r in &sum {
+    let shipped = [report(&[]), report(&["setup.particles=2000"])];
+    let continuity = report(&["sph.density=continuity"]);
+    let standard = report(&["sph.pressure_gradient=standard"]);
+    eprintln!(
+        "shipped {}\n{}\ncontinuity {continuity}\nstandard {standard}",
+        shipped[0], shipped[1]
+    );
+    for r in &shipped {
         assert_eq!(r["waves_not_found"], serde_json::json!([]), "{r}");
-        for k in ["contact_error_m", "shock_error_m"] {
-            assert!(f(r, k).abs() <= 2e-3, "{k}: {r}");
-        }
-        for k in ["rarefaction_head_error_m", "rarefaction_tail_error_m"] {
-            assert!(f(r, k).abs() <= 0.015, "{k}: {r}");
+        for (k, bound) in [
+            ("contact_error_m", 1e-3),
+            ("shock_error_m", 1e-3),
+            ("rarefaction_head_error_m", 2e-3),
+            ("rarefaction_tail_error_m", 5e-3),
+            ("rarefaction_fan_error_m", 6e-3),
+        ] {
+            assert!(f(r, k).abs() <= bound, "{k}: {r}");
         }
         assert!(f(r, "energy_drift_rel").abs() < 1e-5, "{r}");
     }
-    assert!(f(&sum[0], "l1_density") <= 0.03, "{}", sum[0]);
+    // First order in the spacing; the fan converges too.
+    let [coarse, fine] = &shipped;
+    assert!(f(coarse, "l1_density") <= 0.02, "{coarse}");
     assert!(
-        f(&sum[1], "l1_density") < f(&sum[0], "l1_density"),
-        "{}\n{}",
-        sum[0],
-        sum[1]
+        f(fine, "l1_density") <= 0.6 * f(coarse, "l1_density"),
+        "{coarse}\n{fine}"
     );
+    let fan = |r: &serde_json::Value| f(r, "rarefaction_fan_error_m").abs();
+    assert!(fan(fine) < fan(coarse), "{coarse}\n{fine}");
     assert!(
-        f(&sum[0], "l1_density") <= 0.2 * f(&cont, "l1_density"),
-        "{}\n{cont}",
-        sum[0]
+        f(coarse, "l1_density") <= 0.25 * f(&continuity, "l1_density"),
+        "{coarse}\n{continuity}"
     );
+    // The standard gradient's fan is off by a tenth of its 449 mm path.
+    assert!(fan(&standard) >= 0.04, "{standard}");
+}
+
+/// Sod's tube on equally spaced particles with a support of 3 spacings
+/// (the rarefied left gas then covers 1.3 of its spacings) is far off with
+/// the standard gradient, the fan's tail 205 mm out; the corrected
+/// gradient puts the waves right only with the kernel-sum density: with
+/// the continuity equation it opens an expansion shock, the tail 58 mm
+/// in. Measured at 1000 particles: L1 0.032, 0.018 and 0.0104
+/// (docs/validation.md, "Equal spacing's Sod error is the kernel support").
+#[test]
+fn equal_spacing_sod_is_put_right_by_the_corrected_gradient_with_the_kernel_sum() {
+    let report = |gradient: &str, density: &str| {
+        let over = [
+            "setup.lattice=equal_spacing".to_string(),
+            "sph.h_over_spacing=3".to_string(),
+            "setup.boundary_particles=12".to_string(),
+            format!("sph.pressure_gradient={gradient}"),
+            format!("sph.density={density}"),
+        ];
+        let over: Vec<&str> = over.iter().map(String::as_str).collect();
+        validated("scenarios/validation/sod.toml", &over)
+    };
+    let f = field;
+    let standard = report("standard", "continuity");
+    let corrected_continuity = report("corrected", "continuity");
+    let both = report("corrected", "summation");
+    eprintln!(
+        "standard {standard}\ncorrected, continuity {corrected_continuity}\ncorrected, summation {both}"
+    );
+    assert_eq!(both["waves_not_found"], serde_json::json!([]), "{both}");
+    for k in [
+        "rarefaction_head_error_m",
+        "rarefaction_tail_error_m",
+        "rarefaction_fan_error_m",
+        "contact_error_m",
+        "shock_error_m",
+    ] {
+        assert!(f(&both, k).abs() <= 8e-3, "{k}: {both}");
+    }
+    assert!(f(&both, "l1_density") <= 0.013, "{both}");
+    assert!(f(&both, "energy_drift_rel").abs() < 1e-5, "{both}");
+    assert!(f(&standard, "rarefaction_fan_error_m") >= 0.1, "{standard}");
+    assert!(f(&standard, "l1_density") >= 0.025, "{standard}");
+    // The expansion shock: the fan stops at rho 0.79 and drops to the star
+    // state in one jump, 58 mm ahead of where its tail belongs.
+    assert!(
+        f(&corrected_continuity, "rarefaction_tail_error_m") <= -0.03,
+        "{corrected_continuity}"
+    );
+}
+
+/// A 1 % pressure step (p 1 against 0.99 at one density) sends sound both
+/// ways. With the standard gradient its fronts travel at the lattice's
+/// long-wave sound speed (`shatter::analytic::lattice`), not the gas's: 0.843
+/// c at a support of 3 spacings and 1.052 c at 3.5 for the cubic spline;
+/// with the corrected gradient at the gas's own. Measured at 1000
+/// particles, the fronts' half-maximum of velocity from t = 0.1 to 0.2:
+/// 0.847 c and 1.050 c (standard), 0.998 c and 0.998 c (corrected).
+#[test]
+fn sound_fronts_travel_at_the_lattice_s_sound_speed_unless_the_gradient_is_corrected() {
+    use shatter::analytic::lattice::sound_speed_ratio_1d;
+    use shatter::kernel::Kernel;
+    let gamma: f64 = 1.4;
+    // The mean of the two sides' sound speeds: one front runs into each.
+    let c = 0.5 * ((gamma * 1.0).sqrt() + (gamma * 0.99).sqrt());
+    let fronts = |spacings: f64, gradient: &str, t_s: f64| {
+        let over = [
+            "setup.lattice=equal_spacing".to_string(),
+            "setup.boundary_particles=12".to_string(),
+            "setup.right.rho_kgm3=1.0".to_string(),
+            "setup.right.p_pa=0.99".to_string(),
+            format!("sph.h_over_spacing={spacings}"),
+            format!("sph.pressure_gradient={gradient}"),
+            format!("time.t_end_s={t_s}"),
+        ];
+        let over: Vec<&str> = over.iter().map(String::as_str).collect();
+        let (s, m) = scenario("scenarios/validation/sod.toml", &over);
+        let e = shatter::run::evolve::<1>(&s, &m).unwrap();
+        let mut v: Vec<(f64, f64)> = (0..e.state.len())
+            .filter(|&i| !e.state.frozen[i])
+            .map(|i| (e.state.pos[i][0], e.state.vel[i][0]))
+            .collect();
+        v.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // Half the velocity at the diaphragm, where both fronts have passed.
+        let mid = v
+            .iter()
+            .min_by(|a, b| (a.0 - 0.5).abs().total_cmp(&(b.0 - 0.5).abs()));
+        let half = 0.5 * mid.unwrap().1;
+        let cross = |w: &[(f64, f64)]| {
+            let f = (half - w[0].1) / (w[1].1 - w[0].1);
+            w[0].0 + f * (w[1].0 - w[0].0)
+        };
+        let left = v
+            .windows(2)
+            .find(|w| w[0].1 < half && w[1].1 >= half)
+            .map(cross);
+        let right = v
+            .windows(2)
+            .rev()
+            .find(|w| w[0].1 >= half && w[1].1 < half)
+            .map(cross);
+        (left.unwrap(), right.unwrap())
+    };
+    for spacings in [3.0, 3.5] {
+        let predicted = sound_speed_ratio_1d(Kernel::CubicSpline, spacings, 1.0 / gamma);
+        for (gradient, expected) in [("standard", predicted), ("corrected", 1.0)] {
+            let (l1, r1) = fronts(spacings, gradient, 0.1);
+            let (l2, r2) = fronts(spacings, gradient, 0.2);
+            let speed = 0.5 * ((r2 - r1) + (l1 - l2)) / 0.1;
+            eprintln!(
+                "{spacings} spacings, {gradient}: {:.4} c, expected {expected:.4} c",
+                speed / c
+            );
+            assert!(
+                (speed / c / expected - 1.0).abs() < 0.01,
+                "{spacings} spacings, {gradient}: {} c against {expected}",
+                speed / c
+            );
+        }
+    }
 }
 
 /// `shatter validate`'s report of `path` with the overrides `over`.
