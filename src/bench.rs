@@ -301,6 +301,8 @@ pub struct AccuracyRow {
 #[derive(Clone, Debug)]
 pub struct AccuracyPlan {
     pub sod_particles: Vec<usize>,
+    /// Toro's test 3 with the standard and the corrected pressure gradient.
+    pub toro3_particles: Vec<usize>,
     pub sedov_per_side: Vec<usize>,
     pub tree_particles: usize,
     pub thetas: Vec<f64>,
@@ -318,6 +320,7 @@ impl AccuracyPlan {
     pub fn full() -> Self {
         Self {
             sod_particles: vec![100, 200, 400, 800, 1600],
+            toro3_particles: vec![250, 500, 1000, 2000],
             sedov_per_side: vec![12, 16, 20, 24],
             tree_particles: 20000,
             thetas: vec![0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 1.0],
@@ -332,6 +335,7 @@ impl AccuracyPlan {
     pub fn quick() -> Self {
         Self {
             sod_particles: vec![100, 400],
+            toro3_particles: vec![250],
             sedov_per_side: vec![8],
             tree_particles: 1500,
             thetas: vec![0.3, 0.7],
@@ -757,6 +761,30 @@ pub fn accuracy(
                 &mut rows,
             );
         }
+        // Toro's test 3 with each pressure gradient: L1 (`toro3`) and the
+        // rarefaction fan's worst level (`toro3_fan`) from the same runs; the
+        // standard gradient's fan stays off at every resolution
+        // (docs/validation.md, "Toro's test 3").
+        for gradient in ["corrected", "standard"] {
+            for &n in &plan.toro3_particles {
+                let o = [
+                    format!("setup.particles={n}"),
+                    format!("sph.pressure_gradient=\"{gradient}\""),
+                ];
+                let (e, w) =
+                    validation_values("toro3", &o, &["l1_density", "rarefaction_fan_error_m"])?;
+                let knob = format!("{gradient} gradient: particles");
+                push(
+                    row("toro3", &knob, n.to_string(), "L1(rho)", e[0], w),
+                    &mut rows,
+                );
+                let fan = "|rarefaction fan error| [m]";
+                push(
+                    row("toro3_fan", &knob, n.to_string(), fan, e[1].abs(), w),
+                    &mut rows,
+                );
+            }
+        }
         // The half-rise radius (`sedov`) and the fit of the smoothed
         // similarity profile to the whole shell (`sedov_fit`, which shows the
         // paper's scheme's lag; docs/validation.md) from the same runs, then
@@ -1110,11 +1138,15 @@ fn draw_tradeoff(path: &Path, p: &str, pts: &[&AccuracyRow]) -> Result<(), Strin
                 .legend(move |(x, y)| {
                     PathElement::new([(x, y), (x + 18, y)], colour.stroke_width(2))
                 });
+            // Labels above the points of every other series and below
+            // those of the rest: two series may share a run (the Sedov
+            // shell's finest lattice is its `none` conduction point).
+            let label_dy = if k % 2 == 0 { -14 } else { 4 };
             chart
                 .draw_series(series.iter().map(|r| {
                     EmptyElement::at((r.wall_s, r.error))
                         + Circle::new((0, 0), 4, colour.filled())
-                        + Text::new(r.value.clone(), (6, -14), ("sans-serif", 12))
+                        + Text::new(r.value.clone(), (6, label_dy), ("sans-serif", 12))
                 }))
                 .map_err(|e| e.to_string())?;
         }

@@ -50,6 +50,7 @@ pub const EMBEDDED_SCENARIOS: &[(&str, &str)] = &[
     ("live", include_str!("../scenarios/maindl2015/live.toml")),
     ("sod", include_str!("../scenarios/validation/sod.toml")),
     ("sedov", include_str!("../scenarios/validation/sedov.toml")),
+    ("toro3", include_str!("../scenarios/validation/toro3.toml")),
 ];
 
 /// An error and its sources as one line, `outer: inner: ...`, as the

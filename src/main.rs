@@ -192,7 +192,7 @@ enum Command {
 /// `shatter run`: one scenario, headless.
 #[derive(clap::Args)]
 struct RunArgs {
-    /// Scenario file, or the name of an embedded scene (demo, maindl2015, sod, sedov).
+    /// Scenario file, or the name of an embedded scene (demo, maindl2015, live, sod, sedov, toro3).
     #[arg(default_value = DEFAULT_SCENE)]
     scenario: String,
     /// Output folder.

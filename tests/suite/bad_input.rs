@@ -1140,7 +1140,7 @@ fn a_missing_file_s_cause_is_said_once() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{cmd}: {err}");
         assert!(
-            err.contains(&format!("no scenario file `{name}` and no embedded scene of that name; embedded scenes: demo, maindl2015, live, sod, sedov")),
+            err.contains(&format!("no scenario file `{name}` and no embedded scene of that name; embedded scenes: demo, maindl2015, live, sod, sedov, toro3")),
             "{cmd}: {err}"
         );
     }

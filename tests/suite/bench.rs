@@ -264,6 +264,22 @@ fn accuracy_sweep_errors_behave() {
     for signal in ["none", "pressure", "velocity"] {
         assert!(error("sedov_fit", "conduction", signal).is_finite());
     }
+    // Toro's test 3: the standard gradient's fan is off by a tenth of its
+    // path at any resolution, the corrected one's far less (250 particles:
+    // 58 and 13 mm).
+    let fan = |gradient: &str| {
+        error(
+            "toro3_fan",
+            &format!("{gradient} gradient: particles"),
+            "250",
+        )
+    };
+    assert!(fan("standard") > 0.04, "{}", fan("standard"));
+    assert!(
+        fan("corrected") < 0.5 * fan("standard"),
+        "{}",
+        fan("corrected")
+    );
     // The saved table redraws to the same table.
     let again = tempfile::tempdir().unwrap();
     let csv = dir.path().join("accuracy.csv");
@@ -280,7 +296,16 @@ fn accuracy_sweep_errors_behave() {
         std::fs::read_to_string(&csv).unwrap(),
         std::fs::read_to_string(again.path().join("accuracy.csv")).unwrap()
     );
-    for p in ["sod", "sedov", "sedov_fit", "tree", "table4", "energy"] {
+    for p in [
+        "sod",
+        "toro3",
+        "toro3_fan",
+        "sedov",
+        "sedov_fit",
+        "tree",
+        "table4",
+        "energy",
+    ] {
         let png = dir.path().join(format!("speed_vs_error_{p}.png"));
         let img = image::open(&png).unwrap();
         assert_eq!((img.width(), img.height()), (720, 480), "{}", png.display());
