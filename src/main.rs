@@ -95,7 +95,7 @@ enum Command {
     },
     /// Run a validation scenario and print its errors against the exact solution.
     Validate {
-        /// Scenario file or embedded scene (sod, sedov; a spinning body:
+        /// Scenario file or embedded scene (sod, sedov, toro3; a spinning body:
         /// scenarios/validation/maclaurin_spheroid.toml).
         scenario: String,
         /// Override a scenario key, e.g. --set setup.particles=800 (repeatable).
