@@ -170,6 +170,7 @@ fn toro_s_test_1_matches_in_the_lab_and_in_the_left_gas_s_frame() {
     for k in [
         "rarefaction_head_error_m",
         "rarefaction_tail_error_m",
+        "rarefaction_fan_error_m",
         "contact_error_m",
         "shock_error_m",
     ] {
@@ -216,6 +217,10 @@ fn toro_s_test_1_converges_with_the_summation_density() {
         }
         assert!(f(r, "energy_drift_rel").abs() < 1e-5, "{r}");
     }
+    // The fan's worst level converges too:
+    // 2.6 and 1.4 mm.
+    let fan = |r: &serde_json::Value| f(r, "rarefaction_fan_error_m").abs();
+    assert!(fan(&sum2) <= 0.7 * fan(&sum1), "{sum1}\n{sum2}");
     // First order in the spacing, and below half of continuity's L1.
     assert!(f(&sum1, "l1_density") <= 2.5e-3, "{sum1}");
     assert!(
