@@ -13,8 +13,10 @@
 //! sum_j V W'(y_j) sin(k y_j)` and `tau = sum_j V W''(y_j) (1 - cos(k
 //! y_j))`,
 //!
-//! the stability analysis of Morris (1996) and Dehnen & Aly (2012). For long
-//! waves `sigma -> -k S` and `tau -> k^2 T / 2` with the lattice sums
+//! the von Neumann analysis of Swegle, Hicks & Attaway (1995), Balsara (1995)
+//! and Morris (1996); Dehnen & Aly (2012) take it to 3D. With `p < 0` the
+//! `tau` term is Swegle's tensile instability. For long waves `sigma -> -k
+//! S` and `tau -> k^2 T / 2` with the lattice sums
 //!
 //! `S = -sum_j V y_j W'(y_j)` and `T = sum_j V y_j^2 W''(y_j)`,
 //!
