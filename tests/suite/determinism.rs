@@ -28,40 +28,59 @@ fn run(scene: &str, threads: &str, extra: &[&str]) -> (Vec<u8>, Vec<u8>) {
     )
 }
 
+/// Sod's tube, and Toro's test 3 with the corrected pressure gradient and
+/// the kernel-sum density.
 #[test]
-fn sod_is_bit_identical_across_thread_counts() {
-    let scene = repo("scenarios/validation/sod.toml");
-    let a = run(scene.to_str().unwrap(), "1", &[]);
-    let b = run(scene.to_str().unwrap(), "2", &[]);
-    assert!(a.0 == b.0, "final snapshots differ");
-    assert!(a.1 == b.1, "summaries differ");
+fn shock_tubes_are_bit_identical_across_thread_counts() {
+    for path in [
+        "scenarios/validation/sod.toml",
+        "scenarios/validation/toro3.toml",
+    ] {
+        let scene = repo(path);
+        let a = run(scene.to_str().unwrap(), "1", &[]);
+        let b = run(scene.to_str().unwrap(), "2", &[]);
+        assert!(a.0 == b.0, "{path}: final snapshots differ");
+        assert!(a.1 == b.1, "{path}: summaries differ");
+    }
 }
 
-/// With the integrated density (eq. 1), with the kernel sum, and with the
-/// artificial conductivity of either signal speed.
+/// With the integrated density (eq. 1), with the kernel sum, with the
+/// artificial conductivity of either signal speed, and with the corrected
+/// pressure gradient.
 #[test]
 fn blast_3d_is_bit_identical_across_thread_counts() {
     let scene = repo("scenarios/validation/sedov.toml");
-    for [density, conduction, signal] in [
+    let standard = "sph.pressure_gradient=standard";
+    for [density, conduction, signal, gradient] in [
         [
             "sph.density=continuity",
             "sph.conductivity_alpha=0",
             "sph.conductivity_signal=pressure",
+            standard,
         ],
         [
             "sph.density=summation",
             "sph.conductivity_alpha=0",
             "sph.conductivity_signal=pressure",
+            standard,
         ],
         [
             "sph.density=continuity",
             "sph.conductivity_alpha=1",
             "sph.conductivity_signal=pressure",
+            standard,
         ],
         [
             "sph.density=continuity",
             "sph.conductivity_alpha=1",
             "sph.conductivity_signal=velocity",
+            standard,
+        ],
+        [
+            "sph.density=continuity",
+            "sph.conductivity_alpha=0",
+            "sph.conductivity_signal=pressure",
+            "sph.pressure_gradient=corrected",
         ],
     ] {
         let extra = [
@@ -75,10 +94,12 @@ fn blast_3d_is_bit_identical_across_thread_counts() {
             conduction,
             "--set",
             signal,
+            "--set",
+            gradient,
             "--t-end-s",
             "0.005",
         ];
-        let scheme = format!("{density}, {conduction}, {signal}");
+        let scheme = format!("{density}, {conduction}, {signal}, {gradient}");
         let a = run(scene.to_str().unwrap(), "1", &extra);
         let b = run(scene.to_str().unwrap(), "2", &extra);
         assert!(a.0 == b.0, "{scheme}: final snapshots differ");
