@@ -167,13 +167,7 @@ fn toro_s_test_1_matches_in_the_lab_and_in_the_left_gas_s_frame() {
     let f = field;
     assert!(f(&lab, "l1_density") <= 0.01, "{lab}");
     assert!((f(&lab, "wall_work_j") - 0.15).abs() < 1e-12, "{lab}");
-    for k in [
-        "rarefaction_head_error_m",
-        "rarefaction_tail_error_m",
-        "rarefaction_fan_error_m",
-        "contact_error_m",
-        "shock_error_m",
-    ] {
+    for k in WAVE_ERRORS {
         assert!(f(&lab, k).abs() <= 0.005, "{k}: {lab}");
         assert!(
             (f(&lab, k) - f(&moving, k)).abs() <= 1e-9,
@@ -316,13 +310,7 @@ fn equal_spacing_sod_is_put_right_by_the_corrected_gradient_with_the_kernel_sum(
         "standard {standard}\ncorrected, continuity {corrected_continuity}\ncorrected, summation {both}"
     );
     assert_eq!(both["waves_not_found"], serde_json::json!([]), "{both}");
-    for k in [
-        "rarefaction_head_error_m",
-        "rarefaction_tail_error_m",
-        "rarefaction_fan_error_m",
-        "contact_error_m",
-        "shock_error_m",
-    ] {
+    for k in WAVE_ERRORS {
         assert!(f(&both, k).abs() <= 8e-3, "{k}: {both}");
     }
     assert!(f(&both, "l1_density") <= 0.013, "{both}");
@@ -407,6 +395,15 @@ fn sound_fronts_travel_at_the_lattice_s_sound_speed_unless_the_gradient_is_corre
         }
     }
 }
+
+/// Every wave's error in a shock-tube report, the fan's worst level included.
+const WAVE_ERRORS: [&str; 5] = [
+    "rarefaction_head_error_m",
+    "rarefaction_tail_error_m",
+    "rarefaction_fan_error_m",
+    "contact_error_m",
+    "shock_error_m",
+];
 
 /// `shatter validate`'s report of `path` with the overrides `over`.
 fn validated(path: &str, over: &[&str]) -> serde_json::Value {
