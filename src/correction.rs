@@ -18,6 +18,48 @@ use rayon::prelude::*;
 /// a free-surface one up to about `3 D`.
 pub const MAX_CORRECTION_CONDITION: f64 = 1.0e3;
 
+/// Largest gain ([`correction_gain`]) the hydro model's corrected pressure
+/// force accepts; a larger `C` is scaled down to it
+/// ([`with_gain_at_most`]).
+///
+/// 8 is the gain of a 3D lattice body's corner, where a particle's
+/// neighbours fill one octant of its support (`M` about `I / 8` with the
+/// bulk density; a plane free surface, half the kernel, gives 2), so every
+/// particle of a compact body keeps its full correction; so do the
+/// uniformly spread particles of a 1D gas expanding under a fixed support
+/// (equal-spacing Sod's rarefaction needs a gain between 2 and 4). Beyond
+/// it the kernel is under-sampled, as in a blast's evacuated centre with a
+/// fixed smoothing length, where a particle keeps a few neighbours near the
+/// edge of its support. There `C` grows as the inverse of their kernel
+/// gradients, and the force and its stiffness grow with it, without bound,
+/// while the Courant step still follows the sound speed. Uncapped, a 32^3
+/// Sedov blast gains 1.1 % energy with the continuity equation and 70 %
+/// with the kernel sum (more at a smaller Courant factor); capped at 8, it
+/// drifts -1.2e-4 and +4.4e-4; at 4, 16 and 32 the drift is -2.4e-4, +1.2e-3
+/// and +1.9e-3 with the kernel sum (docs/validation.md, Sedov-Taylor
+/// blast).
+pub const MAX_PRESSURE_CORRECTION_GAIN: f64 = 8.0;
+
+/// The gain of a correction matrix, its RMS singular value `|C|_F /
+/// sqrt(D)`: 1 for the identity, the factor by which the correction scales
+/// a gradient on average over directions.
+pub fn correction_gain<const D: usize>(c: &Tensor<D>) -> f64 {
+    c.norm() / (D as f64).sqrt()
+}
+
+/// `c` scaled down to the gain `max_gain` where its gain is larger, and
+/// unchanged otherwise. Scaling, rather than falling back to the identity,
+/// keeps the corrected force continuous as neighbours move, so the step
+/// does not see it jump.
+pub fn with_gain_at_most<const D: usize>(c: Tensor<D>, max_gain: f64) -> Tensor<D> {
+    let gain = correction_gain(&c);
+    if gain > max_gain {
+        c * (max_gain / gain)
+    } else {
+        c
+    }
+}
+
 /// The tensorial correction of Schäfer et al. (2007) (after Bonet & Lok
 /// 1999): `C = M^-1` with `M^{ab} = sum_j V_j (x_j - x_i)^a dW_ij/dx_i^b`,
 /// so that the corrected gradient `G C` of a linear velocity field is exact
@@ -191,5 +233,48 @@ mod tests {
         assert!(worst_corrected < 1e-12, "corrected: {worst_corrected:e}");
         // The test has teeth: uncorrected, the surface is far off.
         assert!(worst_plain > 0.1, "uncorrected: {worst_plain:e}");
+    }
+
+    /// The gain cap leaves a compact body's correction alone, surfaces and
+    /// corners included, and bounds that of an under-sampled kernel, whose
+    /// gain grows without bound as its few neighbours near the support's
+    /// edge.
+    #[test]
+    fn the_gain_cap_spares_a_body_and_bounds_an_under_sampled_kernel() {
+        let h_m = 2.6;
+        let (s, nl) = block(h_m);
+        let ctx = context(Kernel::CubicSpline, h_m);
+        let c = correction_matrices(&ctx, &s, &nl);
+        let gains: Vec<f64> = c.iter().map(correction_gain).collect();
+        let cap = MAX_PRESSURE_CORRECTION_GAIN;
+        let worst = gains.iter().cloned().fold(0.0, f64::max);
+        // The block's corners are its largest gains, above an edge's 4.
+        assert!(
+            (4.0..cap).contains(&worst),
+            "largest gain of the block: {worst}"
+        );
+        for ci in &c {
+            assert_eq!(with_gain_at_most(*ci, cap), *ci);
+        }
+        // A particle with three neighbours along the axes at a fraction `q`
+        // of the support: `M` is diagonal, its gain grows as they near the
+        // edge, and the capped matrix has the cap's gain, pointing as `C`.
+        let sparse = |q: f64| {
+            let mut m = Tensor::<3>::zeros();
+            for a in 0..3 {
+                let mut dx = Vector::<3>::zeros();
+                dx[a] = -q * h_m;
+                let grad = dx * ctx.kernel.dw_dr_over_r(dx.norm());
+                m -= dx * grad.transpose();
+            }
+            correction_matrix(&m).expect("diagonal, well conditioned")
+        };
+        let (near, nearer) = (sparse(0.9), sparse(0.97));
+        assert!(correction_gain(&near) > 5.0 * cap);
+        assert!(correction_gain(&nearer) > 5.0 * correction_gain(&near));
+        let capped = with_gain_at_most(nearer, cap);
+        assert!((correction_gain(&capped) - cap).abs() < 1e-12);
+        let ratio = capped[(0, 0)] / nearer[(0, 0)];
+        assert!((capped - nearer * ratio).norm() < 1e-12 * capped.norm());
     }
 }

@@ -37,14 +37,16 @@
 //! the form the solid model gives its deviatoric stress (Bonet & Lok 1999):
 //! `dv_i/dt = -1/rho_i sum_j V_j (p_i C_i^T + p_j C_j^T) grad_i W_ij` and
 //! `du_i/dt = p_i/rho_i sum_j V_j v_ij . C_i^T grad_i W_ij`, the exact work
-//! of that force (`C_i`: [`crate::correction`]). The standard pair carries
+//! of that force (`C_i`: [`crate::correction`], its gain capped at
+//! [`MAX_PRESSURE_CORRECTION_GAIN`] where the kernel is under-sampled). The
+//! standard pair carries
 //! the lattice's kernel sum `-sum_j V_j x_ij (x) grad_i W_ij` into the force
 //! along each axis, which on a lattice deformed unequally along the axes
 //! biases equilibrium figures (docs/validation.md, Maclaurin spheroids);
 //! the corrected pair is exact for linear pressure fields. Both keep linear
 //! momentum to round-off.
 
-use crate::correction::correction_matrices;
+use crate::correction::{MAX_PRESSURE_CORRECTION_GAIN, correction_matrices, with_gain_at_most};
 use crate::eos::EosState;
 use crate::kernel::BATCH;
 use crate::math::{Tensor, Vector};
@@ -499,11 +501,11 @@ impl<const D: usize> Model<D> for Hydro {
         let alpha_u = self.conductivity_alpha;
         let pc: Vec<Tensor<D>> = match self.pressure_gradient {
             PressureGradient::Standard => Vec::new(),
-            // `p_i C_i^T`, formed once per particle.
+            // `p_i C_i^T`, formed once per particle, with the gain capped.
             PressureGradient::Corrected => correction_matrices(ctx, s, nl)
                 .into_par_iter()
                 .zip(out.p.par_iter())
-                .map(|(c, &p)| c.transpose() * p)
+                .map(|(c, &p)| with_gain_at_most(c, MAX_PRESSURE_CORRECTION_GAIN).transpose() * p)
                 .collect(),
         };
         let corrected = self.pressure_gradient == PressureGradient::Corrected;

@@ -77,6 +77,33 @@ fn velocity_signal_conduction_lets_the_centre_s_energy_out() {
     assert!(drift.abs() < 1e-3, "energy drift {drift}");
 }
 
+/// The corrected pressure gradient keeps the blast's energy with either
+/// density. Its gain is capped where the evacuated centre leaves a few
+/// neighbours near the edge of a particle's support
+/// (`shatter::correction::MAX_PRESSURE_CORRECTION_GAIN`); uncapped, the
+/// energy drifted +1.1 % with the continuity equation and +70 % with the
+/// kernel sum at 32^3. It also brings the shell closer than the paper's
+/// scheme: -2.6 % and -1.7 % against -8.5 % (docs/validation.md).
+#[test]
+fn the_corrected_gradient_keeps_the_blast_s_energy() {
+    let (paper, _) = paper_blast();
+    for density in ["continuity", "summation"] {
+        let (r, drift) = blast(&[
+            "sph.pressure_gradient=corrected",
+            &format!("sph.density={density}"),
+        ]);
+        eprintln!("{density}: {r:?}");
+        assert!(drift.abs() < 1e-3, "{density}: energy drift {drift}");
+        assert!(
+            r.fit_relative_error.abs() <= 0.03
+                && r.fit_relative_error.abs() < 0.5 * paper.fit_relative_error.abs(),
+            "{density}: the shell {:+.4} off, the paper's scheme's {:+.4}",
+            r.fit_relative_error,
+            paper.fit_relative_error
+        );
+    }
+}
+
 /// The radius is measured around `setup.blast_center_m`: moving the blast
 /// by one lattice spacing moves the particles' arrangement about it by
 /// nothing, so the measured front stays where it was (16^3, the front well
