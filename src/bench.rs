@@ -788,8 +788,8 @@ pub fn accuracy(
         // The half-rise radius (`sedov`) and the fit of the smoothed
         // similarity profile to the whole shell (`sedov_fit`, which shows the
         // paper's scheme's lag; docs/validation.md) from the same runs, then
-        // the fit with the artificial conductivity's two signal speeds at
-        // the finest lattice.
+        // the fit with the artificial conductivity's two signal speeds and
+        // with the corrected pressure gradient at the finest lattice.
         const FIT: &str = "|shell fit rel. error|";
         let mut paper_fit = None;
         for &n in &plan.sedov_per_side {
@@ -834,6 +834,23 @@ pub fn accuracy(
                     &mut rows,
                 );
             }
+            // The corrected pressure gradient, without conduction.
+            let o = [
+                format!("setup.particles_per_side={n}"),
+                "sph.pressure_gradient=\"corrected\"".into(),
+            ];
+            let (e, w) = validation_point("sedov", &o, "fit_relative_error")?;
+            push(
+                row(
+                    "sedov_fit",
+                    "pressure gradient",
+                    "corrected".into(),
+                    FIT,
+                    e.abs(),
+                    w,
+                ),
+                &mut rows,
+            );
         }
         for (theta, rms, w) in tree_points(plan.tree_particles, &plan.thetas)? {
             push(
@@ -1150,10 +1167,46 @@ fn draw_tradeoff(path: &Path, p: &str, pts: &[&AccuracyRow]) -> Result<(), Strin
                 }))
                 .map_err(|e| e.to_string())?;
         }
-        draw_legend(&mut chart)?;
+        let log_fraction = |v: f64, lo: f64, hi: f64| (v / lo).ln() / (hi / lo).ln();
+        let fractions: Vec<(f64, f64)> = pts
+            .iter()
+            .map(|r| {
+                (
+                    log_fraction(r.wall_s, x0, x1),
+                    log_fraction(r.error, y0, y1),
+                )
+            })
+            .collect();
+        draw_legend(&mut chart, legend_position(&fractions))?;
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(())
+}
+
+/// Where the legend hides the fewest points, given as fractions `(x, y)`
+/// of the plot's axes (y up): the middle of the right side where that is
+/// free, as before, else the emptiest corner. A one-point series (the
+/// Sedov shell's corrected gradient) lay under the legend otherwise.
+fn legend_position(points: &[(f64, f64)]) -> SeriesLabelPosition {
+    use SeriesLabelPosition::*;
+    const LOW: f64 = 0.38;
+    const HIGH: f64 = 0.62;
+    type Inside = fn(f64, f64) -> bool;
+    let regions: [(SeriesLabelPosition, Inside); 5] = [
+        (MiddleRight, |x, y| x > HIGH && (0.3..0.7).contains(&y)),
+        (UpperRight, |x, y| x > HIGH && y > HIGH),
+        (LowerRight, |x, y| x > HIGH && y < LOW),
+        (UpperLeft, |x, y| x < LOW && y > HIGH),
+        (LowerLeft, |x, y| x < LOW && y < LOW),
+    ];
+    let mut best = (usize::MAX, MiddleRight);
+    for (position, inside) in regions {
+        let hidden = points.iter().filter(|&&(x, y)| inside(x, y)).count();
+        if hidden < best.0 {
+            best = (hidden, position);
+        }
+    }
+    best.1
 }
 
 /// A log axis range around positive values, half a decade of room.
@@ -1171,4 +1224,22 @@ fn unique<'a>(items: impl Iterator<Item = &'a str>) -> Vec<&'a str> {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The legend stays at the middle of the right side where that is free
+    /// and moves to the emptiest corner where a point lies there.
+    #[test]
+    fn the_legend_keeps_off_the_points() {
+        let pos = |p: &[(f64, f64)]| format!("{:?}", legend_position(p));
+        assert_eq!(pos(&[]), pos(&[(0.1, 0.9), (0.5, 0.5)]));
+        assert_eq!(pos(&[]), "MiddleRight");
+        // The Sedov shell's figure: its corrected-gradient point at the
+        // middle right, others in three corners.
+        let sedov = [(0.87, 0.43), (0.84, 0.85), (0.76, 0.28), (0.1, 0.85)];
+        assert_eq!(pos(&sedov), "LowerLeft");
+    }
 }

@@ -145,12 +145,14 @@ pub(crate) const SERIES_COLOURS: [RGBColor; 6] = [
     RGBColor(23, 190, 207),
 ];
 
-/// The series legend every figure uses.
+/// The series legend every figure uses, at `position`.
 pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
     chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
 ) -> Result<(), String> {
     chart
         .configure_series_labels()
+        .position(position)
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)
         .label_font(("sans-serif", 13))
@@ -244,7 +246,8 @@ pub fn series_figure(
                 });
         }
         if series.len() > 1 {
-            draw_legend(&mut chart).map_err(|e| draw_err(path, e))?;
+            draw_legend(&mut chart, SeriesLabelPosition::MiddleRight)
+                .map_err(|e| draw_err(path, e))?;
         }
     }
     root.present().map_err(|e| draw_err(path, e))?;

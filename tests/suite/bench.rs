@@ -259,11 +259,13 @@ fn accuracy_sweep_errors_behave() {
         "{hydro} {solid}"
     );
     assert!(error("energy", "solid: particles", "400") < 1e-3);
-    // The Sedov shell's fit with each conduction (its accuracy is
-    // sedov.rs's; 8^3 is too coarse for a bound) has a row and a finite error.
+    // The Sedov shell's fit with each conduction and with the corrected
+    // gradient (its accuracy is sedov.rs's; 8^3 is too coarse for a bound)
+    // has a row and a finite error.
     for signal in ["none", "pressure", "velocity"] {
         assert!(error("sedov_fit", "conduction", signal).is_finite());
     }
+    assert!(error("sedov_fit", "pressure gradient", "corrected").is_finite());
     // Toro's test 3: the standard gradient's fan is off by a tenth of its
     // path at any resolution, the corrected one's far less (250 particles:
     // 58 and 13 mm).
