@@ -26,6 +26,9 @@
 //! pressure itself, not its perturbation, the error is large: the cubic
 //! spline at 3 spacings has `T = 1.58`, and an ideal gas of `gamma = 1.4`
 //! (`p / (rho c^2) = 1 / gamma`) sounds at 0.843 c there.
+//!
+//! The kernel-sum density has a lattice error of its own, the zeroth sum
+//! [`kernel_sum_1d`], which the corrected gradient does not touch.
 
 use crate::kernel::Kernel;
 
@@ -50,6 +53,24 @@ pub fn lattice_sums_1d(kernel: Kernel, support_spacings: f64) -> LatticeSums {
         t += 2.0 * y * y * kernel.d2w_dr2(y, h, 1);
     }
     LatticeSums { s, t }
+}
+
+/// The kernel sum `N = sum_j V W(y_j)` of a 1D lattice whose kernel support
+/// covers `support_spacings` spacings: the kernel-sum density `sum_j m
+/// W_ij` over the lattice's `m / dx` (1 in the continuum). A fixed support
+/// over a gas that expands or compresses changes the spacings it covers,
+/// so the kernel sum reads each uniform state high or low by `N - 1`, at
+/// every resolution: +0.41 % at 3 spacings and +0.10 % at 2.3 for the cubic
+/// spline (Toro's test 3's star state, docs/validation.md).
+pub fn kernel_sum_1d(kernel: Kernel, support_spacings: f64) -> f64 {
+    let h = support_spacings;
+    let reach = h.ceil() as i64;
+    // The self term once, then pairs `j` and `-j`.
+    let mut n = kernel.w(0.0, h, 1);
+    for j in 1..=reach {
+        n += 2.0 * kernel.w(j as f64, h, 1);
+    }
+    n
 }
 
 /// Long-wave sound speed of standard SPH on the lattice over the true one,
@@ -95,5 +116,23 @@ mod tests {
         assert!((t - 1.5802).abs() < 1e-4, "{s} {t}");
         let ratio = sound_speed_ratio_1d(Kernel::CubicSpline, 3.0, 1.0 / 1.4);
         assert!((ratio - 0.843).abs() < 1e-3, "{ratio}");
+    }
+
+    /// The kernel sum has the continuum's 1 on a wide support, and for the
+    /// cubic spline at even spacings (the knots on lattice points, as
+    /// above); between them it reads high.
+    #[test]
+    fn the_kernel_sum_is_one_in_the_continuum_and_off_between_knots() {
+        for k in [Kernel::CubicSpline, Kernel::WendlandC2] {
+            let n = kernel_sum_1d(k, 40.37);
+            assert!((n - 1.0).abs() < 1e-4, "{k:?} {n}");
+        }
+        for spacings in [2.0, 4.0, 6.0] {
+            let n = kernel_sum_1d(Kernel::CubicSpline, spacings);
+            assert!((n - 1.0).abs() < 1e-12, "{spacings}: {n}");
+        }
+        let at = |spacings| kernel_sum_1d(Kernel::CubicSpline, spacings) - 1.0;
+        assert!((at(3.0) - 4.12e-3).abs() < 1e-5, "{}", at(3.0));
+        assert!((at(2.3) - 1.00e-3).abs() < 1e-5, "{}", at(2.3));
     }
 }

@@ -231,6 +231,52 @@ fn toro_s_test_1_converges_with_the_summation_density() {
     );
 }
 
+/// The kernel sum's own lattice error, which the corrected gradient leaves:
+/// under the fixed support (4 spacings of the left gas) Toro's test 3's
+/// rarefied star state lies on a lattice of 4 rho* = 2.30 spacings per
+/// support, where the cubic spline's kernel sum is 1.00100
+/// (`shatter::analytic::lattice::kernel_sum_1d`), so its plateau reads
+/// 0.100 % high at every resolution; the shocked state, at 24 spacings
+/// (even: the spline's knots on the lattice), reads true. Measured, star
+/// left and right, from the inner halves of their plateaus: +0.091 % and
+/// -0.051 % at 1000 particles, +0.099 % and -0.004 % at 2000, +0.100 % and
+/// -0.002 % at 4000.
+#[test]
+fn toro_s_test_3_star_plateaus_read_the_lattice_s_kernel_sum() {
+    use shatter::analytic::lattice::kernel_sum_1d;
+    use shatter::kernel::Kernel;
+    let (s, m) = scenario("scenarios/validation/toro3.toml", &["setup.particles=2000"]);
+    let e = shatter::run::evolve::<1>(&s, &m).unwrap();
+    let exact = riemann_for(1.4, (1.0, 0.0, 1000.0), (1.0, 0.0, 0.01)).unwrap();
+    let waves = exact.waves(0.5, 0.012);
+    let plateau = |a: f64, b: f64| {
+        let (lo, hi) = (a + 0.25 * (b - a), b - 0.25 * (b - a));
+        let rho: Vec<f64> = (0..e.state.len())
+            .filter(|&i| !e.state.frozen[i] && (lo..hi).contains(&e.state.pos[i][0]))
+            .map(|i| e.state.rho[i])
+            .collect();
+        assert!(rho.len() > 100, "{} particles in [{lo}, {hi}]", rho.len());
+        rho.iter().sum::<f64>() / rho.len() as f64
+    };
+    let rarefied = plateau(waves.left_tail, waves.contact) / exact.rho_star_left - 1.0;
+    let shocked = plateau(waves.contact, waves.right_front) / exact.rho_star_right - 1.0;
+    let predicted = |rho_star: f64| kernel_sum_1d(Kernel::CubicSpline, 4.0 * rho_star) - 1.0;
+    let (p_rarefied, p_shocked) = (
+        predicted(exact.rho_star_left),
+        predicted(exact.rho_star_right),
+    );
+    eprintln!(
+        "star left {rarefied:+.3e} (predicted {p_rarefied:+.3e}), right {shocked:+.3e} (predicted {p_shocked:+.3e})"
+    );
+    assert!(p_rarefied > 9e-4 && p_shocked.abs() < 1e-12);
+    for (measured, expected) in [(rarefied, p_rarefied), (shocked, p_shocked)] {
+        assert!(
+            (measured - expected).abs() < 2e-4,
+            "{measured:+.3e} against {expected:+.3e}"
+        );
+    }
+}
+
 /// Toro's test 3 (p 1000 against 0.01 at one density): a shock compressing
 /// the gas nearly sixfold and a rarefaction expanding it 1.75 times under a
 /// fixed support. The shipped scene takes the kernel-sum density (with the
