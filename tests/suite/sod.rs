@@ -231,6 +231,43 @@ fn toro_s_test_1_converges_with_the_summation_density() {
     );
 }
 
+/// The mean relative errors of density and pressure (gamma = 1.4) over the
+/// inner halves of the two star plateaus, left and right of the contact,
+/// of `path` with the overrides `over` against `exact` (diaphragm at `x0`,
+/// at `t_s`, the scene's end).
+fn star_plateaus(
+    path: &str,
+    over: &[&str],
+    exact: &shatter::analytic::riemann::RiemannSolution,
+    x0: f64,
+    t_s: f64,
+) -> [[f64; 2]; 2] {
+    let (s, m) = scenario(path, over);
+    let e = shatter::run::evolve::<1>(&s, &m).unwrap();
+    let waves = exact.waves(x0, t_s);
+    let plateau = |a: f64, b: f64, rho_exact: f64| {
+        let (lo, hi) = (a + 0.25 * (b - a), b - 0.25 * (b - a));
+        let inside: Vec<usize> = (0..e.state.len())
+            .filter(|&i| !e.state.frozen[i] && (lo..hi).contains(&e.state.pos[i][0]))
+            .collect();
+        assert!(
+            inside.len() > 100,
+            "{} particles in [{lo}, {hi}]",
+            inside.len()
+        );
+        let mean = |f: &dyn Fn(usize) -> f64| {
+            inside.iter().map(|&i| f(i)).sum::<f64>() / inside.len() as f64
+        };
+        let rho = mean(&|i| e.state.rho[i]);
+        let p = mean(&|i| 0.4 * e.state.rho[i] * e.state.u[i]);
+        [rho / rho_exact - 1.0, p / exact.p_star - 1.0]
+    };
+    [
+        plateau(waves.left_tail, waves.contact, exact.rho_star_left),
+        plateau(waves.contact, waves.right_front, exact.rho_star_right),
+    ]
+}
+
 /// The kernel sum's own lattice error, which the corrected gradient leaves:
 /// under the fixed support (4 spacings of the left gas) Toro's test 3's
 /// rarefied star state lies on a lattice of 4 rho* = 2.30 spacings per
@@ -245,21 +282,14 @@ fn toro_s_test_1_converges_with_the_summation_density() {
 fn toro_s_test_3_star_plateaus_read_the_lattice_s_kernel_sum() {
     use shatter::analytic::lattice::kernel_sum_1d;
     use shatter::kernel::Kernel;
-    let (s, m) = scenario("scenarios/validation/toro3.toml", &["setup.particles=2000"]);
-    let e = shatter::run::evolve::<1>(&s, &m).unwrap();
     let exact = riemann_for(1.4, (1.0, 0.0, 1000.0), (1.0, 0.0, 0.01)).unwrap();
-    let waves = exact.waves(0.5, 0.012);
-    let plateau = |a: f64, b: f64| {
-        let (lo, hi) = (a + 0.25 * (b - a), b - 0.25 * (b - a));
-        let rho: Vec<f64> = (0..e.state.len())
-            .filter(|&i| !e.state.frozen[i] && (lo..hi).contains(&e.state.pos[i][0]))
-            .map(|i| e.state.rho[i])
-            .collect();
-        assert!(rho.len() > 100, "{} particles in [{lo}, {hi}]", rho.len());
-        rho.iter().sum::<f64>() / rho.len() as f64
-    };
-    let rarefied = plateau(waves.left_tail, waves.contact) / exact.rho_star_left - 1.0;
-    let shocked = plateau(waves.contact, waves.right_front) / exact.rho_star_right - 1.0;
+    let [[rarefied, _], [shocked, _]] = star_plateaus(
+        "scenarios/validation/toro3.toml",
+        &["setup.particles=2000"],
+        &exact,
+        0.5,
+        0.012,
+    );
     let predicted = |rho_star: f64| kernel_sum_1d(Kernel::CubicSpline, 4.0 * rho_star) - 1.0;
     let (p_rarefied, p_shocked) = (
         predicted(exact.rho_star_left),
@@ -273,6 +303,70 @@ fn toro_s_test_3_star_plateaus_read_the_lattice_s_kernel_sum() {
         assert!(
             (measured - expected).abs() < 2e-4,
             "{measured:+.3e} against {expected:+.3e}"
+        );
+    }
+}
+
+/// The standard pressure force carries the lattice sum `S` into the stress
+/// it transmits (`shatter::analytic::lattice`), so a contact between
+/// lattices of different spacings balances `p S`, not `p`. In Toro's test
+/// 1 with the kernel sum the star states lie at 9.28 and 5.43 spacings per
+/// support (the support is 2 spacings of the right gas), where `S` is
+/// 0.99918 and 0.99607: the shocked side's pressure is predicted 0.313 %
+/// above the rarefied side's, and measured 0.323 % above it (2000 and 4000
+/// particles alike), the rarefied side within 0.001 % of the exact star
+/// pressure. The corrected gradient transmits `p` itself: the two sides
+/// within 0.009 %, a 37th of the standard's jump, and each density then
+/// reads the kernel sum at its spacings: +0.006 and +0.014 % against the
+/// predicted +0.003 and +0.016 %.
+#[test]
+fn a_contact_balances_the_lattice_s_pressure_unless_the_gradient_is_corrected() {
+    use shatter::analytic::lattice::{kernel_sum_1d, lattice_sums_1d};
+    use shatter::kernel::Kernel;
+    let exact = riemann_for(1.4, (1.0, 0.75, 1.0), (0.125, 0.0, 0.1)).unwrap();
+    let spacings = |rho: f64| 2.0 * rho / 0.125;
+    let (left, right) = (
+        spacings(exact.rho_star_left),
+        spacings(exact.rho_star_right),
+    );
+    let s = |n: f64| lattice_sums_1d(Kernel::CubicSpline, n).s;
+    let predicted_jump = s(left) / s(right) - 1.0;
+    assert!(predicted_jump > 3e-3, "{predicted_jump}");
+    let run = |gradient: &str| {
+        let over = [
+            "sph.density=summation".to_string(),
+            format!("sph.pressure_gradient={gradient}"),
+            "setup.particles=2000".to_string(),
+            "setup.boundary_particles=40".to_string(),
+        ];
+        let over: Vec<&str> = over.iter().map(String::as_str).collect();
+        star_plateaus("scenarios/validation/toro1.toml", &over, &exact, 0.3, 0.2)
+    };
+    let [[_, p_left], [_, p_right]] = run("standard");
+    let jump = (1.0 + p_right) / (1.0 + p_left) - 1.0;
+    eprintln!(
+        "standard: left p {p_left:+.3e}, right {p_right:+.3e}; jump {jump:+.3e} against {predicted_jump:+.3e}"
+    );
+    assert!(p_left.abs() < 1e-4, "{p_left}");
+    assert!(
+        (jump - predicted_jump).abs() < 3e-4,
+        "{jump} against {predicted_jump}"
+    );
+    let [[rho_left, p_left], [rho_right, p_right]] = run("corrected");
+    eprintln!(
+        "corrected: left rho {rho_left:+.3e} p {p_left:+.3e}, right rho {rho_right:+.3e} p {p_right:+.3e}"
+    );
+    let jump_corrected = (1.0 + p_right) / (1.0 + p_left) - 1.0;
+    assert!(
+        jump_corrected.abs() < 0.05 * predicted_jump,
+        "{jump_corrected:+.3e} against the standard's {jump:+.3e}"
+    );
+    let reads = |n: f64| kernel_sum_1d(Kernel::CubicSpline, n) - 1.0;
+    for (measured, n) in [(rho_left, left), (rho_right, right)] {
+        assert!(
+            (measured - reads(n)).abs() < 1e-4,
+            "{measured:+.3e} against {:+.3e} at {n} spacings",
+            reads(n)
         );
     }
 }
