@@ -44,6 +44,64 @@ fn elastic_pulse_travels_at_the_longitudinal_speed() {
     assert!(err.abs() < 0.02, "pulse speed error {err:+.4} (bound 2 %)");
 }
 
+/// Without viscosity the pulse's speed is the lattice's long-wave speed
+/// plus a dispersion of order `(k h)^2`. The pressure pair carries the
+/// lattice sum `S` twice (continuity and force), the corrected deviatoric
+/// stress none, so `c_eff^2 = (K S^2 + 4/3 mu) / rho0`
+/// (`shatter::analytic::lattice`): +1.05 % at 2.6 spacings per support,
+/// -0.58 % at 3.0, -0.64 % at 3.5, 0 at 2 and 4. Measured from t = 2e-5 to
+/// 8e-5 s: -0.29, +0.55, -1.20, -1.48 and -1.04 % at 2, 2.6, 3, 3.5 and 4
+/// spacings, which swing with the lattice; less the prediction, -0.29,
+/// -0.51, -0.62, -0.84 and -1.04 %, which grow as `h^2` (-0.073 to -0.065
+/// points per spacing squared). With the viscosity (the shipped scene) the
+/// pulse is slower by a further 0.6-0.9 %, so the shipped -0.28 % at 2.6
+/// spacings is the lattice's +1.05 % less the rest (docs/validation.md).
+#[test]
+fn the_elastic_pulse_s_speed_follows_the_lattice_sums() {
+    use shatter::analytic::lattice::lattice_sums_1d;
+    use shatter::kernel::Kernel;
+    let (k, mu, rho0) = (26.7e9, 22.7e9, 2700.0);
+    let c_l = longitudinal_speed_mps(k, mu, rho0);
+    let measured = |spacings: f64| {
+        let over = [
+            format!("sph.h_over_spacing={spacings}"),
+            "materials.rock.viscosity={ alpha = 0.0, beta = 0.0 }".to_string(),
+        ];
+        let over: Vec<&str> = over.iter().map(String::as_str).collect();
+        let (s, m) = scenario("scenarios/validation/elastic_wave.toml", &over);
+        let mut sim = solid_simulation::<1>(&s, &m).unwrap();
+        advance(&mut sim, 2.0e-5);
+        let (t1, x1) = (sim.t_s, pulse_peak(&sim, 0.01));
+        advance(&mut sim, s.time.t_end_s);
+        let (t2, x2) = (sim.t_s, pulse_peak(&sim, 0.01));
+        (x2 - x1) / (t2 - t1) / c_l - 1.0
+    };
+    let predicted = |spacings: f64| {
+        let s = lattice_sums_1d(Kernel::CubicSpline, spacings).s;
+        ((k * s * s + 4.0 / 3.0 * mu) / (k + 4.0 / 3.0 * mu)).sqrt() - 1.0
+    };
+    let spacings = [2.0, 2.6, 3.0, 3.5, 4.0];
+    let raw: Vec<f64> = spacings.iter().map(|&n| measured(n)).collect();
+    // The residual per spacing squared (the lattice spacing is fixed, so
+    // `h` goes as the spacings).
+    let per_h2: Vec<f64> = spacings
+        .iter()
+        .zip(&raw)
+        .map(|(&n, &e)| (e - predicted(n)) / (n * n))
+        .collect();
+    eprintln!(
+        "raw {raw:?}
+residual per spacing^2 {per_h2:?}"
+    );
+    let mean = per_h2.iter().sum::<f64>() / per_h2.len() as f64;
+    assert!(mean < 0.0, "dispersion slows the pulse: {mean}");
+    for r in &per_h2 {
+        assert!((r / mean - 1.0).abs() < 0.15, "{per_h2:?}");
+    }
+    // The swing is there to explain: 2.6 spacings run faster than 2.
+    assert!(raw[1] > raw[0] + 5e-3, "{raw:?}");
+}
+
 /// Centre of mass `x`, mean `v_x`, and the smallest and largest distance of
 /// the particles `members` from their centre of mass.
 fn ring_state(sim: &Simulation<'_, 2, Solid>, members: &[usize]) -> (f64, f64, f64, f64) {
