@@ -180,6 +180,21 @@ mod tests {
         }
     }
 
+    /// The block at `h` = 2.6 spacings with the cubic spline, its context
+    /// and its correction matrices.
+    fn corrected_block() -> (
+        Particles<3>,
+        NeighbourList,
+        SphContext<'static, 3>,
+        Vec<Tensor<3>>,
+    ) {
+        let h_m = 2.6;
+        let (s, nl) = block(h_m);
+        let ctx = context(Kernel::CubicSpline, h_m);
+        let c = correction_matrices(&ctx, &s, &nl);
+        (s, nl, ctx, c)
+    }
+
     /// The batched pass gives each matrix the bits of the pair-by-pair sum
     /// (the form before batching), for both kernels.
     #[test]
@@ -211,10 +226,7 @@ mod tests {
     /// gradient, at the surface and the corners as inside.
     #[test]
     fn corrected_gradient_of_a_linear_field_is_exact() {
-        let h_m = 2.6;
-        let (s, nl) = block(h_m);
-        let ctx = context(Kernel::CubicSpline, h_m);
-        let c = correction_matrices(&ctx, &s, &nl);
+        let (s, nl, ctx, c) = corrected_block();
         let g = Vector::<3>::new(0.7, -1.9, 0.4);
         let f = |x: &Vector<3>| g.dot(x) + 3.0;
         let (mut worst_corrected, mut worst_plain) = (0.0f64, 0.0f64);
@@ -241,10 +253,8 @@ mod tests {
     /// edge.
     #[test]
     fn the_gain_cap_spares_a_body_and_bounds_an_under_sampled_kernel() {
-        let h_m = 2.6;
-        let (s, nl) = block(h_m);
-        let ctx = context(Kernel::CubicSpline, h_m);
-        let c = correction_matrices(&ctx, &s, &nl);
+        let (_, _, ctx, c) = corrected_block();
+        let h_m = ctx.h_m;
         let gains: Vec<f64> = c.iter().map(correction_gain).collect();
         let cap = MAX_PRESSURE_CORRECTION_GAIN;
         let worst = gains.iter().cloned().fold(0.0, f64::max);
