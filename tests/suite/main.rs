@@ -26,6 +26,7 @@ mod kernels;
 mod lone_target;
 mod maclaurin;
 mod neighbours;
+mod outcomes;
 mod plot;
 mod record;
 mod resume;
