@@ -85,6 +85,33 @@ fn two_halves(r: &Row) -> bool {
     (0.4..=0.6).contains(&r.m1) && (0.4..=0.6).contains(&r.m2)
 }
 
+/// The bridge of Sect. 4.3: the first output after contact with one body
+/// (at least 90 % of the mass in the largest fragment), then the first
+/// later output in [`two_halves`], when the bridge has broken. Returns the
+/// contact time and both indices; fails the test if either never happens.
+fn bridge_then_break(outcome: &serde_json::Value, rows: &[Row]) -> (f64, usize, usize) {
+    let contact = contact_min(outcome).expect("the bodies touch");
+    let bridge = rows
+        .iter()
+        .position(|r| r.t_min > contact && r.m1 >= 0.9)
+        .expect("a bridge forms");
+    let parted = bridge
+        + rows[bridge..]
+            .iter()
+            .position(two_halves)
+            .expect("the bridge breaks");
+    (contact, bridge, parted)
+}
+
+/// The first output from which every later one holds at least 90 % of the
+/// mass in the largest fragment (one body for good); fails the test if the
+/// last output does not.
+fn merged_for_good(rows: &[Row]) -> usize {
+    let i = rows.iter().rposition(|r| r.m1 < 0.9).unwrap();
+    assert!(i + 1 < rows.len(), "not merged at the end: {:?}", rows[i]);
+    i + 1
+}
+
 /// Sect. 4.3, v_0,i = 1.32 v_esc, b0 = 819 km (hydro): "both models result
 /// in a material bridge forming which breaks up [...] two main fragments of
 /// about half the total mass each. At a time of roughly 500 minutes into
@@ -97,24 +124,13 @@ fn two_halves(r: &Row) -> bool {
 #[test]
 fn at_1_32_v_esc_and_b0_819_km_the_fluid_bodies_part_then_merge_near_500_minutes() {
     let (outcome, rows) = run("hydro", 516.0, 819.0, 1300.0);
-    let contact = contact_min(&outcome).expect("the bodies touch");
-    let merged = |r: &Row| r.m1 >= 0.9;
-    // The bridge: one body soon after contact ...
-    let bridge = rows
-        .iter()
-        .position(|r| r.t_min > contact && merged(r))
-        .expect("a bridge forms");
-    // ... that breaks into two halves ...
-    let parted: Vec<&Row> = rows[bridge..].iter().filter(|r| two_halves(r)).collect();
-    let (first_parted, last_parted) = (
-        parted.first().expect("the bridge breaks"),
-        parted.last().unwrap(),
-    );
-    // ... then one body for good: the first output from which every later
-    // one holds at least 90 % of the mass in the largest fragment.
-    let i = rows.iter().rposition(|r| !merged(r)).unwrap();
-    assert!(i + 1 < rows.len(), "not merged at the end: {:?}", rows[i]);
-    let merge = rows[i + 1].t_min;
+    // The bridge: one body soon after contact, that breaks into two halves
+    // ...
+    let (contact, bridge, first_parted) = bridge_then_break(&outcome, &rows);
+    let last_parted = rows.iter().rposition(two_halves).unwrap();
+    let (first_parted, last_parted) = (&rows[first_parted], &rows[last_parted]);
+    // ... then one body for good.
+    let merge = rows[merged_for_good(&rows)].t_min;
     eprintln!(
         "contact {contact:.1} min; bridge {:.1} min; two halves {:.1}-{:.1} min; merged from {merge:.1} min; end {:?}",
         rows[bridge].t_min,
@@ -149,40 +165,32 @@ fn at_1_32_v_esc_and_b0_819_km_the_fluid_bodies_part_then_merge_near_500_minutes
 fn at_1_35_v_esc_and_b0_819_km_the_fluid_bodies_merge_where_the_solid_ones_hit_and_run() {
     let (hydro, hydro_rows) = run("hydro", 537.0, 819.0, 1100.0);
     let (solid, solid_rows) = run("solid", 537.0, 819.0, 600.0);
-    for (outcome, rows) in [(&hydro, &hydro_rows), (&solid, &solid_rows)] {
-        let contact = contact_min(outcome).expect("the bodies touch");
-        // Both form a bridge (one body) soon after contact ...
-        let bridge = rows
-            .iter()
-            .position(|r| r.t_min > contact && r.m1 >= 0.9)
-            .expect("a bridge forms");
-        // ... which breaks into two halves.
-        let parted = rows[bridge..]
-            .iter()
-            .find(|r| two_halves(r))
-            .expect("the bridge breaks");
+    // Both form a bridge (one body) soon after contact, which breaks into
+    // two halves.
+    let mut parted = [0; 2];
+    for (k, (outcome, rows)) in [(&hydro, &hydro_rows), (&solid, &solid_rows)]
+        .into_iter()
+        .enumerate()
+    {
+        let (contact, bridge, first_parted) = bridge_then_break(outcome, rows);
+        parted[k] = first_parted;
         eprintln!(
             "{}: contact {contact:.1} min, bridge {:.1} min, parted {:.1} min, end {:?}",
             outcome["classification"],
             rows[bridge].t_min,
-            parted.t_min,
+            rows[first_parted].t_min,
             rows.last().unwrap()
         );
     }
     // The fluid halves fall back together (at 834 min at this resolution;
     // the mass and water loss of the spinning body follows from about 1400
     // min, past this test's end): one body to the end.
-    let i = hydro_rows.iter().rposition(|r| r.m1 < 0.9).unwrap();
-    assert!(i + 1 < hydro_rows.len(), "not merged: {:?}", hydro_rows[i]);
-    assert!(hydro_rows[i + 1].t_min < 1000.0, "{:?}", hydro_rows[i + 1]);
+    let merge = &hydro_rows[merged_for_good(&hydro_rows)];
+    assert!(merge.t_min < 1000.0, "{merge:?}");
     assert_eq!(hydro["classification"], "merging");
     // The solid halves escape: from the break-up on, every output holds
     // two halves, and the run ends as hit-and-run.
-    let first_parted = solid_rows
-        .iter()
-        .position(|r| r.t_min > contact_min(&solid).unwrap() && two_halves(r))
-        .unwrap();
-    let bridge_back = solid_rows[first_parted..].iter().find(|r| !two_halves(r));
+    let bridge_back = solid_rows[parted[1]..].iter().find(|r| !two_halves(r));
     assert!(bridge_back.is_none(), "re-merged: {bridge_back:?}");
     assert_eq!(solid["classification"], "hit-and-run");
 }
